@@ -1,0 +1,124 @@
+//! The region of (normalised thrust, pitch) an inverter is valid on.
+
+use serde::{Deserialize, Serialize};
+
+/// Valid inputs of an inverter: for each pitch, an interval of normalised thrust
+/// `T / (½ρπR⁴ω²)`, linearly interpolated between the listed pitch angles.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Domain {
+    /// Pitch angles at which the bounds are given, increasing [rad].
+    pub pitch_rad: Vec<f64>,
+    /// Smallest normalised thrust at each pitch [1].
+    pub ratio_min: Vec<f64>,
+    /// Largest normalised thrust at each pitch [1].
+    pub ratio_max: Vec<f64>,
+}
+
+/// Where a query fell relative to the domain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Clamped {
+    /// Normalised thrust, clamped into the domain [1].
+    pub ratio: f64,
+    /// Pitch, clamped into the domain [rad].
+    pub pitch_rad: f64,
+    /// True if the query was inside the domain (nothing was clamped).
+    pub inside: bool,
+}
+
+impl Domain {
+    /// Clamp `(ratio, pitch)` into the domain and say whether it was inside.
+    /// A non-finite query is reported as outside and mapped to the domain's middle.
+    pub fn clamp(&self, ratio: f64, pitch_rad: f64) -> Clamped {
+        let n = self.pitch_rad.len();
+        let (p_lo, p_hi) = (self.pitch_rad[0], self.pitch_rad[n - 1]);
+        if !(ratio.is_finite() && pitch_rad.is_finite()) {
+            let p = 0.5 * (p_lo + p_hi);
+            let (lo, hi) = self.bounds_at(p);
+            return Clamped {
+                ratio: 0.5 * (lo + hi),
+                pitch_rad: p,
+                inside: false,
+            };
+        }
+        let p = pitch_rad.clamp(p_lo, p_hi);
+        let (lo, hi) = self.bounds_at(p);
+        let r = ratio.clamp(lo, hi);
+        Clamped {
+            ratio: r,
+            pitch_rad: p,
+            inside: p == pitch_rad && r == ratio,
+        }
+    }
+
+    /// Interpolated `(ratio_min, ratio_max)` at a pitch inside the domain's pitch range.
+    pub fn bounds_at(&self, pitch_rad: f64) -> (f64, f64) {
+        let x = &self.pitch_rad;
+        let n = x.len();
+        if n == 1 || pitch_rad <= x[0] {
+            return (self.ratio_min[0], self.ratio_max[0]);
+        }
+        if pitch_rad >= x[n - 1] {
+            return (self.ratio_min[n - 1], self.ratio_max[n - 1]);
+        }
+        let j = x.partition_point(|&v| v <= pitch_rad).clamp(1, n - 1);
+        let t = (pitch_rad - x[j - 1]) / (x[j] - x[j - 1]);
+        let lerp = |v: &[f64]| v[j - 1] + t * (v[j] - v[j - 1]);
+        (lerp(&self.ratio_min), lerp(&self.ratio_max))
+    }
+
+    /// Check sizes, ordering and finiteness; `Err` names the field.
+    pub fn validate(&self) -> Result<(), String> {
+        let n = self.pitch_rad.len();
+        if n == 0 {
+            return Err("domain.pitch_rad is empty".into());
+        }
+        if self.ratio_min.len() != n || self.ratio_max.len() != n {
+            return Err(format!(
+                "domain: pitch_rad has {n} entries, ratio_min {}, ratio_max {}",
+                self.ratio_min.len(),
+                self.ratio_max.len()
+            ));
+        }
+        for w in self.pitch_rad.windows(2) {
+            if !(w[1] > w[0]) {
+                return Err(format!(
+                    "domain.pitch_rad is not increasing at {} -> {}",
+                    w[0], w[1]
+                ));
+            }
+        }
+        for i in 0..n {
+            let (lo, hi) = (self.ratio_min[i], self.ratio_max[i]);
+            if !(lo.is_finite() && hi.is_finite() && self.pitch_rad[i].is_finite() && hi >= lo) {
+                return Err(format!(
+                    "domain entry {i}: ratio_min = {lo}, ratio_max = {hi}, pitch = {}: need finite min <= max",
+                    self.pitch_rad[i]
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn clamps_and_flags() {
+        let d = Domain {
+            pitch_rad: vec![0.0, 0.5],
+            ratio_min: vec![0.01, 0.0],
+            ratio_max: vec![0.05, 0.01],
+        };
+        d.validate().unwrap();
+        let c = d.clamp(0.02, 0.25);
+        assert!(c.inside);
+        let c = d.clamp(0.05, 0.25); // max at 0.25 is 0.03
+        assert!(!c.inside);
+        assert!((c.ratio - 0.03).abs() < 1e-15);
+        let c = d.clamp(f64::NAN, 0.0);
+        assert!(!c.inside && c.ratio.is_finite());
+    }
+}

@@ -1,0 +1,157 @@
+//! The paper's inverter network: two inputs, one hidden `tanh` layer, linear output.
+//!
+//! ```text
+//! x̃_i = 2 (x_i - min_i) / (max_i - min_i) - 1            (inputs scaled to [-1, 1])
+//! ỹ   = b2 + Σ_j w2_j tanh(b1_j + Σ_i W1_ji x̃_i)
+//! λ   = min_out + (ỹ + 1) (max_out - min_out) / 2
+//! ```
+//!
+//! Inputs are the normalised thrust `T / (½ρπR⁴ω²)` [1] and the pitch β [rad]; the
+//! output is the tip-speed ratio λ [1]. Evaluation allocates nothing.
+
+use serde::{Deserialize, Serialize};
+
+/// Weights and scaling of a one-hidden-layer tanh network with `N_IN` = 2 inputs.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Mlp {
+    /// Lower end of each input's scaling range (maps to -1): `[ratio [1], pitch [rad]]`.
+    pub input_min: [f64; 2],
+    /// Upper end of each input's scaling range (maps to +1): `[ratio [1], pitch [rad]]`.
+    pub input_max: [f64; 2],
+    /// Output value that maps to -1 (tip-speed ratio) [1].
+    pub output_min: f64,
+    /// Output value that maps to +1 (tip-speed ratio) [1].
+    pub output_max: f64,
+    /// Hidden-layer weights, one row `[w_ratio, w_pitch]` per neuron (on scaled inputs).
+    pub hidden_weights: Vec<[f64; 2]>,
+    /// Hidden-layer biases, one per neuron.
+    pub hidden_biases: Vec<f64>,
+    /// Output weights, one per neuron.
+    pub output_weights: Vec<f64>,
+    /// Output bias.
+    pub output_bias: f64,
+}
+
+impl Mlp {
+    /// Number of hidden neurons.
+    pub fn width(&self) -> usize {
+        self.hidden_biases.len()
+    }
+
+    /// Scale a physical input vector to the network's [-1, 1] range.
+    pub fn scale_inputs(&self, x: [f64; 2]) -> [f64; 2] {
+        let mut s = [0.0; 2];
+        for i in 0..2 {
+            s[i] = 2.0 * (x[i] - self.input_min[i]) / (self.input_max[i] - self.input_min[i]) - 1.0;
+        }
+        s
+    }
+
+    /// Network output on already-scaled inputs, itself scaled ([-1, 1] over the
+    /// training range).
+    pub fn eval_scaled(&self, s: [f64; 2]) -> f64 {
+        let mut y = self.output_bias;
+        for ((w, b), v) in self
+            .hidden_weights
+            .iter()
+            .zip(&self.hidden_biases)
+            .zip(&self.output_weights)
+        {
+            y += v * (b + w[0] * s[0] + w[1] * s[1]).tanh();
+        }
+        y
+    }
+
+    /// Tip-speed ratio λ [1] for normalised thrust `ratio` [1] and pitch [rad].
+    pub fn eval(&self, ratio: f64, pitch_rad: f64) -> f64 {
+        let y = self.eval_scaled(self.scale_inputs([ratio, pitch_rad]));
+        self.output_min + (y + 1.0) * 0.5 * (self.output_max - self.output_min)
+    }
+
+    /// Check the layer sizes agree and every number is finite; `Err` names the field.
+    pub fn validate(&self) -> Result<(), String> {
+        let n = self.hidden_biases.len();
+        if n == 0 {
+            return Err("hidden_biases: the network has no hidden neurons".into());
+        }
+        if self.hidden_weights.len() != n {
+            return Err(format!(
+                "hidden_weights has {} rows but hidden_biases has {n} neurons",
+                self.hidden_weights.len()
+            ));
+        }
+        if self.output_weights.len() != n {
+            return Err(format!(
+                "output_weights has {} entries but hidden_biases has {n} neurons",
+                self.output_weights.len()
+            ));
+        }
+        let finite = self.hidden_weights.iter().flatten().all(|v| v.is_finite())
+            && self.hidden_biases.iter().all(|v| v.is_finite())
+            && self.output_weights.iter().all(|v| v.is_finite())
+            && self.output_bias.is_finite();
+        if !finite {
+            return Err("the network weights contain a non-finite number".into());
+        }
+        for i in 0..2 {
+            let (lo, hi) = (self.input_min[i], self.input_max[i]);
+            if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+                return Err(format!(
+                    "input_min[{i}] = {lo} and input_max[{i}] = {hi}: need finite min < max"
+                ));
+            }
+        }
+        let (lo, hi) = (self.output_min, self.output_max);
+        if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+            return Err(format!(
+                "output_min = {lo} and output_max = {hi}: need finite min < max"
+            ));
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    #[test]
+    fn single_neuron_matches_formula() {
+        let net = Mlp {
+            input_min: [0.0, 0.0],
+            input_max: [2.0, 1.0],
+            output_min: 2.0,
+            output_max: 12.0,
+            hidden_weights: vec![[0.5, -0.25]],
+            hidden_biases: vec![0.1],
+            output_weights: vec![0.8],
+            output_bias: -0.05,
+        };
+        net.validate().unwrap();
+        // ratio 1.5 -> 0.5 scaled; pitch 0.25 -> -0.5 scaled.
+        let y = -0.05 + 0.8 * (0.1_f64 + 0.5 * 0.5 + 0.25 * 0.5).tanh();
+        assert_relative_eq!(
+            net.eval(1.5, 0.25),
+            2.0 + (y + 1.0) * 5.0,
+            max_relative = 1e-14
+        );
+    }
+
+    #[test]
+    fn mismatched_layers_are_refused() {
+        let net = Mlp {
+            input_min: [0.0, 0.0],
+            input_max: [1.0, 1.0],
+            output_min: 0.0,
+            output_max: 1.0,
+            hidden_weights: vec![[0.0, 0.0]; 3],
+            hidden_biases: vec![0.0; 3],
+            output_weights: vec![0.0; 2],
+            output_bias: 0.0,
+        };
+        let err = net.validate().unwrap_err();
+        assert!(err.contains("output_weights has 2"), "{err}");
+    }
+}

@@ -1,0 +1,215 @@
+//! The exact reference inverter: interpolate a Ct(λ, β) table and solve
+//! `Ct(λ, β)/λ² = ratio` for λ with bisection on the branch where the left side
+//! falls monotonically with λ.
+//!
+//! Ct is interpolated linearly in λ and in β. On each pitch row the *branch* is the
+//! run of grid points, starting at the row's largest `Ct/λ²`, over which `Ct/λ²`
+//! strictly decreases; between rows the branch is the intersection of the two rows'.
+
+use serde::{Deserialize, Serialize};
+
+/// A thrust-coefficient table and its monotonic branches.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TableInverter {
+    /// Tip-speed ratio grid, increasing, all > 0 [1].
+    pub tsr: Vec<f64>,
+    /// Pitch grid, increasing [rad].
+    pub pitch_rad: Vec<f64>,
+    /// Thrust coefficient, one row per pitch, one column per tip-speed ratio [1].
+    pub ct: Vec<Vec<f64>>,
+    /// Per pitch row: index range `[first, last]` of the monotonic branch in `tsr`.
+    #[serde(skip)]
+    branch: Vec<(usize, usize)>,
+}
+
+impl TableInverter {
+    /// Build from a grid; refuses bad shapes and non-finite values.
+    pub fn new(tsr: Vec<f64>, pitch_rad: Vec<f64>, ct: Vec<Vec<f64>>) -> Result<Self, String> {
+        let mut t = TableInverter {
+            tsr,
+            pitch_rad,
+            ct,
+            branch: Vec::new(),
+        };
+        t.prepare()?;
+        Ok(t)
+    }
+
+    /// Validate the table and compute the branches (after deserialising).
+    pub fn prepare(&mut self) -> Result<(), String> {
+        let (nl, np) = (self.tsr.len(), self.pitch_rad.len());
+        if nl < 2 || np < 1 {
+            return Err(format!(
+                "table: need at least 2 tsr and 1 pitch values, got {nl} and {np}"
+            ));
+        }
+        if self.tsr.iter().any(|&l| !(l.is_finite() && l > 0.0)) {
+            return Err("table.tsr: every tip-speed ratio must be finite and > 0".into());
+        }
+        for (name, v) in [("tsr", &self.tsr), ("pitch_rad", &self.pitch_rad)] {
+            if let Some(w) = v.windows(2).find(|w| !(w[1] > w[0])) {
+                return Err(format!(
+                    "table.{name} is not increasing at {} -> {}",
+                    w[0], w[1]
+                ));
+            }
+        }
+        if self.pitch_rad.iter().any(|v| !v.is_finite()) {
+            return Err("table.pitch_rad has a non-finite value".into());
+        }
+        if self.ct.len() != np {
+            return Err(format!(
+                "table.ct has {} rows but pitch_rad has {np} values",
+                self.ct.len()
+            ));
+        }
+        for (i, row) in self.ct.iter().enumerate() {
+            if row.len() != nl {
+                return Err(format!(
+                    "table.ct row {i} has {} values but tsr has {nl}",
+                    row.len()
+                ));
+            }
+            if let Some(j) = row.iter().position(|v| !v.is_finite()) {
+                return Err(format!("table.ct[{i}][{j}] is not finite"));
+            }
+        }
+        self.branch = self
+            .ct
+            .iter()
+            .map(|row| {
+                let x: Vec<f64> = row
+                    .iter()
+                    .zip(&self.tsr)
+                    .map(|(c, l)| c / (l * l))
+                    .collect();
+                let start = (0..nl).max_by(|&a, &b| x[a].total_cmp(&x[b])).unwrap_or(0);
+                let mut end = start;
+                while end + 1 < nl && x[end + 1] < x[end] {
+                    end += 1;
+                }
+                (start, end)
+            })
+            .collect();
+        if let Some(i) = self.branch.iter().position(|&(s, e)| e <= s) {
+            return Err(format!(
+                "table: Ct/λ² has no decreasing branch at pitch {} rad",
+                self.pitch_rad[i]
+            ));
+        }
+        Ok(())
+    }
+
+    /// Row index pair and weight for a pitch (clamped to the grid).
+    fn rows(&self, pitch_rad: f64) -> (usize, usize, f64) {
+        let p = &self.pitch_rad;
+        let n = p.len();
+        if n == 1 || pitch_rad <= p[0] {
+            return (0, 0, 0.0);
+        }
+        if pitch_rad >= p[n - 1] {
+            return (n - 1, n - 1, 0.0);
+        }
+        let j = p.partition_point(|&v| v <= pitch_rad).clamp(1, n - 1);
+        (j - 1, j, (pitch_rad - p[j - 1]) / (p[j] - p[j - 1]))
+    }
+
+    /// Interpolated Ct at (λ, pitch rows).
+    fn ct_at(&self, lambda: f64, rows: (usize, usize, f64)) -> f64 {
+        let l = &self.tsr;
+        let nl = l.len();
+        let k = l.partition_point(|&v| v <= lambda).clamp(1, nl - 1);
+        let s = (lambda - l[k - 1]) / (l[k] - l[k - 1]);
+        let row = |i: usize| self.ct[i][k - 1] + s * (self.ct[i][k] - self.ct[i][k - 1]);
+        let (i0, i1, t) = rows;
+        (1.0 - t) * row(i0) + t * row(i1)
+    }
+
+    /// Tip-speed-ratio interval of the branch at a pitch [1].
+    pub fn branch_at(&self, pitch_rad: f64) -> (f64, f64) {
+        let (i0, i1, _) = self.rows(pitch_rad);
+        let (s0, e0) = self.branch[i0];
+        let (s1, e1) = self.branch[i1];
+        (self.tsr[s0.max(s1)], self.tsr[e0.min(e1)])
+    }
+
+    /// Normalised-thrust interval `[ratio(λ_high), ratio(λ_low)]` covered at a pitch [1].
+    pub fn ratio_range_at(&self, pitch_rad: f64) -> (f64, f64) {
+        let rows = self.rows(pitch_rad);
+        let (lo, hi) = self.branch_at(pitch_rad);
+        (
+            self.ct_at(hi, rows) / (hi * hi),
+            self.ct_at(lo, rows) / (lo * lo),
+        )
+    }
+
+    /// Solve for λ [1]. Returns `(λ, inside)`: outside the table's branch the ratio is
+    /// clamped to the branch's end and `inside` is false.
+    pub fn invert(&self, ratio: f64, pitch_rad: f64) -> (f64, f64, bool) {
+        let p_lo = self.pitch_rad[0];
+        let p_hi = self.pitch_rad[self.pitch_rad.len() - 1];
+        let pitch_ok = pitch_rad >= p_lo && pitch_rad <= p_hi;
+        let rows = self.rows(pitch_rad);
+        let (mut lo, mut hi) = self.branch_at(pitch_rad);
+        let f = |l: f64| self.ct_at(l, rows) / (l * l) - ratio;
+        let (f_lo, f_hi) = (f(lo), f(hi));
+        if !ratio.is_finite() || f_lo < 0.0 {
+            return (lo, ratio, false);
+        }
+        if f_hi > 0.0 {
+            return (hi, ratio, false);
+        }
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if mid <= lo || mid >= hi {
+                break;
+            }
+            if f(mid) > 0.0 {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        (0.5 * (lo + hi), ratio, pitch_ok)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use approx::assert_relative_eq;
+
+    /// Ct = 0.9 - 0.004 λ² + 0 β: Ct/λ² = 0.9/λ² - 0.004, decreasing in λ.
+    fn table() -> TableInverter {
+        let tsr: Vec<f64> = (0..=240).map(|i| 2.0 + 0.05 * i as f64).collect();
+        let pitch = vec![0.0, 0.2];
+        let ct = pitch
+            .iter()
+            .map(|_| tsr.iter().map(|l| 0.9 - 0.004 * l * l).collect())
+            .collect();
+        TableInverter::new(tsr, pitch, ct).unwrap()
+    }
+
+    #[test]
+    fn inverts_a_known_function() {
+        let t = table();
+        for lambda in [3.0, 6.5, 9.99, 13.0] {
+            let ratio = 0.9 / (lambda * lambda) - 0.004;
+            let (l, _, inside) = t.invert(ratio, 0.1);
+            assert!(inside);
+            // Linear interpolation of Ct on a 0.05 grid: error well under 1e-3.
+            assert_relative_eq!(l, lambda, max_relative = 1e-3);
+        }
+    }
+
+    #[test]
+    fn outside_is_flagged() {
+        let t = table();
+        let (l, _, inside) = t.invert(10.0, 0.1);
+        assert!(!inside);
+        assert_relative_eq!(l, 2.0);
+        let (_, _, inside) = t.invert(0.01, 0.5);
+        assert!(!inside, "pitch beyond the grid is outside");
+    }
+}
