@@ -11,8 +11,16 @@
 #![warn(missing_docs)]
 
 pub mod aero;
+pub mod calibration;
+pub mod cli;
+pub mod estimator;
+pub mod fmi2;
 pub mod inverter;
 pub mod linalg;
 pub mod model;
+pub mod package;
+pub mod runner;
 pub mod serde_matrix;
+pub mod synthetic;
 pub mod wind;
+pub mod wse;

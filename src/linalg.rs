@@ -90,8 +90,10 @@ pub fn dare(
 ) -> Result<DMatrix<f64>, RiccatiError> {
     let n = a.nrows();
     let r_inv = r.clone().try_inverse().ok_or(RiccatiError::Singular)?;
-    // Remove the cross-covariance: A0 = A - S R^-1 C, Q0 = Q - S R^-1 S'.
-    let mut ak = a - s * &r_inv * c;
+    // Remove the cross-covariance: A0 = A - S R^-1 C, Q0 = Q - S R^-1 S'. The filtering
+    // equation is the control one of the dual pair (A', C'), so the doubling starts
+    // from A0'.
+    let mut ak = (a - s * &r_inv * c).transpose();
     let mut gk = c.transpose() * &r_inv * c;
     let q0 = q - s * &r_inv * s.transpose();
     let mut hk = (&q0 + q0.transpose()) * 0.5;
@@ -115,7 +117,7 @@ pub fn dare(
         ak = a_next;
         gk = g_next;
         hk = h_next;
-        if change <= 1e-13 * size {
+        if change <= 1e-11 * size {
             return Ok(hk);
         }
     }
@@ -154,6 +156,27 @@ mod tests {
         // For an innovation model the predictor gain is K itself, and P is then 0.
         let gain = apc * (&c * &p * c.transpose() + &re).try_inverse().unwrap();
         assert_relative_eq!(gain, k, epsilon = 1e-9);
+    }
+
+    #[test]
+    fn dare_satisfies_the_equation_with_process_noise() {
+        let a = DMatrix::from_row_slice(3, 3, &[1.6, -0.9, 0.5, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0]);
+        let c = DMatrix::from_row_slice(1, 3, &[0.3, 0.1, 0.05]);
+        let q = DMatrix::from_row_slice(3, 3, &[0.2, 0.05, 0.0, 0.05, 0.1, 0.0, 0.0, 0.0, 0.01]);
+        let r = DMatrix::from_element(1, 1, 0.04);
+        let s = DMatrix::from_row_slice(3, 1, &[0.01, 0.0, 0.0]);
+        let p = dare(&a, &c, &q, &r, &s).unwrap();
+        let apc = &a * &p * c.transpose() + &s;
+        let sinv = (&c * &p * c.transpose() + &r).try_inverse().unwrap();
+        let rhs = &a * &p * a.transpose() + &q - &apc * &sinv * apc.transpose();
+        assert!(
+            (&rhs - &p).norm() < 1e-9 * p.norm(),
+            "residual {}",
+            (&rhs - &p).norm()
+        );
+        // The closed loop A - K C is stable.
+        let k = apc * sinv;
+        assert!(spectral_radius(&(&a - &k * &c)) < 1.0);
     }
 
     #[test]

@@ -1,1 +1,4 @@
-fn main() {}
+//! The `towerwse` command.
+fn main() -> std::process::ExitCode {
+    towerwse::cli::main()
+}

@@ -1,0 +1,78 @@
+use std::path::{Path, PathBuf};
+
+/// Why a calibration could not be used. Every variant names the field at fault.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum CalibrationError {
+    /// The file could not be read or written.
+    #[error("{}: {message}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// The operating system's message.
+        message: String,
+    },
+    /// The JSON is malformed, a field is missing or unknown, or has the wrong type.
+    #[error("{message}")]
+    Parse {
+        /// serde's message, which names the field.
+        message: String,
+        /// Line of the problem (1-based).
+        line: usize,
+        /// Column of the problem (1-based).
+        column: usize,
+    },
+    /// A matrix or vector has the wrong size.
+    #[error("{field} has the wrong size: expected {expected}, found {found}")]
+    Dimension {
+        /// Dotted path of the field.
+        field: String,
+        /// Expected size.
+        expected: String,
+        /// Size found.
+        found: String,
+    },
+    /// A value is out of range or inconsistent.
+    #[error("{field} {message}")]
+    Invalid {
+        /// Dotted path of the field.
+        field: String,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// An error inside a named file.
+    #[error("calibration {}: {source}", path.display())]
+    InFile {
+        /// The calibration file.
+        path: PathBuf,
+        /// The problem.
+        source: Box<CalibrationError>,
+    },
+}
+
+impl CalibrationError {
+    pub(crate) fn invalid(field: &str, message: impl Into<String>) -> Self {
+        CalibrationError::Invalid {
+            field: field.to_string(),
+            message: message.into(),
+        }
+    }
+
+    pub(crate) fn parse(e: serde_json::Error) -> Self {
+        CalibrationError::Parse {
+            message: e.to_string(),
+            line: e.line(),
+            column: e.column(),
+        }
+    }
+
+    /// Attach the file name (unless it is already there).
+    pub fn in_file(self, path: &Path) -> Self {
+        match self {
+            e @ (CalibrationError::Io { .. } | CalibrationError::InFile { .. }) => e,
+            e => CalibrationError::InFile {
+                path: path.to_path_buf(),
+                source: Box::new(e),
+            },
+        }
+    }
+}

@@ -1,0 +1,330 @@
+//! The calibration file, `resources/calibration.json`: everything the online estimator
+//! needs, written by `towerwse calibrate` and read by the FMU.
+//!
+//! The format is versioned by `schema_version` (currently [`SCHEMA_VERSION`]) and
+//! documented in the README. Loading checks, and names in its error, every way the
+//! file can be wrong: missing or unknown fields, matrix dimensions that disagree,
+//! non-finite numbers, an unstable `A`, an innovation covariance that is not positive
+//! semi-definite, a forgetting factor outside (0, 1], a network whose layers disagree.
+
+mod error;
+pub use error::CalibrationError;
+
+use crate::inverter::Inverter;
+use crate::linalg;
+use crate::model::TowerModel;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+/// The calibration format version this build reads and writes.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// Which thrust estimator the FMU runs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ThrustMethod {
+    /// Kalman filter plus recursive least squares with forgetting (Tuan et al., Ma et al.).
+    KfRls,
+    /// Augmented Kalman filter with the thrust as a random-walk state (Lourens et al.).
+    Akf,
+}
+
+impl ThrustMethod {
+    /// The name used in files and on the command line (`kf-rls`, `akf`).
+    pub fn name(self) -> &'static str {
+        match self {
+            ThrustMethod::KfRls => "kf-rls",
+            ThrustMethod::Akf => "akf",
+        }
+    }
+}
+
+impl std::str::FromStr for ThrustMethod {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        match s {
+            "kf-rls" => Ok(ThrustMethod::KfRls),
+            "akf" => Ok(ThrustMethod::Akf),
+            _ => Err(format!(
+                "unknown thrust estimator `{s}` (expected kf-rls or akf)"
+            )),
+        }
+    }
+}
+
+/// Settings of the thrust estimator.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ThrustEstimatorSettings {
+    /// Which estimator runs by default.
+    pub method: ThrustMethod,
+    /// RLS forgetting factor γ per sample, in (0, 1] (`kf-rls`) [1].
+    pub forgetting_factor: f64,
+    /// Random-walk intensity of the thrust state, per-sample variance `q · Ts` (`akf`) [N²/s].
+    pub thrust_process_noise_n2_per_s: f64,
+    /// Thrust the estimate starts from [N].
+    pub initial_thrust_n: f64,
+    /// Standard deviation of the starting thrust [N].
+    pub initial_thrust_std_n: f64,
+}
+
+/// The turbine the calibration belongs to.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TurbineInfo {
+    /// Turbine name (for example `windpact-1.5mw`).
+    pub name: String,
+    /// Rotor radius R, from the rotor axis to the blade tip [m].
+    pub rotor_radius_m: f64,
+}
+
+/// Operating limits of the wind-speed stage.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Limits {
+    /// Below this rotor speed the wind estimate is held and flagged invalid [rad/s].
+    pub min_rotor_speed_rad_s: f64,
+}
+
+/// A complete calibration.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Calibration {
+    /// Format version; must equal [`SCHEMA_VERSION`].
+    pub schema_version: u32,
+    /// The turbine.
+    pub turbine: TurbineInfo,
+    /// Identified tower model (thrust to deflection), innovation form.
+    pub tower_model: TowerModel,
+    /// Thrust estimator settings.
+    pub thrust_estimator: ThrustEstimatorSettings,
+    /// Thrust-to-wind inverter.
+    pub inverter: Inverter,
+    /// Operating limits.
+    pub limits: Limits,
+    /// How the calibration was made (tool, data, command, figures); free-form.
+    #[serde(default)]
+    pub provenance: serde_json::Value,
+}
+
+impl Calibration {
+    /// Read and validate a calibration file.
+    pub fn load(path: &Path) -> Result<Self, CalibrationError> {
+        let text = std::fs::read_to_string(path).map_err(|e| CalibrationError::Io {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        Self::from_json(&text).map_err(|e| e.in_file(path))
+    }
+
+    /// Parse and validate calibration JSON text.
+    pub fn from_json(text: &str) -> Result<Self, CalibrationError> {
+        // Check the version before the structure, so an old or new file gets the right message.
+        #[derive(Deserialize)]
+        struct Version {
+            schema_version: Option<serde_json::Value>,
+        }
+        let v: Version = serde_json::from_str(text).map_err(CalibrationError::parse)?;
+        match v.schema_version {
+            None => return Err(CalibrationError::invalid("schema_version", "missing field")),
+            Some(serde_json::Value::Number(n)) if n.as_u64() == Some(u64::from(SCHEMA_VERSION)) => {
+            }
+            Some(other) => {
+                return Err(CalibrationError::invalid(
+                    "schema_version",
+                    format!("is {other}, this build reads version {SCHEMA_VERSION}"),
+                ))
+            }
+        }
+        let mut cal: Calibration = serde_json::from_str(text).map_err(CalibrationError::parse)?;
+        cal.validate()?;
+        Ok(cal)
+    }
+
+    /// Serialise to pretty JSON.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("a calibration always serialises")
+    }
+
+    /// Validate and write to a file.
+    pub fn save(&self, path: &Path) -> Result<(), CalibrationError> {
+        let mut check = self.clone();
+        check.validate()?;
+        std::fs::write(path, self.to_json()).map_err(|e| CalibrationError::Io {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })
+    }
+
+    /// Check every field (and prepare the inverter's derived tables).
+    pub fn validate(&mut self) -> Result<(), CalibrationError> {
+        use CalibrationError as E;
+        if self.schema_version != SCHEMA_VERSION {
+            return Err(E::invalid(
+                "schema_version",
+                format!(
+                    "is {}, this build reads version {SCHEMA_VERSION}",
+                    self.schema_version
+                ),
+            ));
+        }
+        positive("turbine.rotor_radius_m", self.turbine.rotor_radius_m)?;
+        validate_model(&self.tower_model)?;
+        let t = &self.thrust_estimator;
+        let g = t.forgetting_factor;
+        if !(g.is_finite() && g > 0.0 && g <= 1.0) {
+            return Err(E::invalid(
+                "thrust_estimator.forgetting_factor",
+                format!("is {g}, must be in (0, 1]"),
+            ));
+        }
+        non_negative(
+            "thrust_estimator.thrust_process_noise_n2_per_s",
+            t.thrust_process_noise_n2_per_s,
+        )?;
+        finite("thrust_estimator.initial_thrust_n", t.initial_thrust_n)?;
+        positive(
+            "thrust_estimator.initial_thrust_std_n",
+            t.initial_thrust_std_n,
+        )?;
+        non_negative(
+            "limits.min_rotor_speed_rad_s",
+            self.limits.min_rotor_speed_rad_s,
+        )?;
+        self.inverter
+            .prepare()
+            .map_err(|m| E::invalid("inverter", m))?;
+        Ok(())
+    }
+}
+
+fn finite(field: &str, v: f64) -> Result<(), CalibrationError> {
+    if v.is_finite() {
+        Ok(())
+    } else {
+        Err(CalibrationError::invalid(
+            field,
+            format!("is {v}, must be finite"),
+        ))
+    }
+}
+
+fn positive(field: &str, v: f64) -> Result<(), CalibrationError> {
+    if v.is_finite() && v > 0.0 {
+        Ok(())
+    } else {
+        Err(CalibrationError::invalid(
+            field,
+            format!("is {v}, must be finite and > 0"),
+        ))
+    }
+}
+
+fn non_negative(field: &str, v: f64) -> Result<(), CalibrationError> {
+    if v.is_finite() && v >= 0.0 {
+        Ok(())
+    } else {
+        Err(CalibrationError::invalid(
+            field,
+            format!("is {v}, must be finite and >= 0"),
+        ))
+    }
+}
+
+/// Check a tower model's dimensions, finiteness, stability and covariance.
+pub fn validate_model(m: &TowerModel) -> Result<(), CalibrationError> {
+    use CalibrationError as E;
+    positive("tower_model.sample_time_s", m.sample_time_s)?;
+    let n = m.a.nrows();
+    let p = m.c.nrows();
+    if n == 0 {
+        return Err(E::invalid(
+            "tower_model.a",
+            "is empty: the model has no states",
+        ));
+    }
+    if p == 0 {
+        return Err(E::invalid(
+            "tower_model.c",
+            "is empty: the model has no outputs",
+        ));
+    }
+    let dims: [(&str, &nalgebra::DMatrix<f64>, usize, usize); 6] = [
+        ("a", &m.a, n, n),
+        ("b", &m.b, n, 1),
+        ("c", &m.c, p, n),
+        ("d", &m.d, p, 1),
+        ("k", &m.k, n, p),
+        ("innovation_covariance", &m.innovation_covariance, p, p),
+    ];
+    for (name, mat, r, c) in dims {
+        if mat.nrows() != r || mat.ncols() != c {
+            return Err(E::Dimension {
+                field: format!("tower_model.{name}"),
+                expected: format!("{r}×{c}"),
+                found: format!("{}×{}", mat.nrows(), mat.ncols()),
+            });
+        }
+        if let Some(i) = mat.iter().position(|v| !v.is_finite()) {
+            return Err(E::invalid(
+                &format!("tower_model.{name}"),
+                format!(
+                    "entry {} (row {}, column {}) is not finite",
+                    i,
+                    i % r,
+                    i / r
+                ),
+            ));
+        }
+    }
+    for (name, v) in [
+        ("output_scale", &m.output_scale),
+        ("output_offset", &m.output_offset),
+    ] {
+        if v.len() != p {
+            return Err(E::Dimension {
+                field: format!("tower_model.{name}"),
+                expected: format!("{p} entries (one per output)"),
+                found: format!("{} entries", v.len()),
+            });
+        }
+    }
+    if m.output_channels.len() != p {
+        return Err(E::Dimension {
+            field: "tower_model.output_channels".into(),
+            expected: format!("{p} names (one per output)"),
+            found: format!("{} names", m.output_channels.len()),
+        });
+    }
+    for (i, &s) in m.output_scale.iter().enumerate() {
+        positive(&format!("tower_model.output_scale[{i}]"), s)?;
+    }
+    for (i, &s) in m.output_offset.iter().enumerate() {
+        finite(&format!("tower_model.output_offset[{i}]"), s)?;
+    }
+    positive("tower_model.input_scale_n", m.input_scale_n)?;
+    finite("tower_model.input_offset_n", m.input_offset_n)?;
+    let rho = linalg::spectral_radius(&m.a);
+    if rho.is_nan() || rho >= 1.0 {
+        return Err(E::invalid(
+            "tower_model.a",
+            format!("is not stable: spectral radius {rho:.6} >= 1"),
+        ));
+    }
+    if !linalg::is_positive_semidefinite(&m.innovation_covariance, 1e-12)
+        || m.innovation_covariance.diagonal().iter().any(|&v| v <= 0.0)
+    {
+        return Err(E::invalid(
+            "tower_model.innovation_covariance",
+            "is not positive definite",
+        ));
+    }
+    let sym = (&m.innovation_covariance - m.innovation_covariance.transpose()).norm();
+    if sym > 1e-9 * m.innovation_covariance.norm() {
+        return Err(E::invalid(
+            "tower_model.innovation_covariance",
+            "is not symmetric",
+        ));
+    }
+    Ok(())
+}

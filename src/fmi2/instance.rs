@@ -1,0 +1,660 @@
+//! One FMU instance, in safe Rust: the FMI calls' semantics without the C ABI.
+//!
+//! Every method checks the state machine ([`super::fsm`]) first; a call in a state
+//! where it is not allowed returns [`Status::Error`] and logs it. Any error moves the
+//! instance to [`State::Error`], from which only `fmi2Reset` and `fmi2FreeInstance`
+//! lead out: an error only escalates.
+
+use super::fsm::{self, State};
+use super::snapshot::Snapshot;
+use super::variables::{self, vr, Causality, Kind};
+use crate::calibration::{Calibration, ThrustMethod};
+use crate::wse::{Measurements, Overrides, WindSpeedEstimator};
+use std::ffi::CString;
+use std::path::{Path, PathBuf};
+
+/// FMI status, in escalating order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Status {
+    /// All well.
+    Ok,
+    /// Something to note; results usable.
+    Warning,
+    /// The call's result should be discarded; the instance is intact.
+    Discard,
+    /// The call failed; the instance is in the error state.
+    Error,
+    /// The instance is corrupt.
+    Fatal,
+}
+
+/// Where log messages go: the master's logger callback, behind the C ABI.
+pub trait Logger {
+    /// Pass one message on.
+    fn log(&self, status: Status, category: &str, message: &str);
+}
+
+/// Log categories, in the model description's order.
+pub const CATEGORIES: [&str; 6] = [
+    "logEvents",
+    "logStatusWarning",
+    "logStatusDiscard",
+    "logStatusError",
+    "logStatusFatal",
+    "logAll",
+];
+
+/// Default value of the `calibration` parameter.
+pub const DEFAULT_CALIBRATION: &str = "calibration.json";
+
+/// One instance of the estimator FMU.
+pub struct Instance {
+    logger: Box<dyn Logger>,
+    logging_on: bool,
+    /// Bit i set: category `CATEGORIES[i]` enabled.
+    categories: u32,
+    pub(super) state: State,
+    resources: Option<PathBuf>,
+    calibration_name: CString,
+    calibration: Calibration,
+    pub(super) overrides: Overrides,
+    pub(super) estimator: WindSpeedEstimator,
+    pub(super) inputs: Measurements,
+    pub(super) time: f64,
+}
+
+/// Load a calibration named by the `calibration` parameter.
+fn load(resources: Option<&Path>, name: &str) -> Result<Calibration, String> {
+    let path = Path::new(name);
+    let full = if path.is_absolute() {
+        path.to_path_buf()
+    } else {
+        match resources {
+            Some(r) => r.join(path),
+            None => {
+                return Err(format!(
+                    "calibration `{name}` is relative, but no fmuResourceLocation was given"
+                ))
+            }
+        }
+    };
+    let cal = Calibration::load(&full).map_err(|e| e.to_string())?;
+    if cal.tower_model.outputs() != 1 {
+        return Err(format!(
+            "calibration {}: tower_model has {} outputs ({}); the FMU takes one, tower_top_deflection",
+            full.display(),
+            cal.tower_model.outputs(),
+            cal.tower_model.output_channels.join(", ")
+        ));
+    }
+    Ok(cal)
+}
+
+impl Instance {
+    /// Create an instance: load and check the default calibration from `resources`.
+    pub fn new(
+        logger: Box<dyn Logger>,
+        logging_on: bool,
+        resources: Option<PathBuf>,
+    ) -> Result<Self, (Box<dyn Logger>, String)> {
+        let calibration = match load(resources.as_deref(), DEFAULT_CALIBRATION) {
+            Ok(c) => c,
+            Err(e) => return Err((logger, e)),
+        };
+        let estimator = match WindSpeedEstimator::new(&calibration, &Overrides::default()) {
+            Ok(e) => e,
+            Err(e) => return Err((logger, format!("calibration {DEFAULT_CALIBRATION}: {e}"))),
+        };
+        Ok(Instance {
+            logger,
+            logging_on,
+            categories: u32::MAX,
+            state: State::Instantiated,
+            resources,
+            calibration_name: CString::new(DEFAULT_CALIBRATION).expect("no NUL"),
+            calibration,
+            overrides: Overrides::default(),
+            estimator,
+            inputs: Measurements::default(),
+            time: 0.0,
+        })
+    }
+
+    /// The loaded calibration.
+    pub fn calibration(&self) -> &Calibration {
+        &self.calibration
+    }
+
+    /// Current state.
+    pub fn state(&self) -> State {
+        self.state
+    }
+
+    /// Log a message if its category is enabled (errors always are).
+    pub fn log(&self, status: Status, category: &str, message: &str) {
+        let always = status >= Status::Error;
+        let idx = CATEGORIES.iter().position(|c| *c == category);
+        let enabled = self.logging_on
+            && (self.categories & (1 << 5) != 0
+                || idx.is_some_and(|i| self.categories & (1 << i) != 0));
+        if always || enabled {
+            self.logger.log(status, category, message);
+        }
+    }
+
+    /// Log an error, enter the error state, return [`Status::Error`].
+    pub fn error(&mut self, function: &str, message: &str) -> Status {
+        self.log(
+            Status::Error,
+            "logStatusError",
+            &format!("{function}: {message}"),
+        );
+        if self.state != State::Fatal {
+            self.state = State::Error;
+        }
+        Status::Error
+    }
+
+    /// Log a fatal error, enter the fatal state, return [`Status::Fatal`].
+    pub fn fatal(&mut self, function: &str, message: &str) -> Status {
+        self.log(
+            Status::Fatal,
+            "logStatusFatal",
+            &format!("{function}: {message}"),
+        );
+        self.state = State::Fatal;
+        Status::Fatal
+    }
+
+    /// Check that `function` may be called now.
+    pub fn allowed(&mut self, function: &str, mask: u32) -> bool {
+        if self.state.is_in(mask) {
+            return true;
+        }
+        let msg = format!(
+            "illegal call sequence: not allowed in state {:?}",
+            self.state
+        );
+        self.error(function, &msg);
+        false
+    }
+
+    /// `fmi2SetDebugLogging`.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
+        const F: &str = "fmi2SetDebugLogging";
+        if !self.allowed(F, fsm::SET_DEBUG_LOGGING) {
+            return Status::Error;
+        }
+        let mut mask = 0;
+        for c in categories {
+            match CATEGORIES.iter().position(|k| k == c) {
+                Some(i) => mask |= 1 << i,
+                None => {
+                    return self.error(
+                        F,
+                        &format!(
+                            "unknown log category `{c}` (known: {})",
+                            CATEGORIES.join(", ")
+                        ),
+                    )
+                }
+            }
+        }
+        self.logging_on = on;
+        self.categories = if categories.is_empty() {
+            u32::MAX
+        } else {
+            mask
+        };
+        Status::Ok
+    }
+
+    /// `fmi2SetupExperiment`.
+    pub fn setup_experiment(&mut self, start_time: f64) -> Status {
+        const F: &str = "fmi2SetupExperiment";
+        if !self.allowed(F, fsm::SETUP_EXPERIMENT) {
+            return Status::Error;
+        }
+        if !start_time.is_finite() {
+            return self.error(F, &format!("startTime = {start_time} is not finite"));
+        }
+        self.time = start_time;
+        Status::Ok
+    }
+
+    /// `fmi2EnterInitializationMode`.
+    pub fn enter_initialization_mode(&mut self) -> Status {
+        if !self.allowed(
+            "fmi2EnterInitializationMode",
+            fsm::ENTER_INITIALIZATION_MODE,
+        ) {
+            return Status::Error;
+        }
+        self.state = State::InitializationMode;
+        Status::Ok
+    }
+
+    /// `fmi2ExitInitializationMode`: build the estimator with the parameters as set.
+    pub fn exit_initialization_mode(&mut self) -> Status {
+        const F: &str = "fmi2ExitInitializationMode";
+        if !self.allowed(F, fsm::EXIT_INITIALIZATION_MODE) {
+            return Status::Error;
+        }
+        match WindSpeedEstimator::new(&self.calibration, &self.overrides) {
+            Ok(e) => self.estimator = e,
+            Err(e) => return self.error(F, &e.to_string()),
+        }
+        self.state = State::StepComplete;
+        self.log(
+            Status::Ok,
+            "logEvents",
+            &format!(
+                "initialised: turbine {}, thrust estimator {}, Ts = {} s",
+                self.calibration.turbine.name,
+                self.method().name(),
+                self.calibration.tower_model.sample_time_s
+            ),
+        );
+        Status::Ok
+    }
+
+    /// `fmi2Terminate`.
+    pub fn terminate(&mut self) -> Status {
+        if !self.allowed("fmi2Terminate", fsm::TERMINATE) {
+            return Status::Error;
+        }
+        self.state = State::Terminated;
+        Status::Ok
+    }
+
+    /// `fmi2Reset`: back to the state right after instantiation, every variable at its
+    /// default.
+    pub fn reset(&mut self) -> Status {
+        const F: &str = "fmi2Reset";
+        if !self.allowed(F, fsm::RESET) {
+            return Status::Error;
+        }
+        if self.calibration_name.as_bytes() != DEFAULT_CALIBRATION.as_bytes() {
+            match load(self.resources.as_deref(), DEFAULT_CALIBRATION) {
+                Ok(c) => self.calibration = c,
+                Err(e) => return self.error(F, &e),
+            }
+            self.calibration_name = CString::new(DEFAULT_CALIBRATION).expect("no NUL");
+        }
+        self.overrides = Overrides::default();
+        match WindSpeedEstimator::new(&self.calibration, &self.overrides) {
+            Ok(e) => self.estimator = e,
+            Err(e) => return self.error(F, &e.to_string()),
+        }
+        self.inputs = Measurements::default();
+        self.time = 0.0;
+        self.state = State::Instantiated;
+        self.log(Status::Ok, "logEvents", "reset");
+        Status::Ok
+    }
+
+    fn method(&self) -> ThrustMethod {
+        self.overrides
+            .method
+            .unwrap_or(self.calibration.thrust_estimator.method)
+    }
+
+    fn real(&self, vr_: u32) -> Option<f64> {
+        let e = self.estimator.last();
+        let c = &self.calibration;
+        Some(match vr_ {
+            vr::TOWER_TOP_DEFLECTION => self.inputs.tower_top_deflection_m,
+            vr::ROTOR_SPEED => self.inputs.rotor_speed_rad_s,
+            vr::BLADE_PITCH => self.inputs.blade_pitch_rad,
+            vr::AIR_DENSITY => self.inputs.air_density_kg_m3,
+            vr::THRUST => e.thrust_n,
+            vr::THRUST_STD => e.thrust_std_n,
+            vr::WIND_SPEED => e.wind_speed_m_s,
+            vr::TIP_SPEED_RATIO => e.tip_speed_ratio,
+            vr::DEFLECTION_INNOVATION => e.deflection_innovation_m,
+            vr::NORMALISED_THRUST => e.normalised_thrust,
+            vr::DEFLECTION_PREDICTION => e.deflection_prediction_m,
+            vr::FORGETTING_FACTOR => self
+                .overrides
+                .forgetting_factor
+                .unwrap_or(c.thrust_estimator.forgetting_factor),
+            vr::THRUST_PROCESS_NOISE => self
+                .overrides
+                .thrust_process_noise_n2_per_s
+                .unwrap_or(c.thrust_estimator.thrust_process_noise_n2_per_s),
+            vr::MIN_ROTOR_SPEED => self
+                .overrides
+                .min_rotor_speed_rad_s
+                .unwrap_or(c.limits.min_rotor_speed_rad_s),
+            vr::SAMPLE_TIME => c.tower_model.sample_time_s,
+            vr::ROTOR_RADIUS => c.turbine.rotor_radius_m,
+            _ => return None,
+        })
+    }
+
+    /// Resolve value references of one kind, or log which one is bad.
+    fn lookup(
+        &mut self,
+        f: &str,
+        vrs: &[u32],
+        kind: Kind,
+    ) -> Option<Vec<&'static variables::Variable>> {
+        let mut out = Vec::with_capacity(vrs.len());
+        for &r in vrs {
+            match variables::by_vr(r, kind) {
+                Some(v) => out.push(v),
+                None => {
+                    self.error(f, &format!("no {kind:?} variable has value reference {r}"));
+                    return None;
+                }
+            }
+        }
+        Some(out)
+    }
+
+    /// `fmi2GetReal`.
+    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Status {
+        const F: &str = "fmi2GetReal";
+        if !self.allowed(F, fsm::GET) {
+            return Status::Error;
+        }
+        for (i, &r) in vrs.iter().enumerate() {
+            match self.real(r) {
+                Some(v) => values[i] = v,
+                None => return self.error(F, &format!("no Real variable has value reference {r}")),
+            }
+        }
+        Status::Ok
+    }
+
+    /// `fmi2GetInteger` (the `thrust_estimator` enumeration).
+    pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Status {
+        const F: &str = "fmi2GetInteger";
+        if !self.allowed(F, fsm::GET) || self.lookup(F, vrs, Kind::Integer).is_none() {
+            return Status::Error;
+        }
+        let m = match self.method() {
+            ThrustMethod::KfRls => 1,
+            ThrustMethod::Akf => 2,
+        };
+        values.iter_mut().for_each(|v| *v = m);
+        Status::Ok
+    }
+
+    /// `fmi2GetBoolean` (`valid`).
+    pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Status {
+        const F: &str = "fmi2GetBoolean";
+        if !self.allowed(F, fsm::GET) || self.lookup(F, vrs, Kind::Boolean).is_none() {
+            return Status::Error;
+        }
+        let valid = self.estimator.last().valid;
+        values.iter_mut().for_each(|v| *v = valid);
+        Status::Ok
+    }
+
+    /// `fmi2GetString` (`calibration`): the returned pointers stay valid until the
+    /// parameter changes.
+    pub fn get_string(&mut self, vrs: &[u32]) -> Result<&CString, Status> {
+        const F: &str = "fmi2GetString";
+        if !self.allowed(F, fsm::GET) || self.lookup(F, vrs, Kind::String).is_none() {
+            return Err(Status::Error);
+        }
+        Ok(&self.calibration_name)
+    }
+
+    fn check_settable(&mut self, f: &str, v: &variables::Variable) -> bool {
+        match v.causality {
+            Causality::Input => true,
+            Causality::Parameter if self.state.is_in(fsm::SET_FIXED) => true,
+            Causality::Parameter => {
+                let m = format!(
+                    "fixed parameter `{}` can only be set before fmi2ExitInitializationMode",
+                    v.name
+                );
+                self.error(f, &m);
+                false
+            }
+            _ => {
+                self.error(f, &format!("`{}` is an output and cannot be set", v.name));
+                false
+            }
+        }
+    }
+
+    /// `fmi2SetReal`: validates every value before applying any.
+    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
+        const F: &str = "fmi2SetReal";
+        if !self.allowed(F, fsm::SET_REAL) {
+            return Status::Error;
+        }
+        let Some(vars) = self.lookup(F, vrs, Kind::Real) else {
+            return Status::Error;
+        };
+        for (v, &x) in vars.iter().zip(values) {
+            if !self.check_settable(F, v) {
+                return Status::Error;
+            }
+            let ok = x.is_finite()
+                && match v.vr {
+                    vr::AIR_DENSITY => x > 0.0,
+                    vr::FORGETTING_FACTOR => x > 0.0 && x <= 1.0,
+                    vr::THRUST_PROCESS_NOISE => x > 0.0,
+                    vr::MIN_ROTOR_SPEED => x >= 0.0,
+                    _ => true,
+                };
+            if !ok {
+                let range = match v.vr {
+                    vr::AIR_DENSITY | vr::THRUST_PROCESS_NOISE => "must be finite and > 0",
+                    vr::FORGETTING_FACTOR => "must be in (0, 1]",
+                    vr::MIN_ROTOR_SPEED => "must be finite and >= 0",
+                    _ => "must be finite",
+                };
+                return self.error(F, &format!("`{}` = {x}: {range}", v.name));
+            }
+        }
+        for (v, &x) in vars.iter().zip(values) {
+            match v.vr {
+                vr::TOWER_TOP_DEFLECTION => self.inputs.tower_top_deflection_m = x,
+                vr::ROTOR_SPEED => self.inputs.rotor_speed_rad_s = x,
+                vr::BLADE_PITCH => self.inputs.blade_pitch_rad = x,
+                vr::AIR_DENSITY => self.inputs.air_density_kg_m3 = x,
+                vr::FORGETTING_FACTOR => self.overrides.forgetting_factor = Some(x),
+                vr::THRUST_PROCESS_NOISE => self.overrides.thrust_process_noise_n2_per_s = Some(x),
+                vr::MIN_ROTOR_SPEED => self.overrides.min_rotor_speed_rad_s = Some(x),
+                _ => unreachable!("every settable Real is handled"),
+            }
+        }
+        Status::Ok
+    }
+
+    /// `fmi2SetInteger` (`thrust_estimator`: 1 = kf_rls, 2 = akf).
+    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
+        const F: &str = "fmi2SetInteger";
+        if !self.allowed(F, fsm::SET_OTHER) {
+            return Status::Error;
+        }
+        let Some(vars) = self.lookup(F, vrs, Kind::Integer) else {
+            return Status::Error;
+        };
+        for (v, &x) in vars.iter().zip(values) {
+            if !self.check_settable(F, v) {
+                return Status::Error;
+            }
+            self.overrides.method = Some(match x {
+                1 => ThrustMethod::KfRls,
+                2 => ThrustMethod::Akf,
+                _ => {
+                    return self.error(
+                        F,
+                        &format!("`{}` = {x}: must be 1 (kf_rls) or 2 (akf)", v.name),
+                    )
+                }
+            });
+        }
+        Status::Ok
+    }
+
+    /// `fmi2SetBoolean`: there is no settable Boolean.
+    pub fn set_boolean(&mut self, vrs: &[u32]) -> Status {
+        const F: &str = "fmi2SetBoolean";
+        if !self.allowed(F, fsm::SET_OTHER) {
+            return Status::Error;
+        }
+        let Some(vars) = self.lookup(F, vrs, Kind::Boolean) else {
+            return Status::Error;
+        };
+        for v in vars {
+            if !self.check_settable(F, v) {
+                return Status::Error;
+            }
+        }
+        Status::Ok
+    }
+
+    /// `fmi2SetString` (`calibration`): loads and checks the named calibration at once.
+    pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Status {
+        const F: &str = "fmi2SetString";
+        if !self.allowed(F, fsm::SET_OTHER) {
+            return Status::Error;
+        }
+        let Some(vars) = self.lookup(F, vrs, Kind::String) else {
+            return Status::Error;
+        };
+        for (v, &s) in vars.iter().zip(values) {
+            if !self.check_settable(F, v) {
+                return Status::Error;
+            }
+            let cal = match load(self.resources.as_deref(), s) {
+                Ok(c) => c,
+                Err(e) => return self.error(F, &e),
+            };
+            if let Err(e) = WindSpeedEstimator::new(&cal, &self.overrides) {
+                return self.error(F, &format!("calibration `{s}`: {e}"));
+            }
+            let Ok(name) = CString::new(s) else {
+                return self.error(F, "the calibration name contains a NUL byte");
+            };
+            self.calibration = cal;
+            self.calibration_name = name;
+            self.estimator = WindSpeedEstimator::new(&self.calibration, &self.overrides)
+                .expect("checked just above");
+            self.log(
+                Status::Ok,
+                "logEvents",
+                &format!("loaded calibration `{s}`"),
+            );
+        }
+        Status::Ok
+    }
+
+    /// `fmi2DoStep`: `h / Ts` estimator steps with the inputs held.
+    pub fn do_step(&mut self, t: f64, h: f64) -> Status {
+        const F: &str = "fmi2DoStep";
+        if !self.allowed(F, fsm::DO_STEP) {
+            return Status::Error;
+        }
+        let ts = self.calibration.tower_model.sample_time_s;
+        if !(h.is_finite() && h > 0.0) {
+            return self.error(F, &format!("communicationStepSize h = {h} s: must be > 0"));
+        }
+        if !(t - self.time).abs().le(&(1e-9 * self.time.abs().max(1.0))) {
+            let m = format!(
+                "currentCommunicationPoint = {t} s is not the FMU's current time {} s",
+                self.time
+            );
+            return self.error(F, &m);
+        }
+        let k = (h / ts).round();
+        if k < 1.0 || (h - k * ts).abs() > 1e-6 * ts {
+            let m = format!(
+                "communicationStepSize h = {h} s is not an integer multiple of the model's sample time Ts = {ts} s (the model is discrete; use h = k * Ts)"
+            );
+            return self.error(F, &m);
+        }
+        for _ in 0..k as u64 {
+            self.estimator.step(&self.inputs);
+        }
+        self.time = t + h;
+        Status::Ok
+    }
+
+    /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`.
+    pub fn last_successful_time(&mut self) -> Result<f64, Status> {
+        if !self.allowed("fmi2GetRealStatus", fsm::GET_STATUS) {
+            return Err(Status::Error);
+        }
+        Ok(self.time)
+    }
+
+    /// `fmi2GetFMUstate`.
+    pub fn snapshot(&mut self) -> Result<Snapshot, Status> {
+        if !self.allowed("fmi2GetFMUstate", fsm::FMU_STATE) {
+            return Err(Status::Error);
+        }
+        Ok(Snapshot {
+            state: self.state,
+            time: self.time,
+            inputs: self.inputs,
+            overrides: self.overrides,
+            calibration: self.calibration_name.to_string_lossy().into_owned(),
+            estimator: self.estimator.clone(),
+        })
+    }
+
+    /// `fmi2SetFMUstate`.
+    pub fn restore(&mut self, s: &Snapshot) -> Status {
+        const F: &str = "fmi2SetFMUstate";
+        if !self.allowed(F, fsm::FMU_STATE) {
+            return Status::Error;
+        }
+        if s.calibration.as_bytes() != self.calibration_name.as_bytes() {
+            match load(self.resources.as_deref(), &s.calibration) {
+                Ok(c) => self.calibration = c,
+                Err(e) => return self.error(F, &e),
+            }
+            self.calibration_name =
+                CString::new(s.calibration.clone()).expect("came from a CString");
+        }
+        self.state = s.state;
+        self.time = s.time;
+        self.inputs = s.inputs;
+        self.overrides = s.overrides;
+        self.estimator = s.estimator.clone();
+        self.log(
+            Status::Ok,
+            "logEvents",
+            &format!("restored the state at t = {} s", s.time),
+        );
+        Status::Ok
+    }
+
+    /// `fmi2DeSerializeFMUstate`: rebuild a snapshot from bytes.
+    pub fn deserialize(&mut self, bytes: &[u8]) -> Result<Snapshot, Status> {
+        const F: &str = "fmi2DeSerializeFMUstate";
+        if !self.allowed(F, fsm::FMU_STATE) {
+            return Err(Status::Error);
+        }
+        let raw = match super::snapshot::decode(bytes) {
+            Ok(r) => r,
+            Err(e) => return Err(self.error(F, &e)),
+        };
+        let cal = if raw.calibration.as_bytes() == self.calibration_name.as_bytes() {
+            self.calibration.clone()
+        } else {
+            load(self.resources.as_deref(), &raw.calibration).map_err(|e| self.error(F, &e))?
+        };
+        let mut est = WindSpeedEstimator::new(&cal, &raw.overrides)
+            .map_err(|e| self.error(F, &e.to_string()))?;
+        if !est.set_state(&raw.estimator_state) {
+            return Err(self.error(F, "the serialised estimator state has the wrong length"));
+        }
+        Ok(Snapshot {
+            state: raw.state,
+            time: raw.time,
+            inputs: raw.inputs,
+            overrides: raw.overrides,
+            calibration: raw.calibration,
+            estimator: est,
+        })
+    }
+}

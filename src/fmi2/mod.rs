@@ -1,0 +1,16 @@
+//! The FMI 2.0 co-simulation interface.
+//!
+//! - [`variables`]: value references and the model description, generated from
+//!   `modelDescription/variables.json` by `build.rs`;
+//! - [`fsm`]: the state machine's allowed-call masks;
+//! - [`instance`]: one instance's semantics in safe Rust;
+//! - [`snapshot`]: saved and serialised FMU states;
+//! - [`resource`]: `fmuResourceLocation` decoding;
+//! - `ffi`: the exported C functions, the only `unsafe` code of the crate.
+
+mod ffi;
+pub mod fsm;
+pub mod instance;
+pub mod resource;
+pub mod snapshot;
+pub mod variables;

@@ -1,0 +1,222 @@
+//! Packaging: the FMU zip (`towerwse build-fmu`).
+//!
+//! ```text
+//! TowerWSE.fmu
+//! ├── modelDescription.xml              (the build.rs template, filled from the calibration)
+//! ├── binaries/linux64/TowerWSE.so      (this crate's cdylib)
+//! ├── resources/calibration.json
+//! └── documentation/index.html
+//! ```
+
+use crate::calibration::{Calibration, ThrustMethod};
+use crate::fmi2::variables::{MODEL_DESCRIPTION_TEMPLATE, MODEL_IDENTIFIER, VARIABLES};
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+/// Why packaging failed.
+#[derive(Debug, thiserror::Error)]
+pub enum PackageError {
+    /// The shared library was not found.
+    #[error("the FMU's shared library was not found (looked for {looked}); build it with `cargo build --release` or pass --library")]
+    LibraryNotFound {
+        /// The paths tried.
+        looked: String,
+    },
+    /// A file could not be read or written.
+    #[error("{}: {message}", path.display())]
+    Io {
+        /// The file.
+        path: PathBuf,
+        /// What went wrong.
+        message: String,
+    },
+    /// The calibration is not usable.
+    #[error(transparent)]
+    Calibration(#[from] crate::calibration::CalibrationError),
+}
+
+/// Platform folder of the FMU's binary.
+pub const PLATFORM: &str = if cfg!(target_os = "windows") {
+    "win64"
+} else if cfg!(target_os = "macos") {
+    "darwin64"
+} else {
+    "linux64"
+};
+
+/// File name of the shared library as cargo writes it.
+pub const LIBRARY_FILE: &str = if cfg!(target_os = "windows") {
+    "towerwse.dll"
+} else if cfg!(target_os = "macos") {
+    "libtowerwse.dylib"
+} else {
+    "libtowerwse.so"
+};
+
+fn library_extension() -> &'static str {
+    Path::new(LIBRARY_FILE)
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("so")
+}
+
+/// The model description for a calibration: the template with the default step size
+/// (the model's sample time) and the parameters' start values from the calibration.
+pub fn model_description(cal: &Calibration) -> String {
+    let t = &cal.thrust_estimator;
+    let method = match t.method {
+        ThrustMethod::KfRls => 1.0,
+        ThrustMethod::Akf => 2.0,
+    };
+    let mut xml =
+        MODEL_DESCRIPTION_TEMPLATE.replace("@stepSize@", &fmt(cal.tower_model.sample_time_s));
+    for (name, value) in [
+        ("thrust_estimator", method),
+        ("forgetting_factor", t.forgetting_factor),
+        ("thrust_process_noise", t.thrust_process_noise_n2_per_s),
+        ("min_rotor_speed", cal.limits.min_rotor_speed_rad_s),
+    ] {
+        xml = xml.replace(&format!("@start:{name}@"), &fmt(value));
+    }
+    debug_assert!(!xml.contains('@'), "every placeholder is filled");
+    xml
+}
+
+/// Shortest round-trip decimal form of a float, as XML wants it.
+fn fmt(v: f64) -> String {
+    if v == v.trunc() && v.abs() < 1e15 {
+        format!("{}", v as i64)
+    } else {
+        format!("{v:e}")
+    }
+}
+
+/// Find the FMU's shared library: `$TOWERWSE_LIBRARY`, else next to the running
+/// executable (cargo puts `towerwse` and `libtowerwse.so` in the same folder), else
+/// one folder up (test executables live in `target/*/deps`).
+pub fn find_library() -> Result<PathBuf, PackageError> {
+    let mut looked = Vec::new();
+    if let Ok(p) = std::env::var("TOWERWSE_LIBRARY") {
+        let p = PathBuf::from(p);
+        if p.is_file() {
+            return Ok(p);
+        }
+        looked.push(p);
+    }
+    if let Ok(exe) = std::env::current_exe() {
+        for dir in exe.ancestors().skip(1).take(2) {
+            let p = dir.join(LIBRARY_FILE);
+            if p.is_file() {
+                return Ok(p);
+            }
+            looked.push(p);
+        }
+    }
+    Err(PackageError::LibraryNotFound {
+        looked: looked
+            .iter()
+            .map(|p| p.display().to_string())
+            .collect::<Vec<_>>()
+            .join(", "),
+    })
+}
+
+fn documentation(cal: &Calibration) -> String {
+    let mut rows = String::new();
+    for v in VARIABLES {
+        rows.push_str(&format!(
+            "<tr><td><code>{}</code></td><td>{}</td><td>{:?}</td><td>{:?}</td></tr>\n",
+            v.name, v.vr, v.kind, v.causality
+        ));
+    }
+    let modes: Vec<String> = cal
+        .tower_model
+        .modes()
+        .iter()
+        .map(|m| {
+            format!(
+                "{:.4} Hz ({:.2} % damping)",
+                m.frequency_hz,
+                100.0 * m.damping_ratio
+            )
+        })
+        .collect();
+    format!(
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>TowerWSE</title></head><body>\n\
+         <h1>TowerWSE: rotor-effective wind speed from tower deflection</h1>\n\
+         <p>Made by towerwse {ver}. Turbine <b>{turbine}</b> (rotor radius {r} m); tower model of order {n} \
+         at Ts = {ts} s, modes: {modes}; default thrust estimator <code>{method}</code>.</p>\n\
+         <p>Each communication step must be an integer multiple of Ts; the inputs are held over the step. \
+         <code>valid</code> is false below <code>min_rotor_speed</code> (wind held) and outside the inverter's \
+         domain (inputs clamped).</p>\n\
+         <table border=\"1\"><tr><th>variable</th><th>value reference</th><th>type</th><th>causality</th></tr>\n{rows}</table>\n\
+         <h2>Calibration provenance</h2><pre>{prov}</pre>\n</body></html>\n",
+        ver = env!("CARGO_PKG_VERSION"),
+        turbine = html_escape(&cal.turbine.name),
+        r = cal.turbine.rotor_radius_m,
+        n = cal.tower_model.order(),
+        ts = cal.tower_model.sample_time_s,
+        modes = modes.join(", "),
+        method = cal.thrust_estimator.method.name(),
+        prov = html_escape(&serde_json::to_string_pretty(&cal.provenance).unwrap_or_default()),
+    )
+}
+
+fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// Write the FMU for `cal` to `out`, with the shared library at `library`.
+pub fn build_fmu(cal: &Calibration, library: &Path, out: &Path) -> Result<(), PackageError> {
+    let mut check = cal.clone();
+    check.validate()?;
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |e: std::io::Error| PackageError::Io {
+            path: path.clone(),
+            message: e.to_string(),
+        }
+    };
+    let lib = std::fs::read(library).map_err(io(library))?;
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io(dir))?;
+    }
+    let file = std::fs::File::create(out).map_err(io(out))?;
+    let mut zip = zip::ZipWriter::new(file);
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .unix_permissions(0o644);
+    let entries: [(String, Vec<u8>); 4] = [
+        (
+            "modelDescription.xml".into(),
+            model_description(cal).into_bytes(),
+        ),
+        (
+            format!(
+                "binaries/{PLATFORM}/{MODEL_IDENTIFIER}.{}",
+                library_extension()
+            ),
+            lib,
+        ),
+        (
+            "resources/calibration.json".into(),
+            cal.to_json().into_bytes(),
+        ),
+        (
+            "documentation/index.html".into(),
+            documentation(cal).into_bytes(),
+        ),
+    ];
+    let zerr = |e: zip::result::ZipError| PackageError::Io {
+        path: out.to_path_buf(),
+        message: e.to_string(),
+    };
+    for (name, bytes) in entries {
+        zip.start_file(name, opts).map_err(zerr)?;
+        zip.write_all(&bytes).map_err(io(out))?;
+    }
+    zip.finish().map_err(zerr)?;
+    Ok(())
+}

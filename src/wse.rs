@@ -1,0 +1,208 @@
+//! The online estimator: thrust from deflection, then wind from thrust.
+//!
+//! Each sample: the thrust estimator ([`crate::estimator`]) turns the measured
+//! deflection into a thrust estimate T; the normalised thrust
+//! `r = T / (½ ρ π R⁴ ω²)` and the pitch β go through the inverter
+//! ([`crate::inverter`]) to the tip-speed ratio λ; the wind is `v = ω R / λ`.
+//!
+//! Validity: below the minimum rotor speed the wind and λ are *held* at their last
+//! values; outside the inverter's domain the inputs are *clamped* into it. Either way
+//! the `valid` flag is false. Nothing is extrapolated silently.
+
+use crate::calibration::{Calibration, ThrustMethod};
+use crate::estimator::{EstimatorError, EstimatorSettings, ThrustEstimate, ThrustEstimator};
+use crate::inverter::Inverter;
+use std::f64::consts::PI;
+
+/// Measurements for one sample.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Measurements {
+    /// Tower-top fore-aft deflection [m].
+    pub tower_top_deflection_m: f64,
+    /// Rotor speed ω [rad/s].
+    pub rotor_speed_rad_s: f64,
+    /// Collective blade pitch β [rad].
+    pub blade_pitch_rad: f64,
+    /// Air density ρ [kg/m³].
+    pub air_density_kg_m3: f64,
+}
+
+impl Default for Measurements {
+    fn default() -> Self {
+        Measurements {
+            tower_top_deflection_m: 0.0,
+            rotor_speed_rad_s: 0.0,
+            blade_pitch_rad: 0.0,
+            air_density_kg_m3: 1.225,
+        }
+    }
+}
+
+/// Estimates for one sample.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Estimates {
+    /// Estimated aerodynamic thrust [N].
+    pub thrust_n: f64,
+    /// Standard deviation of the thrust estimate [N].
+    pub thrust_std_n: f64,
+    /// Rotor-effective wind speed [m/s].
+    pub wind_speed_m_s: f64,
+    /// Tip-speed ratio λ [1].
+    pub tip_speed_ratio: f64,
+    /// Normalised thrust `T / (½ρπR⁴ω²)` = Ct/λ² [1] (0 below the minimum rotor speed).
+    pub normalised_thrust: f64,
+    /// True when the wind estimate is inside the inverter's domain and ω is high enough.
+    pub valid: bool,
+    /// Deflection innovation: measured minus predicted [m].
+    pub deflection_innovation_m: f64,
+    /// Predicted deflection before the measurement [m].
+    pub deflection_prediction_m: f64,
+}
+
+/// The complete online estimator.
+#[derive(Debug, Clone, PartialEq)]
+pub struct WindSpeedEstimator {
+    thrust: ThrustEstimator,
+    inverter: Inverter,
+    rotor_radius_m: f64,
+    min_rotor_speed_rad_s: f64,
+    initial: Estimates,
+    last: Estimates,
+}
+
+/// Settings that may override the calibration's (the FMU's tuning parameters).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Overrides {
+    /// Thrust estimator.
+    pub method: Option<ThrustMethod>,
+    /// RLS forgetting factor [1].
+    pub forgetting_factor: Option<f64>,
+    /// Thrust random-walk intensity [N²/s].
+    pub thrust_process_noise_n2_per_s: Option<f64>,
+    /// Minimum rotor speed [rad/s].
+    pub min_rotor_speed_rad_s: Option<f64>,
+}
+
+impl WindSpeedEstimator {
+    /// Build from a validated calibration and optional overrides.
+    pub fn new(cal: &Calibration, o: &Overrides) -> Result<Self, EstimatorError> {
+        let t = &cal.thrust_estimator;
+        let settings = EstimatorSettings {
+            method: o.method.unwrap_or(t.method),
+            forgetting_factor: o.forgetting_factor.unwrap_or(t.forgetting_factor),
+            thrust_process_noise_n2_per_s: o
+                .thrust_process_noise_n2_per_s
+                .unwrap_or(t.thrust_process_noise_n2_per_s),
+            initial_thrust_n: t.initial_thrust_n,
+            initial_thrust_std_n: t.initial_thrust_std_n,
+        };
+        let min_w = o
+            .min_rotor_speed_rad_s
+            .unwrap_or(cal.limits.min_rotor_speed_rad_s);
+        if !(min_w.is_finite() && min_w >= 0.0) {
+            return Err(EstimatorError::Setting {
+                name: "min_rotor_speed",
+                value: min_w,
+                why: "must be finite and >= 0 [rad/s]",
+            });
+        }
+        let initial = Estimates {
+            thrust_n: t.initial_thrust_n,
+            thrust_std_n: t.initial_thrust_std_n,
+            deflection_prediction_m: cal.tower_model.output_offset[0],
+            ..Estimates::default()
+        };
+        Ok(WindSpeedEstimator {
+            thrust: ThrustEstimator::new(&cal.tower_model, &settings)?,
+            inverter: cal.inverter.clone(),
+            rotor_radius_m: cal.turbine.rotor_radius_m,
+            min_rotor_speed_rad_s: min_w,
+            initial,
+            last: initial,
+        })
+    }
+
+    /// Advance one sample. Allocates nothing.
+    pub fn step(&mut self, m: &Measurements) -> Estimates {
+        let th: ThrustEstimate = self.thrust.step(&[m.tower_top_deflection_m]);
+        let w = m.rotor_speed_rad_s;
+        let r = self.rotor_radius_m;
+        let mut e = Estimates {
+            thrust_n: th.thrust_n,
+            thrust_std_n: th.thrust_std_n,
+            deflection_innovation_m: th.innovation,
+            deflection_prediction_m: th.predicted_output,
+            ..self.last
+        };
+        if w.is_finite() && w >= self.min_rotor_speed_rad_s && w > 0.0 {
+            let ratio = th.thrust_n / (0.5 * m.air_density_kg_m3 * PI * r.powi(4) * w * w);
+            let inv = self.inverter.invert(ratio, m.blade_pitch_rad);
+            e.normalised_thrust = ratio;
+            e.tip_speed_ratio = inv.tip_speed_ratio;
+            e.wind_speed_m_s = w * r / inv.tip_speed_ratio;
+            e.valid = inv.inside && e.wind_speed_m_s.is_finite();
+        } else {
+            // Held: keep the last wind speed and tip-speed ratio.
+            e.normalised_thrust = 0.0;
+            e.valid = false;
+        }
+        self.last = e;
+        e
+    }
+
+    /// The estimates of the last step (the initial values before the first).
+    pub fn last(&self) -> &Estimates {
+        &self.last
+    }
+
+    /// Return to the initial state.
+    pub fn reset(&mut self) {
+        self.thrust.reset();
+        self.last = self.initial;
+    }
+
+    /// The whole dynamic state as a flat vector.
+    pub fn state(&self) -> Vec<f64> {
+        let l = &self.last;
+        let mut v = self.thrust.state();
+        v.extend_from_slice(&[
+            l.thrust_n,
+            l.thrust_std_n,
+            l.wind_speed_m_s,
+            l.tip_speed_ratio,
+            l.normalised_thrust,
+            if l.valid { 1.0 } else { 0.0 },
+            l.deflection_innovation_m,
+            l.deflection_prediction_m,
+        ]);
+        v
+    }
+
+    /// Restore [`WindSpeedEstimator::state`]; `false` if the length is wrong.
+    pub fn set_state(&mut self, s: &[f64]) -> bool {
+        const TAIL: usize = 8;
+        if s.len() < TAIL {
+            return false;
+        }
+        let (head, tail) = s.split_at(s.len() - TAIL);
+        if !self.thrust.set_state(head) {
+            return false;
+        }
+        self.last = Estimates {
+            thrust_n: tail[0],
+            thrust_std_n: tail[1],
+            wind_speed_m_s: tail[2],
+            tip_speed_ratio: tail[3],
+            normalised_thrust: tail[4],
+            valid: tail[5] != 0.0,
+            deflection_innovation_m: tail[6],
+            deflection_prediction_m: tail[7],
+        };
+        true
+    }
+
+    /// Rotor radius R [m].
+    pub fn rotor_radius_m(&self) -> f64 {
+        self.rotor_radius_m
+    }
+}

@@ -1,0 +1,109 @@
+//! The online estimator on the synthetic single-mode tower: thrust tracks the truth,
+//! and with the exact inverter the wind does too.
+
+use towerwse::calibration::ThrustMethod;
+use towerwse::synthetic;
+use towerwse::wse::{Measurements, Overrides, WindSpeedEstimator};
+
+fn mean(x: &[f64]) -> f64 {
+    x.iter().sum::<f64>() / x.len() as f64
+}
+fn rmse(a: &[f64], b: &[f64]) -> f64 {
+    (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a.len() as f64).sqrt()
+}
+fn corr(a: &[f64], b: &[f64]) -> f64 {
+    let (ma, mb) = (mean(a), mean(b));
+    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
+    for (x, y) in a.iter().zip(b) {
+        sab += (x - ma) * (y - mb);
+        saa += (x - ma).powi(2);
+        sbb += (y - mb).powi(2);
+    }
+    sab / (saa * sbb).sqrt()
+}
+/// Lag [samples] maximising the correlation of est[k] with truth[k - lag].
+fn lag(est: &[f64], truth: &[f64], max: usize) -> usize {
+    (0..=max)
+        .max_by(|&a, &b| {
+            let ca = corr(&est[a..], &truth[..truth.len() - a]);
+            let cb = corr(&est[b..], &truth[..truth.len() - b]);
+            ca.total_cmp(&cb)
+        })
+        .unwrap()
+}
+
+struct Run {
+    thrust: Vec<f64>,
+    wind: Vec<f64>,
+    valid: Vec<bool>,
+}
+
+fn run(method: ThrustMethod, case: &synthetic::SyntheticCase) -> Run {
+    let cal = synthetic::calibration(method);
+    let mut est = WindSpeedEstimator::new(&cal, &Overrides::default()).unwrap();
+    let mut r = Run {
+        thrust: vec![],
+        wind: vec![],
+        valid: vec![],
+    };
+    for k in 0..case.thrust_n.len() {
+        let e = est.step(&Measurements {
+            tower_top_deflection_m: case.deflection_m[k],
+            rotor_speed_rad_s: case.rotor_speed_rad_s[k],
+            blade_pitch_rad: case.pitch_rad[k],
+            air_density_kg_m3: 1.225,
+        });
+        r.thrust.push(e.thrust_n);
+        r.wind.push(e.wind_speed_m_s);
+        r.valid.push(e.valid);
+    }
+    r
+}
+
+#[test]
+fn both_estimators_track_thrust_and_wind() {
+    let case = synthetic::case(120.0, 7);
+    let skip = (20.0 / case.dt_s) as usize;
+    let mut results = Vec::new();
+    for method in [ThrustMethod::KfRls, ThrustMethod::Akf] {
+        let r = run(method, &case);
+        let (t, tt) = (&r.thrust[skip..], &case.thrust_n[skip..]);
+        let (w, wt) = (&r.wind[skip..], &case.wind_m_s[skip..]);
+        let c = corr(t, tt);
+        let e = rmse(t, tt);
+        let l = lag(t, tt, 400) as f64 * case.dt_s;
+        let cw = corr(w, wt);
+        let ew = rmse(w, wt);
+        let lw = lag(w, wt, 400) as f64 * case.dt_s;
+        eprintln!(
+            "{}: thrust corr {c:.4} rmse {:.2} kN lag {l:.3} s | wind corr {cw:.4} rmse {ew:.3} m/s lag {lw:.3} s",
+            method.name(),
+            e / 1e3
+        );
+        results.push((
+            method,
+            c,
+            e,
+            l,
+            cw,
+            ew,
+            lw,
+            r.valid[skip..].iter().all(|&v| v),
+        ));
+    }
+    // Measured (release, seed 7): kf-rls thrust corr 0.905, RMSE 13.5 kN, lag 0.65 s,
+    // wind RMSE 0.39 m/s; akf thrust corr 0.951, RMSE 9.9 kN, lag 0.21 s, wind 0.29 m/s.
+    for &(method, c, _e, _l, cw, ew, _lw, valid) in &results {
+        let (c_min, ew_max) = match method {
+            ThrustMethod::KfRls => (0.88, 0.45),
+            ThrustMethod::Akf => (0.94, 0.33),
+        };
+        assert!(valid, "{} estimate flagged invalid", method.name());
+        assert!(c > c_min, "{} thrust correlation {c}", method.name());
+        assert!(cw > c_min, "{} wind correlation {cw}", method.name());
+        assert!(ew < ew_max, "{} wind rmse {ew}", method.name());
+    }
+    let (kf, akf) = (&results[0], &results[1]);
+    assert!(akf.2 < kf.2, "the augmented filter's thrust RMSE is lower");
+    assert!(akf.3 < kf.3, "the augmented filter lags less");
+}
