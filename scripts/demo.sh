@@ -1,0 +1,7 @@
+#!/usr/bin/env bash
+# The main job: set up, build, and run `towerwse demo` on the built-in default turbine.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+cargo build --release
+./target/release/towerwse demo "$@"
