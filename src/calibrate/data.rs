@@ -1,0 +1,84 @@
+//! Calibration data: the signals a calibration needs, read from OpenFAST-style records
+//! in SI units, with the start-up transient dropped and a validation tail split off.
+
+use crate::io::channels::{ChannelMap, Role};
+use crate::io::record::Record;
+use crate::io::IoError;
+use std::path::{Path, PathBuf};
+
+/// The signals of one record, in SI units, uniformly sampled.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Signals {
+    /// The file they came from.
+    pub path: PathBuf,
+    /// Sample time [s].
+    pub dt_s: f64,
+    /// Time of the first sample [s].
+    pub t0_s: f64,
+    /// True aerodynamic thrust [N].
+    pub thrust_n: Vec<f64>,
+    /// Tower-top fore-aft deflection [m].
+    pub deflection_m: Vec<f64>,
+    /// Rotor speed [rad/s].
+    pub rotor_speed_rad_s: Vec<f64>,
+    /// Blade pitch [rad].
+    pub pitch_rad: Vec<f64>,
+    /// Reference (rotor-averaged) wind [m/s].
+    pub wind_m_s: Vec<f64>,
+}
+
+impl Signals {
+    /// Read `path` and extract the calibration signals after `skip_start_s` [s].
+    pub fn read(path: &Path, map: &ChannelMap, skip_start_s: f64) -> Result<Signals, IoError> {
+        let rec = Record::read(path)?;
+        let t_end = rec.time_s.last().copied().unwrap_or(0.0);
+        let rec = rec.window(rec.time_s.first().copied().unwrap_or(0.0) + skip_start_s, t_end)?;
+        Self::from_record(&rec, map)
+    }
+
+    /// Extract the signals from a record in memory.
+    pub fn from_record(rec: &Record, map: &ChannelMap) -> Result<Signals, IoError> {
+        let dt = rec.dt()?;
+        Ok(Signals {
+            path: rec.path.clone(),
+            dt_s: dt,
+            t0_s: rec.time_s.first().copied().unwrap_or(0.0),
+            thrust_n: rec.signal(Role::Thrust, map)?,
+            deflection_m: rec.signal(Role::TowerTopDeflection, map)?,
+            rotor_speed_rad_s: rec.signal(Role::RotorSpeed, map)?,
+            pitch_rad: rec.signal(Role::BladePitch, map)?,
+            wind_m_s: rec.signal(Role::WindReference, map)?,
+        })
+    }
+
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.thrust_n.len()
+    }
+
+    /// True if there are no samples.
+    pub fn is_empty(&self) -> bool {
+        self.thrust_n.is_empty()
+    }
+
+    /// Samples `range` of every signal.
+    pub fn slice(&self, range: std::ops::Range<usize>) -> Signals {
+        Signals {
+            path: self.path.clone(),
+            dt_s: self.dt_s,
+            t0_s: self.t0_s + range.start as f64 * self.dt_s,
+            thrust_n: self.thrust_n[range.clone()].to_vec(),
+            deflection_m: self.deflection_m[range.clone()].to_vec(),
+            rotor_speed_rad_s: self.rotor_speed_rad_s[range.clone()].to_vec(),
+            pitch_rad: self.pitch_rad[range.clone()].to_vec(),
+            wind_m_s: self.wind_m_s[range].to_vec(),
+        }
+    }
+
+    /// Split off the last `fraction` of the samples: `(head, tail)`.
+    pub fn split_tail(&self, fraction: f64) -> (Signals, Signals) {
+        let n = self.len();
+        let cut = ((1.0 - fraction.clamp(0.0, 1.0)) * n as f64).round() as usize;
+        (self.slice(0..cut), self.slice(cut..n))
+    }
+}

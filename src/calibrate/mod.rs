@@ -1,0 +1,489 @@
+//! The offline half: from simulation records of a turbine to the calibration file the
+//! FMU reads.
+//!
+//! 1. read the records ([`data`]), drop the start-up transient, hold out the tail of
+//!    each record for validation;
+//! 2. identify the tower model from thrust to deflection ([`crate::sysid`]);
+//! 3. compute the rotor's Ct(λ, β) by BEM ([`crate::aero`]);
+//! 4. train the inverter ([`crate::inverter::train`]) on the BEM table, on the records
+//!    (true thrust, rotor speed, pitch and rotor-averaged wind), or both;
+//! 5. tune the thrust estimator's process noise (and forgetting factor) on the
+//!    identification part;
+//! 6. run the complete estimator on the validation part and report its errors.
+
+pub mod data;
+pub mod metrics;
+
+pub use data::Signals;
+pub use metrics::Metrics;
+
+use crate::aero::turbine::Turbine;
+use crate::aero::RotorTable;
+use crate::calibration::{
+    Calibration, Limits, ThrustEstimatorSettings, ThrustMethod, TurbineInfo, SCHEMA_VERSION,
+};
+use crate::inverter::train::{self as tr, Dataset, DatasetOptions, Records, TrainOptions};
+use crate::inverter::{Domain, Inverter, TableInverter};
+use crate::model::TowerModel;
+use crate::sysid::{self, IdData, Identification, N4sidOptions};
+use crate::wse::{Measurements, Overrides, WindSpeedEstimator};
+use serde::{Deserialize, Serialize};
+
+/// Why a calibration failed.
+#[derive(Debug, thiserror::Error)]
+pub enum CalibrateError {
+    /// Reading a record.
+    #[error(transparent)]
+    Io(#[from] crate::io::IoError),
+    /// Identification.
+    #[error("identification: {0}")]
+    SysId(#[from] crate::sysid::SysIdError),
+    /// BEM or turbine data.
+    #[error("rotor aerodynamics: {0}")]
+    Aero(#[from] crate::aero::error::AeroError),
+    /// Inverter training.
+    #[error("inverter training: {0}")]
+    Train(#[from] crate::inverter::train::TrainError),
+    /// Building the estimator.
+    #[error("estimator: {0}")]
+    Estimator(#[from] crate::estimator::EstimatorError),
+    /// The calibration failed validation.
+    #[error("calibration: {0}")]
+    Calibration(#[from] crate::calibration::CalibrationError),
+    /// Computing error figures.
+    #[error("metrics: {0}")]
+    Signal(#[from] crate::signal::SignalError),
+    /// Inconsistent inputs.
+    #[error("{0}")]
+    Invalid(String),
+}
+
+/// What the inverter is trained on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum InverterData {
+    /// The static BEM Ct table only.
+    Table,
+    /// The simulation records only (true thrust, ω, β, rotor-averaged wind).
+    Records,
+    /// Both: the table for coverage, the records where the turbine operates.
+    Both,
+}
+
+/// Settings of a calibration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CalibrateOptions {
+    /// Start-up transient dropped from every record [s].
+    pub skip_start_s: f64,
+    /// Tail fraction of every record held out for validation [1].
+    pub validation_fraction: f64,
+    /// Identification settings (order, horizon, decimation).
+    pub sysid: N4sidOptions,
+    /// Default thrust estimator of the calibration.
+    pub method: ThrustMethod,
+    /// Thrust process noise [N²/s]; `None` tunes it on the identification data.
+    pub thrust_process_noise_n2_per_s: Option<f64>,
+    /// RLS forgetting factor [1]; `None` tunes it (kf-rls).
+    pub forgetting_factor: Option<f64>,
+    /// What the inverter learns from.
+    pub inverter_data: InverterData,
+    /// Hidden neurons of the inverter network.
+    pub hidden: usize,
+    /// Seed of the training.
+    pub seed: u64,
+    /// Below this rotor speed the wind estimate is held [rad/s]; `None`: 60 % of the
+    /// turbine's minimum rotor speed.
+    pub min_rotor_speed_rad_s: Option<f64>,
+}
+
+impl Default for CalibrateOptions {
+    fn default() -> Self {
+        CalibrateOptions {
+            skip_start_s: 60.0,
+            validation_fraction: 0.25,
+            sysid: N4sidOptions { validation_fraction: 0.0, ..N4sidOptions::default() },
+            method: ThrustMethod::Akf,
+            thrust_process_noise_n2_per_s: None,
+            forgetting_factor: None,
+            inverter_data: InverterData::Both,
+            hidden: 10,
+            seed: 1,
+            min_rotor_speed_rad_s: None,
+        }
+    }
+}
+
+/// Errors of the complete estimator on one record.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct Evaluation {
+    /// The record.
+    pub record: String,
+    /// Thrust estimate against the true thrust [N].
+    pub thrust: Metrics,
+    /// Wind estimate against the reference (rotor-averaged) wind [m/s].
+    pub wind: Metrics,
+    /// Fraction of samples flagged valid [1].
+    pub valid_fraction: f64,
+}
+
+/// The complete estimator's output over a record.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct EstimateSeries {
+    /// Thrust [N].
+    pub thrust_n: Vec<f64>,
+    /// Wind [m/s].
+    pub wind_m_s: Vec<f64>,
+    /// Validity.
+    pub valid: Vec<bool>,
+}
+
+/// Run the online estimator over `s` (same sample time as the model).
+pub fn run_estimator(
+    cal: &Calibration,
+    overrides: &Overrides,
+    s: &Signals,
+    air_density_kg_m3: f64,
+) -> Result<EstimateSeries, CalibrateError> {
+    let mut est = WindSpeedEstimator::new(cal, overrides)?;
+    let mut out = EstimateSeries::default();
+    for k in 0..s.len() {
+        let e = est.step(&Measurements {
+            tower_top_deflection_m: s.deflection_m[k],
+            rotor_speed_rad_s: s.rotor_speed_rad_s[k],
+            blade_pitch_rad: s.pitch_rad[k],
+            air_density_kg_m3,
+        });
+        out.thrust_n.push(e.thrust_n);
+        out.wind_m_s.push(e.wind_speed_m_s);
+        out.valid.push(e.valid);
+    }
+    Ok(out)
+}
+
+/// Settling time dropped before errors are computed [s].
+pub const SETTLE_S: f64 = 10.0;
+
+/// Run the estimator over `s` and compare it with the record's truths (after
+/// [`SETTLE_S`]).
+pub fn evaluate(
+    cal: &Calibration,
+    overrides: &Overrides,
+    s: &Signals,
+    air_density_kg_m3: f64,
+) -> Result<Evaluation, CalibrateError> {
+    let e = run_estimator(cal, overrides, s, air_density_kg_m3)?;
+    let k0 = ((SETTLE_S / s.dt_s) as usize).min(s.len() / 2);
+    Ok(Evaluation {
+        record: s.path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
+        thrust: Metrics::of(&e.thrust_n[k0..], &s.thrust_n[k0..], s.dt_s)?,
+        wind: Metrics::of(&e.wind_m_s[k0..], &s.wind_m_s[k0..], s.dt_s)?,
+        valid_fraction: e.valid[k0..].iter().filter(|&&v| v).count() as f64 / (s.len() - k0) as f64,
+    })
+}
+
+/// One row of the inverter comparison (the paper's Table 4), on true thrust.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct InverterRow {
+    /// Inverter name.
+    pub name: String,
+    /// Mean square wind error [m²/s²].
+    pub mse_m2_s2: f64,
+    /// Mean absolute wind error [m/s].
+    pub mae_m_s: f64,
+    /// Mean wind error [m/s].
+    pub bias_m_s: f64,
+}
+
+/// Everything a calibration produced.
+#[derive(Debug, Clone)]
+pub struct Outcome {
+    /// The calibration file's content.
+    pub calibration: Calibration,
+    /// Identification result and report.
+    pub identification: Identification,
+    /// The BEM rotor table.
+    pub rotor_table: RotorTable,
+    /// Inverter training report.
+    pub training: tr::TrainReport,
+    /// The complete estimator on each validation part.
+    pub validation: Vec<Evaluation>,
+    /// Inverters fed the true thrust on the validation parts.
+    pub inverters: Vec<InverterRow>,
+    /// The tuning search: (setting, thrust RMSE on the identification part [N]).
+    pub tuning: Vec<(String, f64)>,
+    /// The validation signals (for plots).
+    pub validation_signals: Vec<Signals>,
+    /// The RBF network trained on the same data as the MLP (for comparisons).
+    pub rbf: tr::RbfNetwork,
+    /// The exact inverter of the BEM table.
+    pub exact: TableInverter,
+}
+
+/// The BEM table grid: λ 1..18 by 0.25, β from fine pitch to 30° by 0.5°.
+pub fn rotor_table(turbine: &Turbine) -> Result<RotorTable, CalibrateError> {
+    let tsr: Vec<f64> = (0..=68).map(|i| 1.0 + 0.25 * i as f64).collect();
+    let p0 = turbine.operation.fine_pitch_rad.to_degrees().floor();
+    let pitch: Vec<f64> = (0..=((30.0 - p0) / 0.5) as usize)
+        .map(|i| (p0 + 0.5 * i as f64).to_radians())
+        .collect();
+    Ok(crate::aero::rotor::rotor_table(turbine, &tsr, &pitch)?)
+}
+
+fn records_of(parts: &[Signals], rho: f64, r: f64) -> Records {
+    let cat = |f: &dyn Fn(&Signals) -> &Vec<f64>| parts.iter().flat_map(|s| f(s).iter().copied()).collect();
+    Records {
+        thrust_n: cat(&|s| &s.thrust_n),
+        rotor_speed_rad_s: cat(&|s| &s.rotor_speed_rad_s),
+        pitch_rad: cat(&|s| &s.pitch_rad),
+        wind_m_s: cat(&|s| &s.wind_m_s),
+        air_density_kg_m3: rho,
+        rotor_radius_m: r,
+    }
+}
+
+/// Widen a domain to cover another (per pitch, on the first domain's grid).
+fn union(a: &Domain, b: &Domain) -> Domain {
+    let mut d = a.clone();
+    for (i, &p) in a.pitch_rad.iter().enumerate() {
+        if p >= b.pitch_rad[0] && p <= b.pitch_rad[b.pitch_rad.len() - 1] {
+            let (lo, hi) = b.bounds_at(p);
+            d.ratio_min[i] = d.ratio_min[i].min(lo);
+            d.ratio_max[i] = d.ratio_max[i].max(hi);
+        }
+    }
+    d
+}
+
+/// Calibrate `turbine` from the signals `records` (already read).
+pub fn calibrate(
+    turbine: &Turbine,
+    records: &[Signals],
+    opts: &CalibrateOptions,
+    progress: &dyn Fn(&str),
+) -> Result<Outcome, CalibrateError> {
+    let first = records.first().ok_or_else(|| CalibrateError::Invalid("no data records given".into()))?;
+    let dt = first.dt_s;
+    if let Some(s) = records.iter().find(|s| (s.dt_s - dt).abs() > 1e-9 * dt) {
+        return Err(CalibrateError::Invalid(format!(
+            "{} has sample time {} s but {} has {} s: records must share one sample time",
+            s.path.display(),
+            s.dt_s,
+            first.path.display(),
+            dt
+        )));
+    }
+    let rho = turbine.environment.air_density_kg_m3;
+    let radius = turbine.rotor.rotor_radius_m;
+    let (id_parts, val_parts): (Vec<Signals>, Vec<Signals>) =
+        records.iter().map(|s| s.split_tail(opts.validation_fraction)).unzip();
+
+    // 1. Tower model.
+    progress("identifying the tower model (N4SID)");
+    let to_id = |parts: &[Signals]| IdData {
+        u: parts.iter().map(|s| s.thrust_n.clone()).collect(),
+        y: parts.iter().map(|s| vec![s.deflection_m.clone()]).collect(),
+        ts: dt,
+        output_channels: vec!["TTDspFA".into()],
+    };
+    let identification = sysid::identify_with_validation(&to_id(&id_parts), &to_id(&val_parts), &opts.sysid)?;
+    let model: TowerModel = identification.model.clone();
+
+    // 2. Rotor table.
+    progress("computing the BEM rotor table");
+    let rotor_table = rotor_table(turbine)?;
+
+    // 3. Inverter.
+    progress("training the inverter (Levenberg-Marquardt)");
+    let ds_opts = DatasetOptions {
+        tsr_min: 1.5,
+        tsr_max: 17.0,
+        pitch_min_rad: Some(rotor_table.pitch_rad[0]),
+        pitch_max_rad: Some(rotor_table.pitch_rad[rotor_table.pitch_rad.len() - 1]),
+        ct_min: Some(0.0),
+        ..DatasetOptions::default()
+    };
+    let (table_ds, table_domain) = tr::dataset_from_table(&rotor_table, &ds_opts)?;
+    let rec = records_of(&id_parts, rho, radius);
+    let filter = tr::RecordFilter {
+        min_rotor_speed_rad_s: 0.5 * turbine.operation.min_rotor_speed_rad_s,
+        min_wind_m_s: 1.0,
+        tsr_min: ds_opts.tsr_min,
+        tsr_max: ds_opts.tsr_max,
+        domain: None,
+    };
+    let (ds, domain): (Dataset, Domain) = match opts.inverter_data {
+        InverterData::Table => (table_ds, table_domain),
+        InverterData::Records => {
+            let (d, _) = tr::dataset_from_records(&rec, &filter)?;
+            let dom = tr::domain_of_samples(&d, 0.5f64.to_radians())?;
+            (d, dom)
+        }
+        InverterData::Both => {
+            let (d, _) = tr::dataset_from_records(&rec, &filter)?;
+            let dom = tr::domain_of_samples(&d, 0.5f64.to_radians())?;
+            // The records carry the dynamic rotor's behaviour; weigh them as much as the
+            // whole table.
+            let w = table_ds.len() as f64 / d.len().max(1) as f64;
+            (Dataset::combine(&[(&table_ds, 1.0), (&d, w.max(1.0))])?, union(&table_domain, &dom))
+        }
+    };
+    let train_opts = TrainOptions { hidden: opts.hidden, seed: opts.seed, ..TrainOptions::default() };
+    let (network, training) = tr::train_mlp(&ds, &train_opts)?;
+    let inverter = Inverter::Mlp { network, domain };
+
+    // 4. Estimator settings, tuned on the identification part.
+    progress("tuning the thrust estimator");
+    let min_w = opts
+        .min_rotor_speed_rad_s
+        .unwrap_or(0.6 * turbine.operation.min_rotor_speed_rad_s);
+    let mean_t = signal_mean(&id_parts.iter().flat_map(|s| s.thrust_n.iter().copied()).collect::<Vec<_>>());
+    let mut cal = Calibration {
+        schema_version: SCHEMA_VERSION,
+        turbine: TurbineInfo { name: turbine.name.clone(), rotor_radius_m: radius },
+        tower_model: model,
+        thrust_estimator: ThrustEstimatorSettings {
+            method: opts.method,
+            forgetting_factor: opts.forgetting_factor.unwrap_or(0.97),
+            thrust_process_noise_n2_per_s: opts.thrust_process_noise_n2_per_s.unwrap_or(1e9),
+            initial_thrust_n: mean_t,
+            initial_thrust_std_n: mean_t.abs().max(1.0),
+        },
+        inverter,
+        limits: Limits { min_rotor_speed_rad_s: min_w },
+        provenance: serde_json::Value::Null,
+    };
+    cal.validate()?;
+    let tuning = tune(&mut cal, &id_parts, opts, rho)?;
+
+    // 5. Validation.
+    progress("validating on the held-out data");
+    let mut validation = Vec::new();
+    for s in &val_parts {
+        validation.push(evaluate(&cal, &Overrides::default(), s, rho)?);
+    }
+    let exact = TableInverter::from_rotor_table(&rotor_table).map_err(CalibrateError::Invalid)?;
+    let (rbf, _) = tr::train_rbf(&ds, &tr::RbfOptions { seed: opts.seed, ..tr::RbfOptions::default() })?;
+    let inverters = compare_inverters(&cal, &exact, &rbf, &records_of(&val_parts, rho, radius))?;
+    cal.provenance = serde_json::json!({
+        "tool": concat!("towerwse ", env!("CARGO_PKG_VERSION")),
+        "turbine": turbine.name,
+        "data": records.iter().map(|s| s.path.display().to_string()).collect::<Vec<_>>(),
+        "skip_start_s": opts.skip_start_s,
+        "validation_fraction": opts.validation_fraction,
+        "sysid": serde_json::to_value(&opts.sysid).unwrap_or_default(),
+        "inverter_data": opts.inverter_data,
+        "hidden_neurons": opts.hidden,
+        "seed": opts.seed,
+        "identified_modes": identification.report.modes,
+        "validation": validation,
+    });
+    Ok(Outcome {
+        calibration: cal,
+        identification,
+        rotor_table,
+        training,
+        validation,
+        inverters,
+        tuning,
+        validation_signals: val_parts,
+        rbf,
+        exact,
+    })
+}
+
+fn signal_mean(x: &[f64]) -> f64 {
+    if x.is_empty() {
+        0.0
+    } else {
+        x.iter().sum::<f64>() / x.len() as f64
+    }
+}
+
+/// Choose the process noise (and forgetting factor) that minimise the thrust RMSE on the
+/// identification part. The grid is centred on the empirical random-walk intensity of
+/// the thrust, `var(ΔT) / Ts`.
+fn tune(
+    cal: &mut Calibration,
+    parts: &[Signals],
+    opts: &CalibrateOptions,
+    rho: f64,
+) -> Result<Vec<(String, f64)>, CalibrateError> {
+    let dt = cal.tower_model.sample_time_s;
+    let diffs: Vec<f64> = parts.iter().flat_map(|s| s.thrust_n.windows(2).map(|w| w[1] - w[0])).collect();
+    let m = signal_mean(&diffs);
+    let q0 = (diffs.iter().map(|d| (d - m).powi(2)).sum::<f64>() / diffs.len().max(1) as f64 / dt).max(1.0);
+    let qs: Vec<f64> = match opts.thrust_process_noise_n2_per_s {
+        Some(q) => vec![q],
+        None => [1e-3, 1e-2, 3e-2, 1e-1, 3e-1, 1.0, 3.0, 10.0].iter().map(|f| f * q0).collect(),
+    };
+    let gammas: Vec<f64> = match (opts.method, opts.forgetting_factor) {
+        (_, Some(g)) => vec![g],
+        (ThrustMethod::Akf, None) => vec![cal.thrust_estimator.forgetting_factor],
+        (ThrustMethod::KfRls, None) => vec![0.9, 0.95, 0.97, 0.99],
+    };
+    let mut log = Vec::new();
+    let mut best = (f64::INFINITY, qs[0], gammas[0]);
+    for &q in &qs {
+        for &g in &gammas {
+            let o = Overrides {
+                thrust_process_noise_n2_per_s: Some(q),
+                forgetting_factor: Some(g),
+                ..Overrides::default()
+            };
+            let mut se = 0.0;
+            let mut n = 0usize;
+            let mut ok = true;
+            for s in parts {
+                match run_estimator(cal, &o, s, rho) {
+                    Ok(e) => {
+                        let k0 = ((SETTLE_S / dt) as usize).min(s.len() / 2);
+                        for k in k0..s.len() {
+                            se += (e.thrust_n[k] - s.thrust_n[k]).powi(2);
+                            n += 1;
+                        }
+                    }
+                    Err(_) => ok = false,
+                }
+            }
+            let rmse = if ok && n > 0 { (se / n as f64).sqrt() } else { f64::INFINITY };
+            log.push((format!("q = {q:.3e} N²/s, γ = {g}"), rmse));
+            if rmse < best.0 {
+                best = (rmse, q, g);
+            }
+        }
+    }
+    if !best.0.is_finite() {
+        return Err(CalibrateError::Invalid("no estimator setting in the tuning grid worked".into()));
+    }
+    cal.thrust_estimator.thrust_process_noise_n2_per_s = best.1;
+    cal.thrust_estimator.forgetting_factor = best.2;
+    Ok(log)
+}
+
+/// Feed true thrust, rotor speed and pitch to the calibration's MLP, the RBF network
+/// and the exact BEM table inverter, and compare their wind with `rec.wind_m_s` (the
+/// paper's Table 4).
+pub fn compare_inverters(
+    cal: &Calibration,
+    exact: &TableInverter,
+    rbf: &tr::RbfNetwork,
+    rec: &Records,
+) -> Result<Vec<InverterRow>, CalibrateError> {
+    let filter = tr::RecordFilter {
+        min_rotor_speed_rad_s: cal.limits.min_rotor_speed_rad_s,
+        ..tr::RecordFilter::default()
+    };
+    let models: Vec<(&str, &dyn tr::TsrModel)> =
+        vec![("MLP", &cal.inverter), ("RBF", rbf), ("BEM table (exact)", exact)];
+    let cmp = tr::compare(rec, &filter, &models)?;
+    Ok(cmp
+        .rows
+        .into_iter()
+        .map(|r| InverterRow { name: r.name, mse_m2_s2: r.mse_m2_s2, mae_m_s: r.mae_m_s, bias_m_s: r.bias_m_s })
+        .collect())
+}
+
+/// Records for [`compare_inverters`] from signals, with `wind` as the truth.
+pub fn records_for(parts: &[Signals], rho: f64, radius: f64) -> Records {
+    records_of(parts, rho, radius)
+}

@@ -1,0 +1,220 @@
+//! `towerwse calibrate`, `towerwse identify` and `towerwse rotor-table`.
+
+use crate::aero::turbine::Turbine;
+use crate::calibrate::{self, CalibrateOptions, InverterData, Outcome, Signals};
+use crate::calibration::ThrustMethod;
+use crate::io::channels::ChannelMap;
+use crate::sysid::{self, IdData, N4sidOptions};
+use std::path::{Path, PathBuf};
+
+/// Options shared by the commands that read records.
+#[derive(Debug, clap::Args)]
+pub struct DataArgs {
+    /// Simulation record (OpenFAST .out/.outb, or CSV with `Name [unit]` headers); repeat for several.
+    #[arg(long = "data", required = true)]
+    data: Vec<PathBuf>,
+    /// Map a signal role to a channel name, e.g. `thrust=MyThrust` (repeatable).
+    #[arg(long = "channel", value_name = "ROLE=NAME")]
+    channel: Vec<String>,
+    /// Start-up transient dropped from every record [s].
+    #[arg(long, default_value_t = 60.0)]
+    skip_start: f64,
+    /// Model order (automatic from the singular values when absent).
+    #[arg(long)]
+    order: Option<usize>,
+    /// Block rows (horizon) of the subspace identification.
+    #[arg(long, default_value_t = 40)]
+    horizon: usize,
+    /// Decimation factor before identification.
+    #[arg(long, default_value_t = 1)]
+    decimation: usize,
+    /// Tail fraction of each record held out for validation.
+    #[arg(long, default_value_t = 0.25)]
+    validation_fraction: f64,
+}
+
+impl DataArgs {
+    fn read(&self) -> Result<Vec<Signals>, super::CliError> {
+        let map = ChannelMap::with_overrides(&self.channel)?;
+        let mut out = Vec::new();
+        for p in &self.data {
+            out.push(Signals::read(p, &map, self.skip_start)?);
+        }
+        Ok(out)
+    }
+
+    fn sysid(&self) -> N4sidOptions {
+        N4sidOptions {
+            horizon: self.horizon,
+            order: self.order,
+            decimation: self.decimation,
+            validation_fraction: 0.0,
+            ..N4sidOptions::default()
+        }
+    }
+}
+
+/// Arguments of `calibrate`.
+#[derive(Debug, clap::Args)]
+pub struct CalibrateArgs {
+    /// Built-in turbine name (`windpact-1.5mw`, `nrel-5mw`) or a turbine file.
+    #[arg(long, default_value = "windpact-1.5mw")]
+    turbine: String,
+    #[command(flatten)]
+    data: DataArgs,
+    /// Output calibration file.
+    #[arg(long, default_value = "calibration.json")]
+    out: PathBuf,
+    /// Folder for the report and figures (default: `<out>-report` beside the output).
+    #[arg(long)]
+    report_dir: Option<PathBuf>,
+    /// Default thrust estimator.
+    #[arg(long, default_value = "akf", value_parser = ["akf", "kf-rls"])]
+    thrust_estimator: String,
+    /// Thrust process noise [N²/s] (tuned on the data when absent).
+    #[arg(long)]
+    thrust_process_noise: Option<f64>,
+    /// RLS forgetting factor (tuned on the data when absent; kf-rls).
+    #[arg(long)]
+    forgetting_factor: Option<f64>,
+    /// What the inverter is trained on.
+    #[arg(long, value_enum, default_value = "both")]
+    inverter_data: InverterData,
+    /// Hidden neurons of the inverter.
+    #[arg(long, default_value_t = 10)]
+    hidden: usize,
+    /// Training seed.
+    #[arg(long, default_value_t = 1)]
+    seed: u64,
+}
+
+/// Print a progress line.
+pub fn step(msg: &str) {
+    eprintln!("  - {msg}");
+}
+
+/// Run `calibrate`.
+pub fn run_calibrate(a: CalibrateArgs) -> Result<(), super::CliError> {
+    let turbine = Turbine::load(&a.turbine)?;
+    let records = a.data.read()?;
+    let opts = CalibrateOptions {
+        skip_start_s: a.data.skip_start,
+        validation_fraction: a.data.validation_fraction,
+        sysid: a.data.sysid(),
+        method: a.thrust_estimator.parse::<ThrustMethod>()?,
+        thrust_process_noise_n2_per_s: a.thrust_process_noise,
+        forgetting_factor: a.forgetting_factor,
+        inverter_data: a.inverter_data,
+        hidden: a.hidden,
+        seed: a.seed,
+        min_rotor_speed_rad_s: None,
+    };
+    let outcome = calibrate::calibrate(&turbine, &records, &opts, &step)?;
+    outcome.calibration.save(&a.out)?;
+    let dir = a.report_dir.unwrap_or_else(|| default_report_dir(&a.out));
+    crate::calibrate::report::write(&outcome, &dir)?;
+    print_summary(&outcome);
+    println!("wrote {} and the report in {}", a.out.display(), dir.display());
+    Ok(())
+}
+
+fn default_report_dir(out: &Path) -> PathBuf {
+    let stem = out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "calibration".into());
+    out.with_file_name(format!("{stem}-report"))
+}
+
+/// Print what a calibration found.
+pub fn print_summary(o: &Outcome) {
+    println!("{}", o.identification.report);
+    let t = &o.calibration.thrust_estimator;
+    println!(
+        "thrust estimator {} (q = {:.3e} N²/s, γ = {})",
+        t.method.name(),
+        t.thrust_process_noise_n2_per_s,
+        t.forgetting_factor
+    );
+    if let crate::inverter::Inverter::Mlp { network, .. } = &o.calibration.inverter {
+        println!("inverter: MLP with {} hidden tanh neurons; {}", network.width(), o.training);
+    }
+    println!("validation (held-out tail of each record):");
+    for v in &o.validation {
+        println!("  {}:", v.record);
+        println!("    thrust [kN]: {}", v.thrust.scaled(1e-3));
+        println!("    wind [m/s]:  {}", v.wind);
+        println!("    valid {:.1} % of samples", 100.0 * v.valid_fraction);
+    }
+    println!("inverters fed the true thrust (validation parts):");
+    for r in &o.inverters {
+        println!("  {:<20} MSE {:.4} m²/s², MAE {:.3} m/s, bias {:+.3} m/s", r.name, r.mse_m2_s2, r.mae_m_s, r.bias_m_s);
+    }
+}
+
+/// Arguments of `identify`.
+#[derive(Debug, clap::Args)]
+pub struct IdentifyArgs {
+    #[command(flatten)]
+    data: DataArgs,
+    /// Output tower model (JSON, the calibration's `tower_model` section).
+    #[arg(long, default_value = "tower-model.json")]
+    out: PathBuf,
+}
+
+/// Run `identify`.
+pub fn run_identify(a: IdentifyArgs) -> Result<(), super::CliError> {
+    let records = a.data.read()?;
+    let (id, val): (Vec<Signals>, Vec<Signals>) =
+        records.iter().map(|s| s.split_tail(a.data.validation_fraction)).unzip();
+    let to_id = |parts: &[Signals]| IdData {
+        u: parts.iter().map(|s| s.thrust_n.clone()).collect(),
+        y: parts.iter().map(|s| vec![s.deflection_m.clone()]).collect(),
+        ts: parts[0].dt_s,
+        output_channels: vec!["TTDspFA".into()],
+    };
+    step("identifying the tower model (N4SID)");
+    let ident = sysid::identify_with_validation(&to_id(&id), &to_id(&val), &a.data.sysid())?;
+    std::fs::write(&a.out, serde_json::to_string_pretty(&ident.model)?)?;
+    let report = a.out.with_extension("report.txt");
+    std::fs::write(&report, ident.report.to_string())?;
+    println!("{}", ident.report);
+    println!("wrote {} and {}", a.out.display(), report.display());
+    Ok(())
+}
+
+/// Arguments of `rotor-table`.
+#[derive(Debug, clap::Args)]
+pub struct RotorTableArgs {
+    /// Built-in turbine name or a turbine file.
+    #[arg(long, default_value = "windpact-1.5mw")]
+    turbine: String,
+    /// Output: `.csv` for CSV, anything else ROSCO's `Cp_Ct_Cq` text format.
+    #[arg(long, default_value = "Cp_Ct_Cq.txt")]
+    out: PathBuf,
+}
+
+/// Run `rotor-table`.
+pub fn run_rotor_table(a: RotorTableArgs) -> Result<(), super::CliError> {
+    let turbine = Turbine::load(&a.turbine)?;
+    step("computing the BEM rotor table");
+    let table = calibrate::rotor_table(&turbine)?;
+    if a.out.extension().is_some_and(|e| e == "csv") {
+        crate::aero::rosco_format::write_csv(&table, &a.out)?;
+    } else {
+        crate::aero::rosco_format::write_rosco(&table, &turbine.name, 10.0, &a.out)?;
+    }
+    let (i, cp) = table
+        .cp
+        .iter()
+        .copied()
+        .enumerate()
+        .max_by(|a, b| a.1.total_cmp(&b.1))
+        .unwrap_or((0, f64::NAN));
+    let (ip, it) = (i / table.tsr.len(), i % table.tsr.len());
+    println!(
+        "{}: peak Cp {cp:.4} at λ = {} and β = {:.1}°; wrote {}",
+        turbine.name,
+        table.tsr[it],
+        table.pitch_rad[ip].to_degrees(),
+        a.out.display()
+    );
+    Ok(())
+}

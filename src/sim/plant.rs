@@ -1,0 +1,210 @@
+//! The reduced aeroelastic plant: rigid rotor and drivetrain, the tower's first
+//! fore-aft mode, and blade-element-momentum aerodynamics on the rotating blades.
+//!
+//! States: rotor azimuth ψ, rotor speed Ω, tower-top fore-aft displacement q and
+//! velocity q̇, blade pitch β (first-order actuator), plus the controller's.
+//!
+//! ```text
+//! J Ω̇       = Q_aero − N Q_gen / η_gb                J = J_rotor + N² J_gen
+//! M q̈ + C q̇ + K q = T_aero                          (first FA mode, tower-top mass included)
+//! β̇          = (β_cmd − β) / τ
+//! ```
+//!
+//! Aerodynamics: every blade element of every blade samples the wind where it is, at
+//! azimuth `ψ_b = ψ + 2π b / B` (0 = blade up, turning clockwise looking downwind, so
+//! `y = −r cos γ sin ψ_b`, `z = z_hub + r cos γ cos ψ_b`), and is solved by
+//! [`crate::aero::bem::element`] with the relative inflow
+//!
+//! ```text
+//! Vx = (u cos δ − q̇) cos γ                      (tower-top velocity: aerodynamic damping)
+//! Vy = Ω r cos γ + v cos ψ_b + w sin ψ_b
+//! ```
+//!
+//! (δ shaft tilt, γ precone). Thrust `T = Σ N' cos γ Δs` and torque
+//! `Q = Σ T' r cos γ Δs`. The BEM is quasi-steady (no dynamic inflow, no unsteady
+//! airfoil aerodynamics). The rotor-averaged wind (`RtVAvgxh`) is, as AeroDyn's, the
+//! mean of the undisturbed axial wind over all blade nodes.
+//!
+//! Time stepping: loads and controller at each step, then the states advance by
+//! semi-implicit Euler (velocities first), which is stable for the tower mode at the
+//! usual 80 Hz.
+
+use crate::aero::bem::{element, BemOptions, BladeElement, RotorGeometry};
+use crate::aero::polar::Polar;
+use crate::aero::rotor::{blade_elements, rotor_geometry};
+use crate::aero::tower_modes::TowerMode;
+use crate::aero::turbine::Turbine;
+use crate::wind::source::WindSource;
+use std::f64::consts::PI;
+
+use super::controller::{Controller, PITCH_ACTUATOR_TIME_CONSTANT_S};
+
+/// Plant parameters derived once from the turbine file.
+#[derive(Debug, Clone)]
+pub struct Plant {
+    /// The turbine.
+    pub turbine: Turbine,
+    elements: Vec<BladeElement>,
+    polars: Vec<Polar>,
+    geometry: RotorGeometry,
+    options: BemOptions,
+    /// The tower's first fore-aft mode.
+    pub tower: TowerMode,
+    /// Drivetrain inertia on the low-speed shaft, `J_rotor + N² J_gen` [kg m²].
+    pub inertia_kg_m2: f64,
+    blades: usize,
+    cos_precone: f64,
+    cos_tilt: f64,
+}
+
+/// The plant's state.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PlantState {
+    /// Time [s].
+    pub time_s: f64,
+    /// Azimuth of blade 1 [rad].
+    pub azimuth_rad: f64,
+    /// Rotor speed [rad/s].
+    pub rotor_speed_rad_s: f64,
+    /// Tower-top fore-aft displacement [m].
+    pub tower_top_m: f64,
+    /// Tower-top fore-aft velocity [m/s].
+    pub tower_top_velocity_m_s: f64,
+    /// Blade pitch [rad].
+    pub pitch_rad: f64,
+    /// The controller.
+    pub controller: Controller,
+}
+
+/// What one step produced, in SI units.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Sample {
+    /// Time [s].
+    pub time_s: f64,
+    /// Hub-height wind, longitudinal [m/s].
+    pub hub_wind_m_s: f64,
+    /// Rotor-averaged axial wind (AeroDyn `RtVAvgxh`) [m/s].
+    pub rotor_avg_wind_m_s: f64,
+    /// Aerodynamic thrust [N].
+    pub thrust_n: f64,
+    /// Aerodynamic torque [N m].
+    pub aero_torque_n_m: f64,
+    /// Rotor speed [rad/s].
+    pub rotor_speed_rad_s: f64,
+    /// Generator speed [rad/s].
+    pub generator_speed_rad_s: f64,
+    /// Blade pitch [rad].
+    pub pitch_rad: f64,
+    /// Generator torque [N m].
+    pub generator_torque_n_m: f64,
+    /// Electrical power [W].
+    pub generator_power_w: f64,
+    /// Tower-top fore-aft displacement [m].
+    pub tower_top_m: f64,
+    /// Tower-top fore-aft velocity [m/s].
+    pub tower_top_velocity_m_s: f64,
+    /// Tower-top fore-aft acceleration [m/s²].
+    pub tower_top_acceleration_m_s2: f64,
+    /// Azimuth of blade 1 [rad].
+    pub azimuth_rad: f64,
+}
+
+/// Loads from one aerodynamic evaluation.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Loads {
+    /// Thrust [N].
+    pub thrust_n: f64,
+    /// Torque [N m].
+    pub torque_n_m: f64,
+    /// Node-averaged undisturbed axial wind [m/s].
+    pub rotor_avg_wind_m_s: f64,
+}
+
+impl Plant {
+    /// Derive the plant from a turbine definition.
+    pub fn new(turbine: &Turbine) -> Self {
+        let tower = turbine.tower.fore_aft_mode(0, turbine.environment.gravity_m_s2);
+        let n = turbine.drivetrain.gearbox_ratio;
+        Plant {
+            elements: blade_elements(turbine),
+            polars: turbine.airfoils.clone(),
+            geometry: rotor_geometry(turbine),
+            options: BemOptions::default(),
+            tower,
+            inertia_kg_m2: turbine.drivetrain.rotor_inertia_kg_m2
+                + n * n * turbine.drivetrain.generator_inertia_hss_kg_m2,
+            blades: turbine.rotor.number_of_blades,
+            cos_precone: turbine.rotor.precone_rad.cos(),
+            cos_tilt: turbine.rotor.shaft_tilt_rad.cos(),
+            turbine: turbine.clone(),
+        }
+    }
+
+    /// Aerodynamic loads at a state, sampling `wind` at time `t`.
+    pub fn loads(&self, wind: &dyn WindSource, t: f64, s: &PlantState) -> Loads {
+        let rho = self.turbine.environment.air_density_kg_m3;
+        let z_hub = self.turbine.rotor.hub_height_m;
+        let mut out = Loads::default();
+        let mut nodes = 0usize;
+        for b in 0..self.blades {
+            let psi = s.azimuth_rad + 2.0 * PI * b as f64 / self.blades as f64;
+            let (sp, cp) = psi.sin_cos();
+            for el in &self.elements {
+                let r_plane = el.radius_m * self.cos_precone;
+                let [u, v, w] = wind.velocity(t, -r_plane * sp, z_hub + r_plane * cp);
+                out.rotor_avg_wind_m_s += u;
+                nodes += 1;
+                let vx = (u * self.cos_tilt - s.tower_top_velocity_m_s) * self.cos_precone;
+                let vy = s.rotor_speed_rad_s * r_plane + v * cp + w * sp;
+                let polar = &self.polars[el.airfoil.min(self.polars.len() - 1)];
+                let l = element(&self.geometry, el, polar, vx, vy, s.pitch_rad, rho, &self.options);
+                out.thrust_n += l.normal_force_per_length_n_m * self.cos_precone * el.span_m;
+                out.torque_n_m += l.tangential_force_per_length_n_m * r_plane * el.span_m;
+            }
+        }
+        out.rotor_avg_wind_m_s /= nodes.max(1) as f64;
+        out
+    }
+
+    /// Advance the state by `dt` [s]; returns the sample at the start of the step.
+    pub fn step(&self, wind: &dyn WindSource, dt: f64, s: &mut PlantState) -> Sample {
+        let t = s.time_s;
+        let n = self.turbine.drivetrain.gearbox_ratio;
+        let eta_gb = self.turbine.drivetrain.gearbox_efficiency;
+        let loads = self.loads(wind, t, s);
+        let w_gen = s.rotor_speed_rad_s * n;
+        s.controller.step(dt, w_gen, s.pitch_rad);
+        let q_gen = s.controller.torque_n_m;
+        let m = &self.tower;
+        let acc = (loads.thrust_n
+            - m.damping_n_s_m() * s.tower_top_velocity_m_s
+            - m.stiffness_n_m() * s.tower_top_m)
+            / m.generalised_mass_kg;
+        let sample = Sample {
+            time_s: t,
+            hub_wind_m_s: wind.hub_speed(t),
+            rotor_avg_wind_m_s: loads.rotor_avg_wind_m_s,
+            thrust_n: loads.thrust_n,
+            aero_torque_n_m: loads.torque_n_m,
+            rotor_speed_rad_s: s.rotor_speed_rad_s,
+            generator_speed_rad_s: w_gen,
+            pitch_rad: s.pitch_rad,
+            generator_torque_n_m: q_gen,
+            generator_power_w: q_gen * w_gen * self.turbine.drivetrain.generator_efficiency,
+            tower_top_m: s.tower_top_m,
+            tower_top_velocity_m_s: s.tower_top_velocity_m_s,
+            tower_top_acceleration_m_s2: acc,
+            azimuth_rad: s.azimuth_rad.rem_euclid(2.0 * PI),
+        };
+        // Semi-implicit Euler.
+        s.tower_top_velocity_m_s += dt * acc;
+        s.tower_top_m += dt * s.tower_top_velocity_m_s;
+        let omega_dot = (loads.torque_n_m - n * q_gen / eta_gb) / self.inertia_kg_m2;
+        s.rotor_speed_rad_s = (s.rotor_speed_rad_s + dt * omega_dot).max(0.0);
+        s.azimuth_rad = (s.azimuth_rad + dt * s.rotor_speed_rad_s).rem_euclid(2.0 * PI);
+        let a = (-dt / PITCH_ACTUATOR_TIME_CONSTANT_S).exp();
+        s.pitch_rad = a * s.pitch_rad + (1.0 - a) * s.controller.pitch_command_rad;
+        s.time_s = t + dt;
+        sample
+    }
+}

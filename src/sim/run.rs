@@ -1,0 +1,104 @@
+//! Time integration of the plant and its output under OpenFAST's names and units.
+
+use super::controller::Controller;
+use super::plant::{Plant, PlantState, Sample};
+use super::steady::operating_point;
+use crate::aero::error::AeroError;
+use crate::aero::turbine::Turbine;
+use crate::io::record::{Channel, Record};
+use crate::wind::source::WindSource;
+
+/// Simulation settings.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SimOptions {
+    /// Simulated time [s].
+    pub duration_s: f64,
+    /// Time step, also the output interval [s].
+    pub dt_s: f64,
+    /// Wind speed [m/s] for the steady initial condition (usually the mean hub wind).
+    pub initial_wind_m_s: f64,
+    /// Show a progress bar.
+    pub progress: bool,
+}
+
+impl Default for SimOptions {
+    fn default() -> Self {
+        SimOptions { duration_s: 660.0, dt_s: 0.0125, initial_wind_m_s: 11.0, progress: false }
+    }
+}
+
+/// Simulate `turbine` in `wind`; one [`Sample`] per step.
+pub fn simulate_samples(
+    turbine: &Turbine,
+    wind: &dyn WindSource,
+    opts: &SimOptions,
+) -> Result<Vec<Sample>, AeroError> {
+    let plant = Plant::new(turbine);
+    let op = operating_point(turbine, opts.initial_wind_m_s.max(1.0))?;
+    let n = turbine.drivetrain.gearbox_ratio;
+    let mut s = PlantState {
+        time_s: 0.0,
+        azimuth_rad: 0.0,
+        rotor_speed_rad_s: op.rotor_speed_rad_s,
+        tower_top_m: op.tower_top_m,
+        tower_top_velocity_m_s: 0.0,
+        pitch_rad: op.pitch_rad,
+        controller: Controller::new(turbine, op.rotor_speed_rad_s * n, op.pitch_rad),
+    };
+    let steps = (opts.duration_s / opts.dt_s).round() as usize + 1;
+    let bar = if opts.progress {
+        let b = indicatif::ProgressBar::new(steps as u64);
+        b.set_style(
+            indicatif::ProgressStyle::with_template("  simulating {bar:40} {percent:>3}% {msg}")
+                .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+        );
+        b
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let mut out = Vec::with_capacity(steps);
+    for k in 0..steps {
+        out.push(plant.step(wind, opts.dt_s, &mut s));
+        if k % 800 == 0 {
+            bar.set_position(k as u64);
+        }
+    }
+    bar.finish_and_clear();
+    Ok(out)
+}
+
+/// Simulate and return an OpenFAST-named record.
+pub fn simulate(turbine: &Turbine, wind: &dyn WindSource, opts: &SimOptions) -> Result<Record, AeroError> {
+    Ok(to_record(&simulate_samples(turbine, wind, opts)?))
+}
+
+/// Samples to a record with OpenFAST's channel names and units.
+pub fn to_record(samples: &[Sample]) -> Record {
+    let rpm = 60.0 / (2.0 * std::f64::consts::PI);
+    let ch = |name: &str, unit: &str, f: &dyn Fn(&Sample) -> f64| Channel {
+        name: name.to_string(),
+        unit: unit.to_string(),
+        values: samples.iter().map(f).collect(),
+    };
+    let channels = vec![
+        ch("Wind1VelX", "m/s", &|s| s.hub_wind_m_s),
+        ch("RtVAvgxh", "m/s", &|s| s.rotor_avg_wind_m_s),
+        ch("RtAeroFxh", "N", &|s| s.thrust_n),
+        ch("RotThrust", "kN", &|s| s.thrust_n / 1e3),
+        ch("RtAeroMxh", "N-m", &|s| s.aero_torque_n_m),
+        ch("RotSpeed", "rpm", &|s| s.rotor_speed_rad_s * rpm),
+        ch("GenSpeed", "rpm", &|s| s.generator_speed_rad_s * rpm),
+        ch("BldPitch1", "deg", &|s| s.pitch_rad.to_degrees()),
+        ch("GenTq", "kN-m", &|s| s.generator_torque_n_m / 1e3),
+        ch("GenPwr", "kW", &|s| s.generator_power_w / 1e3),
+        ch("TTDspFA", "m", &|s| s.tower_top_m),
+        ch("YawBrTVxp", "m/s", &|s| s.tower_top_velocity_m_s),
+        ch("YawBrTAxp", "m/s^2", &|s| s.tower_top_acceleration_m_s2),
+        ch("Azimuth", "deg", &|s| s.azimuth_rad.to_degrees()),
+    ];
+    Record {
+        path: std::path::PathBuf::new(),
+        time_s: samples.iter().map(|s| s.time_s).collect(),
+        channels,
+    }
+}
