@@ -1,0 +1,186 @@
+//! AeroDyn 15 main file, blade file and AirfoilInfo polar files.
+
+use std::f64::consts::PI;
+use std::path::Path;
+
+use super::text::{display_dir, join_display, DeckFile};
+use crate::aero::error::AeroError;
+use crate::aero::polar::Polar;
+
+/// What the importer takes from AeroDyn.
+#[derive(Debug, Clone)]
+pub struct AeroDynData {
+    /// `AirDens` (when it is a number) [kg/m^3].
+    pub air_density_kg_m3: Option<f64>,
+    /// Blade nodes: `(BlSpn [m], chord [m], twist [rad], airfoil index 0-based)`.
+    pub nodes: Vec<(f64, f64, f64, usize)>,
+    /// Polars in `AFNames` order.
+    pub airfoils: Vec<Polar>,
+}
+
+fn column(file: &DeckFile, header_line: usize, name: &str) -> Result<usize, AeroError> {
+    file.lines
+        .get(header_line)
+        .and_then(|l| l.split_whitespace().position(|c| c == name))
+        .ok_or_else(|| file.missing(&format!("blade table column {name}")))
+}
+
+/// Read an AirfoilInfo file (first table only, as AeroDyn does with `AFTabMod = 1`).
+/// `cols` are the 1-based `InCol_Alfa`, `InCol_Cl`, `InCol_Cd`, `InCol_Cm` (0 = no Cm).
+pub fn read_airfoil(
+    path: &Path,
+    display: String,
+    cols: [usize; 4],
+    files: &mut Vec<String>,
+) -> Result<Polar, AeroError> {
+    let af = DeckFile::read(path, display)?;
+    files.push(af.display.clone());
+    let num_tabs = af.usize("NumTabs")?;
+    if num_tabs == 0 {
+        return Err(af.bad("NumTabs", "0", "needs at least one table"));
+    }
+    let (i, n) = af.find("NumAlf")?;
+    let n: usize = n
+        .parse()
+        .map_err(|_| af.bad("NumAlf", &n, "not a non-negative integer"))?;
+    if n < 2 {
+        return Err(af.bad("NumAlf", &n.to_string(), "needs at least 2 rows"));
+    }
+    let need = cols.iter().copied().max().unwrap_or(3);
+    let rows = af.table(i, 0, n, need, "polar table")?;
+    let pick = |c: usize| -> Vec<f64> { rows.iter().map(|r| r[c - 1]).collect() };
+    let alpha_rad: Vec<f64> = pick(cols[0]).iter().map(|a| a * PI / 180.0).collect();
+    if let Some(k) = (1..n).find(|&k| alpha_rad[k] <= alpha_rad[k - 1]) {
+        return Err(af.bad(
+            &format!("polar table row {} (alpha)", k + 1),
+            &format!("{}", rows[k][cols[0] - 1]),
+            "angles of attack must increase",
+        ));
+    }
+    let name = path
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let polar = Polar {
+        name,
+        alpha_rad,
+        cl: pick(cols[1]),
+        cd: pick(cols[2]),
+        cm: if cols[3] > 0 {
+            Some(pick(cols[3]))
+        } else {
+            None
+        },
+    };
+    polar
+        .validate()
+        .map_err(|reason| af.bad("polar table", "", &reason))?;
+    Ok(polar)
+}
+
+/// Read the AeroDyn 15 file, its blade-1 file and all airfoil files.
+pub fn read(
+    ad_path: &Path,
+    display: String,
+    files: &mut Vec<String>,
+) -> Result<AeroDynData, AeroError> {
+    let ad = DeckFile::read(ad_path, display)?;
+    files.push(ad.display.clone());
+    let dir = ad_path.parent().unwrap_or(Path::new("."));
+    let ddir = display_dir(&ad.display);
+
+    let air_density_kg_m3 = ad
+        .string("AirDens")
+        .ok()
+        .and_then(|v| super::text::parse_f64(&v));
+    let tab_mod = ad.usize("AFTabMod")?;
+    if tab_mod != 1 {
+        return Err(AeroError::Unsupported {
+            file: ad.path.clone(),
+            field: "AFTabMod".into(),
+            value: tab_mod.to_string(),
+            reason: "only 1 (first table, interpolation in AoA) is read".into(),
+        });
+    }
+    let cols = [
+        ad.usize("InCol_Alfa")?,
+        ad.usize("InCol_Cl")?,
+        ad.usize("InCol_Cd")?,
+        ad.usize("InCol_Cm")?,
+    ];
+    if cols[..3].contains(&0) {
+        return Err(ad.bad(
+            "InCol_Alfa/Cl/Cd",
+            &format!("{cols:?}"),
+            "columns must be >= 1",
+        ));
+    }
+    let n_af = ad.usize("NumAFfiles")?;
+    let (i_af, first) = ad.find("AFNames")?;
+    let mut names = vec![first];
+    for k in 1..n_af {
+        let line = ad
+            .lines
+            .get(i_af + k)
+            .ok_or_else(|| ad.missing(&format!("AFNames entry {}", k + 1)))?;
+        let t = line.trim();
+        let name = t
+            .strip_prefix('"')
+            .and_then(|s| s.split('"').next())
+            .unwrap_or_else(|| t.split_whitespace().next().unwrap_or(""));
+        if name.is_empty() {
+            return Err(ad.bad(&format!("AFNames entry {}", k + 1), t, "no file name"));
+        }
+        names.push(name.to_string());
+    }
+    let airfoils = names
+        .iter()
+        .map(|n| read_airfoil(&dir.join(n), join_display(&ddir, n), cols, files))
+        .collect::<Result<Vec<_>, _>>()?;
+
+    let bl_name = ad.string("ADBlFile(1)")?;
+    let bl = DeckFile::read(&dir.join(&bl_name), join_display(&ddir, &bl_name))?;
+    files.push(bl.display.clone());
+    let (i, n) = bl.find("NumBlNds")?;
+    let n: usize = n
+        .parse()
+        .map_err(|_| bl.bad("NumBlNds", &n, "not a non-negative integer"))?;
+    let hdr = i + 1;
+    let c_span = column(&bl, hdr, "BlSpn")?;
+    let c_tw = column(&bl, hdr, "BlTwist")?;
+    let c_ch = column(&bl, hdr, "BlChord")?;
+    let c_af = column(&bl, hdr, "BlAFID")?;
+    let need = c_span.max(c_tw).max(c_ch).max(c_af) + 1;
+    let rows = bl.table(hdr, 1, n, need, "blade table")?;
+    let mut nodes = Vec::with_capacity(n);
+    for (k, r) in rows.iter().enumerate() {
+        let id = r[c_af];
+        if id.fract() != 0.0 || id < 1.0 || id as usize > airfoils.len() {
+            return Err(bl.bad(
+                &format!("blade table row {} BlAFID", k + 1),
+                &id.to_string(),
+                &format!("must be an integer in 1..={}", airfoils.len()),
+            ));
+        }
+        if r[c_ch] <= 0.0 {
+            return Err(bl.bad(
+                &format!("blade table row {} BlChord", k + 1),
+                &r[c_ch].to_string(),
+                "must be > 0",
+            ));
+        }
+        if k > 0 && r[c_span] <= rows[k - 1][c_span] {
+            return Err(bl.bad(
+                &format!("blade table row {} BlSpn", k + 1),
+                &r[c_span].to_string(),
+                "must increase",
+            ));
+        }
+        nodes.push((r[c_span], r[c_ch], r[c_tw] * PI / 180.0, id as usize - 1));
+    }
+    Ok(AeroDynData {
+        air_density_kg_m3,
+        nodes,
+        airfoils,
+    })
+}

@@ -1,0 +1,288 @@
+//! Importer from an OpenFAST deck into a [`Turbine`].
+//!
+//! Follows the deck as OpenFAST does: the `.fst` names ElastoDyn (`EDFile`), AeroDyn 15
+//! (`AeroFile`) and ServoDyn (`ServoFile`); ElastoDyn names the blade (`BldFile(1)`) and
+//! tower (`TwrFile`) files; AeroDyn names the airfoil files (`AFNames`) and the blade file
+//! (`ADBlFile(1)`); ServoDyn names ROSCO's `DISCON.IN` (`DLL_InFile`) or, for
+//! `PCMode = 3`, `pitch.ipt` sits beside the `.fst`. Relative names resolve against the
+//! directory of the file that names them. A missing file or keyword is an error naming both.
+//!
+//! What it computes on the way (ElastoDyn's discretisation, `BldNodes` elements of length
+//! `(TipRad − HubRad)/BldNodes`, mass density linear in the span fraction, times `AdjBlMs`):
+//! blade mass `Σ m_j Δr`, rotor inertia `B Σ m_j Δr (HubRad + r_j)² cos²(PreCone) + HubIner`,
+//! tower-top mass `NacMass + HubMass + YawBrMass + B·blade mass`, hub height
+//! `TowerHt + Twr2Shft + OverHang sin(ShftTilt)`, rotor CM `d` downwind along the shaft from
+//! the yaw axis, `d = OverHang + (B S₁ sin(PreCone) + HubMass HubCM)/rotor mass` (S₁ the
+//! blade's first mass moment about the apex), at `(d cos(ShftTilt), Twr2Shft + d sin(ShftTilt))`
+//! from the tower top, and rotor nodding inertia `½ (RotIner − HubIner)`.
+//!
+//! Values an OpenFAST deck does not hold (cut-in and cut-out wind speeds, the source
+//! repository and commit) come from [`ImportOptions`], with a note saying where from.
+
+pub mod aerodyn;
+pub mod elastodyn;
+pub mod servodyn;
+pub mod shipped;
+pub mod text;
+
+use std::path::Path;
+
+use self::text::{join_display, DeckFile};
+use super::error::AeroError;
+use super::turbine::{
+    BladeStation, Drivetrain, Environment, Operation, Provenance, Rotor, SourceRef, Turbine,
+    SCHEMA_VERSION,
+};
+
+/// What the caller supplies beyond the deck.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ImportOptions {
+    /// Turbine name.
+    pub name: String,
+    /// One-line description for the provenance.
+    pub description: String,
+    /// Source repositories and commits.
+    pub sources: Vec<SourceRef>,
+    /// Cut-in wind speed [m/s].
+    pub cut_in_wind_m_s: f64,
+    /// Cut-out wind speed [m/s].
+    pub cut_out_wind_m_s: f64,
+    /// Notes on values set outside the deck (for example where cut-in/out came from).
+    pub notes: Vec<String>,
+}
+
+/// Import the deck whose top file is `fst_path`.
+pub fn import_openfast(fst_path: &Path, options: &ImportOptions) -> Result<Turbine, AeroError> {
+    let mut files = Vec::new();
+    let fst_name = fst_path
+        .file_name()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let fst = DeckFile::read(fst_path, fst_name)?;
+    files.push(fst.display.clone());
+    let dir = fst_path.parent().unwrap_or(Path::new("."));
+
+    let comp_aero = fst.i64("CompAero")?;
+    if comp_aero != 2 {
+        return Err(AeroError::Unsupported {
+            file: fst.path.clone(),
+            field: "CompAero".into(),
+            value: comp_aero.to_string(),
+            reason: "the importer reads AeroDyn 15 (CompAero = 2)".into(),
+        });
+    }
+    let comp_servo = fst.i64("CompServo")?;
+    if comp_servo != 1 {
+        return Err(AeroError::Unsupported {
+            file: fst.path.clone(),
+            field: "CompServo".into(),
+            value: comp_servo.to_string(),
+            reason: "the importer needs ServoDyn (CompServo = 1) for the controller".into(),
+        });
+    }
+    let gravity_m_s2 = fst.f64("Gravity")?;
+    let fst_air = fst.f64("AirDens").ok();
+    let ed_name = fst.string("EDFile")?;
+    let ad_name = fst.string("AeroFile")?;
+    let sd_name = fst.string("ServoFile")?;
+
+    let ed = elastodyn::read(&dir.join(&ed_name), join_display("", &ed_name), &mut files)?;
+    let ad = aerodyn::read(&dir.join(&ad_name), join_display("", &ad_name), &mut files)?;
+    let sd = servodyn::read(
+        &dir.join(&sd_name),
+        join_display("", &sd_name),
+        dir,
+        ed.gearbox_ratio,
+        &mut files,
+    )?;
+
+    let air_density_kg_m3 = fst_air
+        .or(ad.air_density_kg_m3)
+        .ok_or_else(|| fst.missing("AirDens"))?;
+    let blade = ad
+        .nodes
+        .iter()
+        .map(|&(span, chord, twist, af)| BladeStation {
+            radius_m: ed.hub_radius_m + span,
+            chord_m: chord,
+            twist_rad: twist,
+            airfoil: af,
+        })
+        .collect();
+    let rated_rotor_speed_rad_s = sd.pitch.reference_generator_speed_rad_s / ed.gearbox_ratio;
+    let mut notes = options.notes.clone();
+    notes.extend(sd.notes.iter().cloned());
+    notes.push(
+        "rated_rotor_speed_rad_s = max_rotor_speed_rad_s = pitch-controller reference generator speed / GBRatio".into(),
+    );
+    let turbine = Turbine {
+        schema_version: SCHEMA_VERSION,
+        name: options.name.clone(),
+        provenance: Provenance {
+            description: options.description.clone(),
+            sources: options.sources.clone(),
+            files,
+            notes,
+        },
+        environment: Environment {
+            air_density_kg_m3,
+            gravity_m_s2,
+        },
+        rotor: Rotor {
+            number_of_blades: ed.number_of_blades,
+            rotor_radius_m: ed.tip_radius_m,
+            hub_radius_m: ed.hub_radius_m,
+            precone_rad: ed.precone_rad,
+            shaft_tilt_rad: ed.shaft_tilt_rad,
+            overhang_m: ed.overhang_m,
+            hub_height_m: ed.hub_height_m,
+            blade,
+        },
+        airfoils: ad.airfoils,
+        drivetrain: Drivetrain {
+            gearbox_ratio: ed.gearbox_ratio,
+            gearbox_efficiency: ed.gearbox_efficiency,
+            generator_efficiency: sd.generator_efficiency,
+            rotor_inertia_kg_m2: ed.rotor_inertia_kg_m2,
+            generator_inertia_hss_kg_m2: ed.generator_inertia_kg_m2,
+            torsional_stiffness_n_m_per_rad: ed.torsional_stiffness,
+            torsional_damping_n_m_s_per_rad: ed.torsional_damping,
+            blade_mass_kg: ed.blade_mass_kg,
+            hub_mass_kg: ed.hub_mass_kg,
+        },
+        operation: Operation {
+            rated_power_w: sd.rated_power_w,
+            rated_rotor_speed_rad_s,
+            min_rotor_speed_rad_s: sd.min_rotor_speed_rad_s,
+            max_rotor_speed_rad_s: rated_rotor_speed_rad_s,
+            cut_in_wind_m_s: options.cut_in_wind_m_s,
+            cut_out_wind_m_s: options.cut_out_wind_m_s,
+            fine_pitch_rad: sd.fine_pitch_rad,
+        },
+        torque_controller: sd.torque,
+        pitch_controller: sd.pitch,
+        tower: ed.tower,
+    };
+    turbine.validate()?;
+    Ok(turbine)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::aero::shared_path;
+    use std::path::PathBuf;
+
+    fn copy_dir(from: &Path, to: &Path) {
+        std::fs::create_dir_all(to).expect("mkdir");
+        for e in std::fs::read_dir(from).expect("read_dir") {
+            let e = e.expect("entry");
+            let p = e.path();
+            let name = e.file_name();
+            if p.is_dir() {
+                copy_dir(&p, &to.join(&name));
+            } else if !name.to_string_lossy().ends_with(".bts")
+                && !name.to_string_lossy().ends_with(".outb")
+            {
+                std::fs::copy(&p, to.join(&name)).expect("copy");
+            }
+        }
+    }
+
+    /// A scratch copy of the WindPACT deck (without the large binaries).
+    fn wp_copy() -> (tempfile::TempDir, PathBuf) {
+        let src = shared_path("reference/openfast-runs/WP1.5MW");
+        let dir = tempfile::tempdir().expect("tempdir");
+        copy_dir(&src.join("common"), &dir.path().join("common"));
+        copy_dir(&src.join("U08_B_s2001"), &dir.path().join("U08_B_s2001"));
+        let fst = dir.path().join("U08_B_s2001/U08_B_s2001.fst");
+        (dir, fst)
+    }
+
+    fn edit(path: &Path, f: impl Fn(&str) -> String) {
+        let s = std::fs::read_to_string(path).expect("read");
+        std::fs::write(path, f(&s)).expect("write");
+    }
+
+    #[test]
+    fn elastodyn_integrals_match_elastodyn_summary() {
+        // ElastoDyn's own .ED.sum values (see the shared reference README, section 4).
+        for (name, blade, rot_iner, top) in [
+            ("nrel-5mw", 17_536.614, 38_677_040.613, 349_389.842),
+            ("windpact-1.5mw", 3_912.59, 2_962_443.885, 78_055.77),
+        ] {
+            let (deck, opts) = shipped::shipped(name).expect("options");
+            let t = import_openfast(&shared_path(deck), &opts).expect("import");
+            assert!(
+                (t.drivetrain.blade_mass_kg - blade).abs() < 0.01,
+                "{name} blade"
+            );
+            assert!(
+                (t.drivetrain.rotor_inertia_kg_m2 - rot_iner).abs() < 1.0,
+                "{name} inertia"
+            );
+            assert!((t.tower.top_mass_kg - top).abs() < 0.01, "{name} top mass");
+        }
+    }
+
+    #[test]
+    fn missing_field_names_file_and_field() {
+        let (_d, fst) = wp_copy();
+        let ed = fst.with_file_name("WP_VSP_WTurb_ElastoDyn.dat");
+        edit(&ed, |s| {
+            s.lines()
+                .filter(|l| !l.contains(" TipRad "))
+                .collect::<Vec<_>>()
+                .join("\n")
+        });
+        let e =
+            import_openfast(&fst, &shipped::shipped("windpact-1.5mw").expect("o").1).unwrap_err();
+        let msg = e.to_string();
+        assert!(matches!(e, AeroError::MissingField { .. }), "{msg}");
+        assert!(
+            msg.contains("WP_VSP_WTurb_ElastoDyn.dat") && msg.contains("TipRad"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn missing_file_names_the_file() {
+        let (d, fst) = wp_copy();
+        std::fs::remove_file(d.path().join("common/Airfoils/s825_2103.dat")).expect("rm");
+        let e =
+            import_openfast(&fst, &shipped::shipped("windpact-1.5mw").expect("o").1).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            matches!(e, AeroError::Io { .. }) && msg.contains("s825_2103.dat"),
+            "{msg}"
+        );
+    }
+
+    #[test]
+    fn bad_values_are_refused_with_row() {
+        let (d, fst) = wp_copy();
+        let bl = d.path().join("common/WP_Baseline_AeroDyn_blade.dat");
+        // Airfoil id 9 on the third node: only 4 airfoils exist.
+        edit(&bl, |s| {
+            s.replacen("2.2690000E+00       2", "2.2690000E+00       9", 1)
+        });
+        let e =
+            import_openfast(&fst, &shipped::shipped("windpact-1.5mw").expect("o").1).unwrap_err();
+        let msg = e.to_string();
+        assert!(
+            msg.contains("row 3 BlAFID") && msg.contains("WP_Baseline_AeroDyn_blade.dat"),
+            "{msg}"
+        );
+        let (_d2, fst2) = wp_copy();
+        let sd = fst2.with_file_name("WP_VSP_WTurb_ServoDyn.dat");
+        edit(&sd, |s| {
+            s.replacen("          3   PCMode", "          0   PCMode", 1)
+        });
+        let e =
+            import_openfast(&fst2, &shipped::shipped("windpact-1.5mw").expect("o").1).unwrap_err();
+        assert!(
+            matches!(e, AeroError::Unsupported { ref field, .. } if field == "PCMode"),
+            "{e}"
+        );
+    }
+}
