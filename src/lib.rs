@@ -15,4 +15,5 @@ pub mod inverter;
 pub mod linalg;
 pub mod model;
 pub mod serde_matrix;
+pub mod sysid;
 pub mod wind;

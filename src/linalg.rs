@@ -90,8 +90,10 @@ pub fn dare(
 ) -> Result<DMatrix<f64>, RiccatiError> {
     let n = a.nrows();
     let r_inv = r.clone().try_inverse().ok_or(RiccatiError::Singular)?;
-    // Remove the cross-covariance: A0 = A - S R^-1 C, Q0 = Q - S R^-1 S'.
-    let mut ak = a - s * &r_inv * c;
+    // Remove the cross-covariance: A0 = A - S R^-1 C, Q0 = Q - S R^-1 S'. The doubling
+    // below is written for the control-form equation X = F' X F - ..., whose dual is the
+    // filtering equation with F = A0', so the iteration starts from the transpose.
+    let mut ak = (a - s * &r_inv * c).transpose();
     let mut gk = c.transpose() * &r_inv * c;
     let q0 = q - s * &r_inv * s.transpose();
     let mut hk = (&q0 + q0.transpose()) * 0.5;
@@ -154,6 +156,29 @@ mod tests {
         // For an innovation model the predictor gain is K itself, and P is then 0.
         let gain = apc * (&c * &p * c.transpose() + &re).try_inverse().unwrap();
         assert_relative_eq!(gain, k, epsilon = 1e-9);
+    }
+
+    #[test]
+    fn dare_solves_the_filtering_equation_for_a_nonsymmetric_a() {
+        // Lightly damped oscillator (non-symmetric A), rank-one process noise, no cross term:
+        // P must satisfy the filtering equation and give a stable predictor A - K C.
+        let a = DMatrix::from_row_slice(2, 2, &[0.999, 0.0125, -0.079, 0.998]);
+        let c = DMatrix::from_row_slice(1, 2, &[1.0, 0.0]);
+        let g = DMatrix::from_row_slice(2, 1, &[3e-3, 0.47]);
+        let q = &g * g.transpose();
+        let r = DMatrix::from_element(1, 1, 3.8);
+        let s = DMatrix::zeros(2, 1);
+        let p = dare(&a, &c, &q, &r, &s).unwrap();
+        let apc = &a * &p * c.transpose();
+        let sinv = (&c * &p * c.transpose() + &r).try_inverse().unwrap();
+        let rhs = &a * &p * a.transpose() + &q - &apc * &sinv * apc.transpose();
+        assert!(
+            (&rhs - &p).norm() < 1e-9 * p.norm(),
+            "residual {}",
+            (&rhs - &p).norm()
+        );
+        let k = apc * sinv;
+        assert!(spectral_radius(&(&a - &k * &c)) < 1.0);
     }
 
     #[test]

@@ -1,0 +1,130 @@
+//! Options of the N4SID identification, with defaults suited to the tower
+//! (80 Hz data, one fore-aft mode near 0.4 Hz).
+
+use super::error::SysIdError;
+use serde::{Deserialize, Serialize};
+
+/// Weighting of the oblique projection before the SVD, `W1 Oi W2`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Weighting {
+    /// N4SID: `W1 = I`, `W2 = I` (default).
+    N4sid,
+    /// MOESP: `W1 = I`, `W2 = Π_Uf⊥` (projection onto the complement of the future inputs).
+    Moesp,
+    /// CVA: `W1 = [(Yf/Uf⊥)(Yf/Uf⊥)']^(-1/2)`, `W2 = Π_Uf⊥`; the singular values are then
+    /// canonical correlations between past and future (in `[0, 1]`).
+    Cva,
+}
+
+/// How the Kalman gain K and innovation covariance Re are obtained.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum GainMethod {
+    /// From the residual covariance `[Q S; S' R]` through the filtering Riccati equation
+    /// (`crate::linalg::dare`): `K = (A P C' + S)(C P C' + R)^-1`, `Re = C P C' + R` (default).
+    Riccati,
+    /// Directly from the residuals, treating the states as Kalman states:
+    /// `K = S R^-1`, `Re = R`.
+    Residuals,
+}
+
+/// What to do when the identified A has spectral radius >= 1.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Stability {
+    /// Refuse the model with [`SysIdError::Unstable`] (default).
+    Error,
+    /// Reflect every eigenvalue `z` with `|z| >= 1` to `z / |z|²` (inside the unit circle,
+    /// same frequency) through the real Schur form of A. B, C and D are kept and K is
+    /// recomputed for the new A. The report says that it happened.
+    Reflect,
+}
+
+/// Options of [`super::identify`]. `Default` gives the tower defaults.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct N4sidOptions {
+    /// Number of block rows i (the horizon), at the decimated rate [samples]. Default 40.
+    pub horizon: usize,
+    /// Model order n, at most p (i - 1); `None` chooses it automatically (largest gap in
+    /// the log singular values up to `max_order`, see [`super::order`]). Default `None`.
+    pub order: Option<usize>,
+    /// Largest order the automatic choice considers (capped at p (i - 1)) [1]. Default 10.
+    pub max_order: usize,
+    /// Weighting of the projection. Default [`Weighting::N4sid`].
+    pub weighting: Weighting,
+    /// Decimation factor q >= 1: low-pass (windowed-sinc FIR, zero phase, cut-off at 80 %
+    /// of the new Nyquist frequency) and keep every q-th sample. Default 1 (none).
+    pub decimation: usize,
+    /// Force D = 0 (no feed-through). Default `true`: a displacement (and an acceleration
+    /// sampled after the force acts) has no direct term from thrust.
+    pub force_zero_d: bool,
+    /// Kalman gain from the Riccati equation or from the residuals. Default Riccati.
+    pub gain: GainMethod,
+    /// What to do with an unstable result. Default [`Stability::Error`].
+    pub stability: Stability,
+    /// Fraction of each record (its tail) held out for validation (VAF), in `[0, 0.9]`.
+    /// `0` validates on the identification data (said so in the report). Default 0.25.
+    /// Ignored by [`super::identify_with_validation`].
+    pub validation_fraction: f64,
+}
+
+impl Default for N4sidOptions {
+    fn default() -> Self {
+        Self {
+            horizon: 40,
+            order: None,
+            max_order: 10,
+            weighting: Weighting::N4sid,
+            decimation: 1,
+            force_zero_d: true,
+            gain: GainMethod::Riccati,
+            stability: Stability::Error,
+            validation_fraction: 0.25,
+        }
+    }
+}
+
+impl N4sidOptions {
+    /// Check the ranges of the options (the order against i p is checked later, when the
+    /// number of outputs is known).
+    pub fn validate(&self) -> Result<(), SysIdError> {
+        if self.horizon < 2 {
+            return Err(SysIdError::InvalidOption {
+                name: "horizon",
+                value: self.horizon.to_string(),
+                reason: "needs at least 2 block rows",
+            });
+        }
+        if self.decimation == 0 {
+            return Err(SysIdError::InvalidOption {
+                name: "decimation",
+                value: "0".into(),
+                reason: "must be >= 1 (1 = no decimation)",
+            });
+        }
+        if self.order == Some(0) {
+            return Err(SysIdError::InvalidOption {
+                name: "order",
+                value: "0".into(),
+                reason: "must be >= 1",
+            });
+        }
+        if self.order.is_none() && self.max_order == 0 {
+            return Err(SysIdError::InvalidOption {
+                name: "max_order",
+                value: "0".into(),
+                reason: "must be >= 1",
+            });
+        }
+        if !(0.0..=0.9).contains(&self.validation_fraction) {
+            return Err(SysIdError::InvalidOption {
+                name: "validation_fraction",
+                value: self.validation_fraction.to_string(),
+                reason: "must be in [0, 0.9]",
+            });
+        }
+        Ok(())
+    }
+}
