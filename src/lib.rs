@@ -22,5 +22,6 @@ pub mod package;
 pub mod runner;
 pub mod serde_matrix;
 pub mod synthetic;
+pub mod sysid;
 pub mod wind;
 pub mod wse;
