@@ -8,6 +8,8 @@
 
 use serde::{Deserialize, Serialize};
 
+use crate::aero::RotorTable;
+
 /// A thrust-coefficient table and its monotonic branches.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -99,6 +101,30 @@ impl TableInverter {
             ));
         }
         Ok(())
+    }
+
+    /// Build from a [`RotorTable`] (its Ct surface; Cp and Cq are not used).
+    pub fn from_rotor_table(table: &RotorTable) -> Result<Self, String> {
+        let nl = table.tsr.len();
+        if table.ct.len() != nl * table.pitch_rad.len() {
+            return Err(format!(
+                "rotor table: ct has {} values, expected tsr ({nl}) x pitch ({})",
+                table.ct.len(),
+                table.pitch_rad.len()
+            ));
+        }
+        let ct = if nl == 0 {
+            Vec::new()
+        } else {
+            table.ct.chunks(nl).map(<[f64]>::to_vec).collect()
+        };
+        Self::new(table.tsr.clone(), table.pitch_rad.clone(), ct)
+    }
+
+    /// Interpolated thrust coefficient Ct [1] at tip-speed ratio λ [1] and pitch [rad]
+    /// (bilinear; pitch clamped to the grid, λ extrapolated linearly off the grid).
+    pub fn ct(&self, tsr: f64, pitch_rad: f64) -> f64 {
+        self.ct_at(tsr, self.rows(pitch_rad))
     }
 
     /// Row index pair and weight for a pitch (clamped to the grid).
