@@ -81,7 +81,7 @@ impl Domain {
             ));
         }
         for w in self.pitch_rad.windows(2) {
-            if !(w[1] > w[0]) {
+            if w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater) {
                 return Err(format!(
                     "domain.pitch_rad is not increasing at {} -> {}",
                     w[0], w[1]

@@ -50,7 +50,10 @@ impl TableInverter {
             return Err("table.tsr: every tip-speed ratio must be finite and > 0".into());
         }
         for (name, v) in [("tsr", &self.tsr), ("pitch_rad", &self.pitch_rad)] {
-            if let Some(w) = v.windows(2).find(|w| !(w[1] > w[0])) {
+            if let Some(w) = v
+                .windows(2)
+                .find(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
+            {
                 return Err(format!(
                     "table.{name} is not increasing at {} -> {}",
                     w[0], w[1]

@@ -28,11 +28,7 @@ impl WindField {
     /// Number of time samples.
     pub fn nt(&self) -> usize {
         let per = self.y_m.len() * self.z_m.len();
-        if per == 0 {
-            0
-        } else {
-            self.u.len() / per
-        }
+        self.u.len().checked_div(per).unwrap_or(0)
     }
 
     /// Flat index of grid point (iy, iz) at time sample it.

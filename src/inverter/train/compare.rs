@@ -291,3 +291,118 @@ mod tests {
         assert!(text.contains("table (exact)") && text.contains("MSE [m²/s²]"));
     }
 }
+
+#[cfg(test)]
+mod record_tests {
+    use std::f64::consts::PI;
+
+    use rand::{Rng, SeedableRng};
+    use rand_chacha::ChaCha8Rng;
+
+    use super::*;
+    use crate::aero::RotorTable;
+    use crate::inverter::train::{
+        dataset_from_records, dataset_from_table, domain_of_samples, train_mlp, Dataset,
+        DatasetOptions, TrainOptions,
+    };
+
+    const R: f64 = 63.0;
+
+    fn ct_table(l: f64, b: f64) -> f64 {
+        0.9 * (1.0 - (-0.35 * l).exp()) * (-b / 0.25).exp()
+    }
+
+    fn table() -> RotorTable {
+        let tsr: Vec<f64> = (0..=60).map(|i| 2.0 + 0.2 * i as f64).collect();
+        let pitch_rad: Vec<f64> = (0..=15).map(|i| 0.02 * i as f64).collect();
+        let ct: Vec<f64> = pitch_rad
+            .iter()
+            .flat_map(|&b| tsr.iter().map(move |&l| ct_table(l, b)))
+            .collect();
+        let n = ct.len();
+        RotorTable {
+            tsr,
+            pitch_rad,
+            cp: vec![0.0; n],
+            ct,
+            cq: vec![0.0; n],
+        }
+    }
+
+    /// Records of a "plant" whose thrust is 6 % above the static table's, at random
+    /// (λ, β) in [4.5, 9.5] × [0.02, 0.18].
+    fn plant_records(n: usize, seed: u64) -> Records {
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let mut rec = Records {
+            thrust_n: Vec::new(),
+            rotor_speed_rad_s: Vec::new(),
+            pitch_rad: Vec::new(),
+            wind_m_s: Vec::new(),
+            air_density_kg_m3: 1.225,
+            rotor_radius_m: R,
+        };
+        for _ in 0..n {
+            let l: f64 = rng.gen_range(4.5..9.5);
+            let b: f64 = rng.gen_range(0.02..0.18);
+            let v: f64 = rng.gen_range(6.0..14.0);
+            rec.thrust_n
+                .push(0.5 * 1.225 * PI * R * R * v * v * 1.06 * ct_table(l, b));
+            rec.rotor_speed_rad_s.push(l * v / R);
+            rec.pitch_rad.push(b);
+            rec.wind_m_s.push(v);
+        }
+        rec
+    }
+
+    #[test]
+    fn training_on_records_removes_the_static_table_bias() {
+        let tab = table();
+        let exact = TableInverter::from_rotor_table(&tab).unwrap();
+        let (rec_ds, _) =
+            dataset_from_records(&plant_records(1500, 1), &RecordFilter::default()).unwrap();
+        let rec_domain = domain_of_samples(&rec_ds, 0.01).unwrap();
+        let opts = TrainOptions {
+            max_epochs: 200,
+            seed: 4,
+            ..Default::default()
+        };
+        let (net_rec, _) = train_mlp(&rec_ds, &opts).unwrap();
+        let (tab_ds, _) = dataset_from_table(
+            &tab,
+            &DatasetOptions {
+                tsr_min: 4.0,
+                tsr_max: 10.0,
+                pitch_min_rad: Some(0.0),
+                pitch_max_rad: Some(0.2),
+                n_pitch: 21,
+                n_tsr: 80,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let both = Dataset::combine(&[(&tab_ds, 0.1), (&rec_ds, 0.9)]).unwrap();
+        let (net_both, _) = train_mlp(&both, &opts).unwrap();
+        let eval = plant_records(400, 2);
+        let rec_inv = Inverter::Mlp {
+            network: net_rec,
+            domain: rec_domain,
+        };
+        let cmp = compare(
+            &eval,
+            &RecordFilter::default(),
+            &[
+                ("table", &exact),
+                ("MLP records", &rec_inv),
+                ("MLP combined", &net_both),
+            ],
+        )
+        .unwrap();
+        eprintln!("{cmp}");
+        let [t, r, c] = [&cmp.rows[0], &cmp.rows[1], &cmp.rows[2]];
+        // 6 % more thrust reads as a higher ratio, a lower λ, a higher wind.
+        assert!(t.bias_m_s > 0.1, "{t:?}");
+        assert!(r.bias_m_s.abs() < 0.1 * t.bias_m_s, "{r:?} vs {t:?}");
+        assert!(r.mse_m2_s2 < 0.05 * t.mse_m2_s2, "{r:?} vs {t:?}");
+        assert!(c.bias_m_s.abs() < 0.5 * t.bias_m_s, "{c:?} vs {t:?}");
+    }
+}

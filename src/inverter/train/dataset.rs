@@ -327,7 +327,7 @@ pub fn dataset_from_table(
         let step = (b_hi - b_lo) / (opts.n_tsr - 1) as f64;
         let lo = b_lo.max(opts.tsr_min);
         let hi = b_hi.min(opts.tsr_max);
-        if !(hi > lo) || !(step > 0.0) {
+        if hi <= lo || step <= 0.0 || step.is_nan() {
             continue;
         }
         let n = ((hi - lo) / step).floor() as usize + 1;
@@ -350,7 +350,7 @@ pub fn dataset_from_table(
         let mut run: Vec<(f64, f64)> = Vec::with_capacity(last - first + 1);
         for &l in &lam[first..=last] {
             let r = inv.ct(l, beta) / (l * l);
-            if run.last().is_some_and(|&(_, r_prev)| !(r < r_prev)) {
+            if run.last().is_some_and(|&(_, r_prev)| r >= r_prev) {
                 break;
             }
             run.push((l, r));
@@ -510,7 +510,7 @@ pub(crate) fn check_row(rec: &Records, i: usize, min_omega: f64, min_wind: f64) 
     if !(t.is_finite() && w.is_finite() && p.is_finite() && v.is_finite()) {
         return RowCheck::NonFinite;
     }
-    if !(w >= min_omega) || w <= 0.0 {
+    if w < min_omega || w <= 0.0 {
         return RowCheck::SlowRotor;
     }
     if v <= min_wind || v <= 0.0 {
@@ -538,7 +538,11 @@ pub fn dataset_from_records(
             "must be finite",
         ));
     }
-    if filter.min_wind_m_s.is_nan() || !(filter.tsr_min <= filter.tsr_max) {
+    if filter.min_wind_m_s.is_nan()
+        || filter.tsr_min.is_nan()
+        || filter.tsr_max.is_nan()
+        || filter.tsr_min > filter.tsr_max
+    {
         return Err(bad(
             "min_wind_m_s / tsr_min..tsr_max",
             format!(
@@ -629,7 +633,7 @@ pub fn domain_of_samples(ds: &Dataset, pitch_step_rad: f64) -> Result<Domain, Tr
             continue;
         }
         let p = sum_p / n as f64;
-        if d.pitch_rad.last().is_some_and(|&q| !(p > q)) {
+        if d.pitch_rad.last().is_some_and(|&q| p <= q) {
             continue;
         }
         d.pitch_rad.push(p);
@@ -768,6 +772,30 @@ pub(crate) mod tests {
         let spacing = (14.0 - 2.4) / 199.0 + 1e-9; // branch 2.4..14 over n_tsr = 200
         assert!(mn >= 6.75 && mn <= 6.75 + spacing, "{mn}");
         assert!(mx <= 9.0 && mx >= 9.0 - spacing, "{mx}");
+    }
+
+    #[test]
+    fn ct_filter_keeps_only_high_thrust() {
+        let table = humped_table();
+        let inv = TableInverter::from_rotor_table(&table).unwrap();
+        let opts = DatasetOptions {
+            n_pitch: 11,
+            ct_min: Some(0.3),
+            ..Default::default()
+        };
+        let (ds, dom) = dataset_from_table(&table, &opts).unwrap();
+        assert!(ds.samples.iter().all(|s| inv.ct(s.tsr, s.pitch_rad) >= 0.3));
+        // Ct ≤ 0.9 e^{-β/0.3} < 0.3 for β > 0.3 ln 3 = 0.33: those pitches are dropped.
+        let last = *dom.pitch_rad.last().unwrap();
+        assert!(last < 0.33 && last > 0.28, "{last}");
+        let too_high = DatasetOptions {
+            ct_min: Some(1.0),
+            ..opts
+        };
+        assert!(matches!(
+            dataset_from_table(&table, &too_high),
+            Err(TrainError::EmptyDataset(_))
+        ));
     }
 
     #[test]

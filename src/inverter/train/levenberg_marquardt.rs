@@ -112,7 +112,7 @@ impl TrainOptions {
         if !(self.mu_inc > 1.0 && self.mu_inc.is_finite()) {
             return bad("mu_inc", self.mu_inc, "must be finite and > 1");
         }
-        if !(self.mu_max >= self.mu0) {
+        if self.mu_max.is_nan() || self.mu_max < self.mu0 {
             return bad("mu_max", self.mu_max, "must be >= mu0");
         }
         if self.val_fraction > 0.0 && self.max_fail == 0 {

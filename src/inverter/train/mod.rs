@@ -6,7 +6,7 @@
 //! - [`levenberg_marquardt`]: the paper's MLP trained like MATLAB's `trainlm`;
 //! - [`rbf`]: a Gaussian radial basis function network (k-means centres, ridge output layer);
 //! - [`svr`]: an ε-support vector regressor (Gaussian kernel, SMO solver);
-//! - [`compare`]: wind-speed MSE / MAE of several inverters on records (the paper's Table 4).
+//! - [`compare`](mod@compare): wind-speed MSE / MAE of several inverters on records (the paper's Table 4).
 //!
 //! Every learned model maps the same scaled inputs: each input and the output are mapped
 //! linearly to [-1, 1] over the training data's range, as in [`Mlp`](super::Mlp).
