@@ -11,16 +11,22 @@
 #![warn(missing_docs)]
 
 pub mod aero;
+pub mod calibrate;
 pub mod calibration;
 pub mod cli;
+pub mod demo;
 pub mod estimator;
 pub mod fmi2;
 pub mod inverter;
+pub mod io;
 pub mod linalg;
 pub mod model;
 pub mod package;
+pub mod report;
 pub mod runner;
 pub mod serde_matrix;
+pub mod signal;
+pub mod sim;
 pub mod synthetic;
 pub mod sysid;
 pub mod wind;

@@ -1,8 +1,8 @@
 //! Calibration data: the signals a calibration needs, read from OpenFAST-style records
 //! in SI units, with the start-up transient dropped and a validation tail split off.
 
-use crate::io::channels::{ChannelMap, Role};
-use crate::io::record::Record;
+use crate::io::{ChannelMap, Role};
+use crate::io::Record;
 use crate::io::IoError;
 use std::path::{Path, PathBuf};
 

@@ -13,6 +13,7 @@
 
 pub mod data;
 pub mod metrics;
+pub mod report;
 
 pub use data::Signals;
 pub use metrics::Metrics;

@@ -4,8 +4,8 @@
 use super::Outcome;
 use crate::inverter::Inverter;
 use crate::model::TowerModel;
-use crate::report::heatmap::{heatmap, HeatmapSpec};
-use crate::report::plots::{line_plot, stacked_plots, PlotSpec, Series, SeriesStyle};
+use crate::report::{heatmap, HeatmapSpec};
+use crate::report::{line_plot, stacked_plots, PlotSpec, Series, SeriesStyle};
 use crate::report::{Figure, Report, Section, Table};
 use nalgebra::{Complex, DMatrix};
 use std::path::Path;
@@ -94,7 +94,7 @@ pub fn write(o: &Outcome, dir: &Path) -> Result<(), Box<dyn std::error::Error>> 
             .map(|&b| {
                 tsr.iter()
                     .map(|&l| {
-                        let ct = crate::aero::rotor_table_ct(&o.rotor_table, l, b);
+                        let ct = o.rotor_table.ct_at(l, b);
                         let ratio = ct / (l * l);
                         let c = domain.clamp(ratio, b);
                         if !c.inside || !ratio.is_finite() {

@@ -3,7 +3,7 @@
 use crate::aero::turbine::Turbine;
 use crate::calibrate::{self, CalibrateOptions, InverterData, Outcome, Signals};
 use crate::calibration::ThrustMethod;
-use crate::io::channels::ChannelMap;
+use crate::io::ChannelMap;
 use crate::sysid::{self, IdData, N4sidOptions};
 use std::path::{Path, PathBuf};
 
@@ -134,7 +134,15 @@ pub fn print_summary(o: &Outcome) {
         t.forgetting_factor
     );
     if let crate::inverter::Inverter::Mlp { network, .. } = &o.calibration.inverter {
-        println!("inverter: MLP with {} hidden tanh neurons; {}", network.width(), o.training);
+        let t = &o.training;
+        println!(
+            "inverter: MLP with {} hidden tanh neurons, {} epochs ({:?}); λ RMS error train {:.4}, test {}",
+            network.width(),
+            t.epochs,
+            t.stop,
+            t.train.mse_tsr.sqrt(),
+            t.test.map(|e| format!("{:.4}", e.mse_tsr.sqrt())).unwrap_or_else(|| "-".into())
+        );
     }
     println!("validation (held-out tail of each record):");
     for v in &o.validation {

@@ -1,6 +1,8 @@
 //! The `towerwse` command line: the offline half (calibrate, package) and the demo.
 
 mod build_fmu;
+pub mod calibrate;
+mod simulate;
 mod demo;
 
 use clap::{Parser, Subcommand};
@@ -18,6 +20,14 @@ pub struct Cli {
 enum Command {
     /// Package a calibration into an FMI 2.0 co-simulation FMU.
     BuildFmu(build_fmu::Args),
+    /// Calibrate a turbine from simulation records: identification, BEM, inverter training.
+    Calibrate(calibrate::CalibrateArgs),
+    /// Identify the tower model alone.
+    Identify(calibrate::IdentifyArgs),
+    /// Write the BEM Cp, Ct, Cq surfaces (ROSCO text format or CSV).
+    RotorTable(calibrate::RotorTableArgs),
+    /// Simulate the turbine in a turbulent, uniform or TurbSim wind.
+    Simulate(simulate::Args),
     /// Build the default FMU and run it through its C ABI on a built-in case.
     Demo(demo::Args),
 }
@@ -28,6 +38,10 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::BuildFmu(a) => build_fmu::run(a),
         Command::Demo(a) => demo::run(a),
+        Command::Calibrate(a) => calibrate::run_calibrate(a),
+        Command::Identify(a) => calibrate::run_identify(a),
+        Command::RotorTable(a) => calibrate::run_rotor_table(a),
+        Command::Simulate(a) => simulate::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -2,10 +2,10 @@
 
 use crate::aero::turbine::Turbine;
 use crate::calibrate::{self, Metrics, Outcome, Signals};
-use crate::io::channels::ChannelMap;
-use crate::io::record::Record;
+use crate::io::ChannelMap;
+use crate::io::Record;
 use crate::runner::{self, Inputs};
-use crate::sim::{simulate, SimOptions};
+use crate::sim::SimOptions;
 use crate::wind::source::WindSource;
 use crate::wind::turbulence::{GridSpec, TurbulenceConfig, TurbulenceLevel};
 use crate::wind::iec::IecTurbulenceClass;
@@ -94,7 +94,7 @@ pub fn simulate_case(
         _ => unreachable!("a turbulent case has a field"),
     };
     let opts = SimOptions { duration_s: case.duration_s(), dt_s: DT_S, initial_wind_m_s: v0, progress };
-    Ok((simulate(turbine, wind, &opts)?, field))
+    Ok((crate::sim::simulate(turbine, wind, &opts)?, field))
 }
 
 /// Simulate a case (record only).
@@ -163,9 +163,9 @@ pub fn run_case(
 ) -> Result<CaseResult, super::DemoError> {
     println!("   {}: simulating", t.title);
     let (rec, field) = simulate_case(turbine, &t.case, true)?;
-    crate::io::csv::write_csv(&rec, &super::record_path(dir, t.name))?;
+    crate::io::write_csv(&rec, &super::record_path(dir, t.name))?;
     let s = Signals::from_record(&rec, &ChannelMap::default())?;
-    let hub = rec.signal(crate::io::channels::Role::HubWind, &ChannelMap::default())?;
+    let hub = rec.signal(crate::io::Role::HubWind, &ChannelMap::default())?;
     let rho = turbine.environment.air_density_kg_m3;
     let out = runner::run(
         fmu,

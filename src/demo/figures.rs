@@ -2,8 +2,8 @@
 
 use super::cases::{CaseResult, DT_S};
 use crate::calibrate::Outcome;
-use crate::report::heatmap::{heatmap, HeatmapSpec};
-use crate::report::plots::{line_plot, stacked_plots, PlotSpec, Series};
+use crate::report::{heatmap, HeatmapSpec};
+use crate::report::{line_plot, stacked_plots, PlotSpec, Series};
 use crate::report::{Figure, Report, Section, Table};
 use std::path::Path;
 

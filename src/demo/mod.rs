@@ -17,7 +17,7 @@ pub use cases::{Case, CaseResult, TestCase};
 
 use crate::aero::turbine::Turbine;
 use crate::calibrate::{self, CalibrateOptions, Signals};
-use crate::io::channels::ChannelMap;
+use crate::io::ChannelMap;
 use crate::package;
 use std::path::{Path, PathBuf};
 
@@ -43,7 +43,7 @@ pub fn run(opts: &DemoOptions) -> Result<(), DemoError> {
     let dir = &opts.out_dir;
     std::fs::create_dir_all(dir.join("records"))?;
     let turbine = Turbine::load(&opts.turbine)?;
-    let (cal_len, test_len) = if opts.quick { (150.0, 150.0) } else { (330.0, 630.0) };
+    let (cal_len, test_len): (f64, f64) = if opts.quick { (150.0, 150.0) } else { (330.0, 630.0) };
     println!("towerwse demo: {} ({} m rotor radius)", turbine.name, turbine.rotor.rotor_radius_m);
 
     // 1. Calibration records.
@@ -53,7 +53,7 @@ pub fn run(opts: &DemoOptions) -> Result<(), DemoError> {
         let case = Case::turbulent(v, None, 1000 + i as u64, cal_len);
         let rec = cases::simulate(&turbine, &case, true)?;
         let path = dir.join("records").join(format!("calibration_{:02}ms.csv", v as u32));
-        crate::io::csv::write_csv(&rec, &path)?;
+        crate::io::write_csv(&rec, &path)?;
         let mut s = Signals::from_record(&rec.window(30.0, f64::INFINITY)?, &ChannelMap::default())?;
         s.path = path;
         signals.push(s);

@@ -4,7 +4,7 @@
 //! - [`plant`]: rotor, drivetrain, tower mode and per-element BEM on the rotating blades;
 //! - [`controller`]: torque and gain-scheduled pitch control;
 //! - [`steady`]: steady operating points;
-//! - [`run`]: time integration into an OpenFAST-named [`crate::io::record::Record`].
+//! - [`run`]: time integration into an OpenFAST-named [`crate::io::Record`].
 
 pub mod controller;
 pub mod plant;

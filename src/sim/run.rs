@@ -5,7 +5,7 @@ use super::plant::{Plant, PlantState, Sample};
 use super::steady::operating_point;
 use crate::aero::error::AeroError;
 use crate::aero::turbine::Turbine;
-use crate::io::record::{Channel, Record};
+use crate::io::{Channel, Record};
 use crate::wind::source::WindSource;
 
 /// Simulation settings.
