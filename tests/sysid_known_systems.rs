@@ -8,8 +8,8 @@ mod sysid_support;
 
 use sysid_support::*;
 use towerwse::sysid::{
-    identify, identify_with_validation, predict_one_step, vaf, GainMethod, IdData, Identification,
-    N4sidOptions, ValidationSource, Weighting,
+    identify, identify_with_validation, predict_one_step, vaf, Algorithm, GainMethod, IdData,
+    Identification, N4sidOptions, ValidationSource, Weighting,
 };
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -125,6 +125,19 @@ fn moesp_and_cva_weightings_recover_the_mode() {
 }
 
 #[test]
+fn state_regression_algorithm_recovers_the_mode() {
+    // Van Overschee & De Moor's Algorithm 1 (METHOD.md step 5 as written).
+    let (u, y) = simulate_record(&one_mode(), GOOD_SNR, 16000, 3.0, 7);
+    let opts = N4sidOptions {
+        algorithm: Algorithm::StateRegression,
+        ..N4sidOptions::default()
+    };
+    let id = identify(&as_data(u, y), &opts).unwrap();
+    assert_eq!(id.report.order, 2);
+    check_one_mode(&id, "state regression");
+}
+
+#[test]
 fn decimated_identification_keeps_the_mode() {
     let (u, y) = simulate_record(&one_mode(), GOOD_SNR, 20000, 3.0, 4);
     let opts = N4sidOptions {
@@ -171,7 +184,7 @@ fn innovation_covariance_matches_the_predictor_residuals() {
         };
         let id = identify(&data, &opts).unwrap();
         assert_eq!(id.report.validation, ValidationSource::IdentificationData);
-        let yh = predict_one_step(&id.model, &uv, &[yv.clone()]).unwrap();
+        let yh = predict_one_step(&id.model, &uv, std::slice::from_ref(&yv)).unwrap();
         let skip = 2000; // predictor transient from the zero state
         let e: Vec<f64> = yv[skip..]
             .iter()

@@ -13,9 +13,10 @@
 //! 3. form `G = H H' / J` of the block-Hankel matrix `H = [Up; Uf; Yp; Yf]` of all records
 //!    from lagged correlations ([`gram`]), `O(N (m+p)² i)`, and its Cholesky factor L, the
 //!    L of the LQ factorisation of `H / sqrt(J)`;
-//! 4. oblique projections `Oi`, `Oi-1`, weighted SVD, order, `Γi`, states, least squares for
-//!    `[A B; C D]` (D = 0 by default), residual covariance, K from the Riccati equation
-//!    ([`subspace`]);
+//! 4. oblique projections `Oi`, `Oi-1`, weighted SVD, order, `Γi`, states; then A and C from
+//!    the shift invariance of `Γi` and B, D from an output-error least squares on the data
+//!    (default, [`output_error`]) or all four from the state regression (Algorithm 1);
+//!    D = 0 by default; residual covariance, K from the Riccati equation ([`subspace`]);
 //! 5. check stability (spectral radius < 1, else error or reflection, [`Stability`]);
 //! 6. report singular values, order, modes, static gain, and one-step and free-run VAF on
 //!    the held-out data ([`IdReport`]).
@@ -28,6 +29,7 @@ pub mod error;
 pub mod gram;
 pub mod options;
 pub mod order;
+pub mod output_error;
 pub mod predict;
 pub mod report;
 pub mod stabilise;
@@ -36,7 +38,7 @@ pub mod subspace;
 pub use data::{IdData, Scaling};
 pub use error::SysIdError;
 pub use gram::MimoRecord;
-pub use options::{GainMethod, N4sidOptions, Stability, Weighting};
+pub use options::{Algorithm, GainMethod, N4sidOptions, Stability, Weighting};
 pub use predict::{
     estimate_initial_state, predict_one_step, predict_one_step_from, simulate, simulate_from, vaf,
 };
@@ -150,6 +152,7 @@ fn identify_decimated(
         order_automatic: fit.order_automatic,
         horizon: opts.horizon,
         weighting: opts.weighting,
+        algorithm: opts.algorithm,
         decimation: opts.decimation,
         sample_time_s: model.sample_time_s,
         force_zero_d: opts.force_zero_d,

@@ -17,6 +17,24 @@ pub enum Weighting {
     Cva,
 }
 
+/// How A, B, C, D are obtained once Γi and the states are known.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Algorithm {
+    /// Van Overschee & De Moor's Algorithm 1, as `METHOD.md` step 5 writes it:
+    /// `[Xi+1; Y_i|i] = [A B; C D] [Xi; U_i|i]` by least squares. Asymptotically unbiased
+    /// only for white inputs or long horizons; with turbulent thrust and i = 40 it halves
+    /// the static gain of the NREL 5 MW tower (measured).
+    StateRegression,
+    /// `C` = first block row of Γi, `A = Γ_lower^+ Γ_upper` (shift invariance), then B and
+    /// D (and one initial state per record) by output-error least squares on the data
+    /// ([`super::output_error`]). Default. On the NREL 5 MW OpenFAST run (14 m/s,
+    /// thrust `RtAeroFxh` to `TTDspFA`, i = 40) it gives the compliance 5.5e-7 m/N of an
+    /// unstructured FIR fit (5.6e-7) and a free-run VAF of 88 %, where the state
+    /// regression gives 3.0e-7 m/N and 71 %.
+    ShiftOutputError,
+}
+
 /// How the Kalman gain K and innovation covariance Re are obtained.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -54,8 +72,13 @@ pub struct N4sidOptions {
     pub max_order: usize,
     /// Weighting of the projection. Default [`Weighting::N4sid`].
     pub weighting: Weighting,
+    /// How A, B, C, D follow from the subspace. Default [`Algorithm::ShiftOutputError`].
+    pub algorithm: Algorithm,
     /// Decimation factor q >= 1: low-pass (windowed-sinc FIR, zero phase, cut-off at 80 %
     /// of the new Nyquist frequency) and keep every q-th sample. Default 1 (none).
+    /// Caution: the filtered input has no content between the cut-off and the new Nyquist
+    /// frequency, so its Hankel matrix is nearly rank deficient; on OpenFAST thrust with
+    /// q = 4 or 8 the identified models were poor. Prefer q = 1 at 80 Hz (fast enough).
     pub decimation: usize,
     /// Force D = 0 (no feed-through). Default `true`: a displacement (and an acceleration
     /// sampled after the force acts) has no direct term from thrust.
@@ -77,6 +100,7 @@ impl Default for N4sidOptions {
             order: None,
             max_order: 10,
             weighting: Weighting::N4sid,
+            algorithm: Algorithm::ShiftOutputError,
             decimation: 1,
             force_zero_d: true,
             gain: GainMethod::Riccati,

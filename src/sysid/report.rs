@@ -1,7 +1,7 @@
 //! The identification result: the model and a report of how it was found and how well it
 //! predicts, with a human-readable summary (`Display`).
 
-use super::options::{GainMethod, Weighting};
+use super::options::{Algorithm, GainMethod, Weighting};
 use crate::model::{Mode, TowerModel};
 use serde::{Deserialize, Serialize};
 use std::fmt;
@@ -43,6 +43,8 @@ pub struct IdReport {
     pub horizon: usize,
     /// Weighting used.
     pub weighting: Weighting,
+    /// How A, B, C, D were obtained from the subspace.
+    pub algorithm: Algorithm,
     /// Decimation factor applied before identification [1].
     pub decimation: usize,
     /// Sample time of the model [s].

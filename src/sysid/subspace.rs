@@ -25,8 +25,9 @@
 
 use super::error::SysIdError;
 use super::gram::{hankel_gram, MimoRecord};
-use super::options::{GainMethod, N4sidOptions, Stability, Weighting};
+use super::options::{Algorithm, GainMethod, N4sidOptions, Stability, Weighting};
 use super::order::order_by_largest_gap;
+use super::output_error::fit_b_d;
 use super::stabilise::reflect_unstable;
 use crate::linalg::{dare, spectral_radius};
 use nalgebra::{DMatrix, SVD};
@@ -343,42 +344,61 @@ pub fn n4sid(records: &[MimoRecord], opts: &N4sidOptions) -> Result<SubspaceFit,
     let oi_minus = oblique(&l, &yf_minus, &past_plus, &uf_minus)?;
     let xip = left_pinv(&gamma_minus, "pseudo-inverse of Γi-1")? * &oi_minus.ob;
 
-    // Least squares for [A B; C D].
     let u_i = l.select_rows(&ui);
     let y_i = l.select_rows(&yi);
+    let stabilise = |a: DMatrix<f64>| -> Result<(DMatrix<f64>, bool), SysIdError> {
+        let rho = spectral_radius(&a);
+        if rho < 1.0 {
+            return Ok((a, false));
+        }
+        match opts.stability {
+            Stability::Error => Err(SysIdError::Unstable {
+                spectral_radius: rho,
+            }),
+            Stability::Reflect => reflect_unstable(&a),
+        }
+    };
     let mut rhs = DMatrix::<f64>::zeros(n + m, nr);
     rhs.rows_mut(0, n).copy_from(&xi);
     rhs.rows_mut(n, m).copy_from(&u_i);
-    let ab = least_squares(&xip, &rhs, "least squares for [A B]")?;
-    let (c, d) = if opts.force_zero_d {
-        (
-            least_squares(&y_i, &xi, "least squares for C")?,
-            DMatrix::zeros(p, m),
-        )
-    } else {
-        let cd = least_squares(&y_i, &rhs, "least squares for [C D]")?;
-        (cd.columns(0, n).into_owned(), cd.columns(n, m).into_owned())
+    let (a, b, c, d, stabilised) = match opts.algorithm {
+        Algorithm::StateRegression => {
+            // [Xi+1; Y_i|i] = [A B; C D] [Xi; U_i|i] by least squares.
+            let ab = least_squares(&xip, &rhs, "least squares for [A B]")?;
+            let (c, d) = if opts.force_zero_d {
+                (
+                    least_squares(&y_i, &xi, "least squares for C")?,
+                    DMatrix::zeros(p, m),
+                )
+            } else {
+                let cd = least_squares(&y_i, &rhs, "least squares for [C D]")?;
+                (cd.columns(0, n).into_owned(), cd.columns(n, m).into_owned())
+            };
+            let (a, stabilised) = stabilise(ab.columns(0, n).into_owned())?;
+            (a, ab.columns(n, m).into_owned(), c, d, stabilised)
+        }
+        Algorithm::ShiftOutputError => {
+            // C = first block row of Γi, A from Γi's shift invariance, then B, D by
+            // output-error least squares on the data.
+            let c = gamma.rows(0, p).into_owned();
+            let lower = gamma.rows(p, p * (i - 1)).into_owned();
+            let a = least_squares(
+                &lower.transpose(),
+                &gamma_minus.transpose(),
+                "shift invariance of Γi for A",
+            )?
+            .transpose();
+            let (a, stabilised) = stabilise(a)?;
+            let (b, d) = fit_b_d(records, &a, &c, opts.force_zero_d)?;
+            (a, b, c, d, stabilised)
+        }
     };
-    let a = ab.columns(0, n).into_owned();
-    let b = ab.columns(n, m).into_owned();
+    // Residuals of the state equations: [ρw; ρv] = [Xi+1; Y_i|i] - [A B; C D] [Xi; U_i|i].
     let mut res = DMatrix::<f64>::zeros(n + p, nr);
-    res.rows_mut(0, n).copy_from(&(&xip - &ab * &rhs));
+    res.rows_mut(0, n).copy_from(&(&xip - &a * &xi - &b * &u_i));
     res.rows_mut(n, p).copy_from(&(&y_i - &c * &xi - &d * &u_i));
     let cov = &res * res.transpose();
     let cov = (&cov + cov.transpose()) * 0.5;
-
-    let (a, stabilised) = if spectral_radius(&a) >= 1.0 {
-        match opts.stability {
-            Stability::Error => {
-                return Err(SysIdError::Unstable {
-                    spectral_radius: spectral_radius(&a),
-                })
-            }
-            Stability::Reflect => reflect_unstable(&a)?,
-        }
-    } else {
-        (a, false)
-    };
 
     let (k, re) = kalman_gain(&a, &c, &cov, n, p, opts.gain)?;
     Ok(SubspaceFit {
