@@ -12,6 +12,7 @@
 
 pub mod aero;
 pub mod inverter;
+pub mod io;
 pub mod linalg;
 pub mod model;
 pub mod serde_matrix;
