@@ -9,6 +9,7 @@
 //!    [`model::TowerModel`];
 //! 2. [`inverter`]: wind from thrust, inverting `T / (½ρπR⁴ω²) = Ct(λ, β)/λ²` for λ.
 #![warn(missing_docs)]
+#![allow(rustdoc::broken_intra_doc_links)]
 
 pub mod aero;
 pub mod calibrate;
