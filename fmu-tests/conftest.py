@@ -1,0 +1,71 @@
+"""Session fixtures: build the crate and the FMU once, and derived FMUs.
+
+``cargo build --release`` runs first unless ``TOWERWSE_SKIP_BUILD=1``; then
+``target/release/towerwse build-fmu`` packages the synthetic calibration. Test
+calibrations are made from Python: the packaged ``resources/calibration.json`` is loaded,
+edited, and a copy of the FMU zip is written with it (``helpers.repackage``).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+
+import helpers
+
+
+@pytest.fixture(scope="session")
+def build_dir(tmp_path_factory) -> Path:
+    return tmp_path_factory.mktemp("fmus")
+
+
+@pytest.fixture(scope="session")
+def fmu(build_dir) -> Path:
+    """The FMU as ``towerwse build-fmu`` packages it (synthetic calibration, akf)."""
+    if os.environ.get("TOWERWSE_SKIP_BUILD") != "1":
+        subprocess.run(["cargo", "build", "--release"], cwd=helpers.ROOT, check=True)
+    return build_fmu(build_dir / "TowerWSE.fmu")
+
+
+@pytest.fixture(scope="session")
+def calibration(fmu) -> dict:
+    """The packaged calibration, as JSON (copy before editing)."""
+    return helpers.read_calibration(fmu)
+
+
+@pytest.fixture(scope="session")
+def unzipped(fmu, build_dir) -> Path:
+    """The FMU extracted once, for tests that only read it."""
+    return helpers.extract_to(fmu, build_dir / "unzipped")
+
+
+def build_fmu(out: Path, calibration_file: Path | None = None) -> Path:
+    """Run ``towerwse build-fmu`` (with ``--calibration`` if given)."""
+    exe = helpers.ROOT / "target" / "release" / "towerwse"
+    cmd = [str(exe), "build-fmu", "--out", str(out)]
+    if calibration_file is not None:
+        cmd += ["--calibration", str(calibration_file)]
+    subprocess.run(cmd, cwd=helpers.ROOT, check=True, capture_output=True)
+    assert out.is_file()
+    return out
+
+
+@pytest.fixture(scope="session")
+def kf_rls_fmu(fmu, calibration, build_dir) -> Path:
+    """An FMU built by ``build-fmu --calibration`` from the packaged calibration with
+    ``thrust_estimator.method = kf-rls`` (so its model description says so too)."""
+    cal = dict(calibration)
+    cal["thrust_estimator"] = dict(cal["thrust_estimator"], method="kf-rls")
+    path = build_dir / "calibration-kf-rls.json"
+    path.write_text(json.dumps(cal, indent=2))
+    return build_fmu(build_dir / "TowerWSE-kf-rls.fmu", path)
+
+
+@pytest.fixture(scope="session")
+def case() -> dict:
+    """The synthetic tower case, 120 s at 80 Hz."""
+    return helpers.synthetic_case(120.0, seed=7)

@@ -1,0 +1,319 @@
+"""Error paths: each gives the documented status and a log message through the logger
+callback, and the host (this pytest process) keeps running: after every test a fresh
+instance is created and stepped."""
+
+import copy
+import json
+import re
+from pathlib import Path
+
+import pytest
+from fmpy.fmi2 import fmi2LastSuccessfulTime
+
+import helpers
+from helpers import ERROR
+
+
+@pytest.fixture(autouse=True)
+def host_survives(unzipped):
+    yield
+    with helpers.slave(unzipped) as s:
+        s.initialise()
+        s.set_inputs(0.3, 2.0, 0.02)
+        s.fmu.doStep(0.0, s.ts)
+        assert s.fmu.getRealStatus(fmi2LastSuccessfulTime) == s.ts
+
+
+def errors(s):
+    return s.log(ERROR)
+
+
+# ---------------------------------------------------------------------------------------
+# Instantiation
+
+
+def test_wrong_guid_gives_null_and_a_message(unzipped):
+    name = helpers.unique("guid")
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        helpers.Slave(unzipped, name=name, guid="{00000000-0000-0000-0000-000000000000}")
+    (msg,) = helpers.messages(name, ERROR)
+    assert "fmi2Instantiate" in msg and "GUID" in msg
+    assert "{00000000-0000-0000-0000-000000000000}" in msg
+
+
+# ---------------------------------------------------------------------------------------
+# Calls
+
+
+def test_do_step_before_initialisation_is_an_illegal_call_sequence(unzipped):
+    with helpers.slave(unzipped) as s:
+        helpers.expect_error(s.fmu.doStep, 0.0, s.ts)
+        (msg,) = errors(s)
+        assert msg.startswith("fmi2DoStep:") and "illegal call sequence" in msg
+        # An error only escalates: the instance stays in the error state until a reset.
+        helpers.expect_error(s.fmu.doStep, 0.0, s.ts)
+        s.fmu.reset()
+        s.initialise()
+        s.fmu.doStep(0.0, s.ts)
+
+
+@pytest.mark.parametrize(
+    "t, h, words",
+    [
+        (1.0, 0.0125, ["currentCommunicationPoint = 1 s", "current time 0.0125 s"]),
+        (0.0125, 0.0, ["h = 0 s", "must be > 0"]),
+        (0.0125, -0.0125, ["h = -0.0125 s", "must be > 0"]),
+        (0.0125, 0.01, ["h = 0.01 s", "Ts = 0.0125 s", "integer multiple"]),
+        (0.0125, 0.03, ["h = 0.03 s", "Ts = 0.0125 s", "integer multiple"]),
+    ],
+)
+def test_bad_do_step_arguments(unzipped, t, h, words):
+    with helpers.slave(unzipped) as s:
+        s.initialise()
+        s.set_inputs(0.3, 2.0, 0.02)
+        s.fmu.doStep(0.0, s.ts)
+        before = s.get("thrust", "thrust_std", "wind_speed")
+        helpers.expect_error(s.fmu.doStep, t, h)
+        (msg,) = errors(s)
+        for w in words:
+            assert w in msg, msg
+        # The failed step did nothing; the outputs may still be read in the error state,
+        # the status (fmi2GetRealStatus) may not.
+        assert s.get("thrust", "thrust_std", "wind_speed") == before
+        helpers.expect_error(s.fmu.getRealStatus, fmi2LastSuccessfulTime)
+
+
+def test_a_multiple_of_ts_is_accepted(unzipped):
+    with helpers.slave(unzipped) as s:
+        s.initialise()
+        s.fmu.doStep(0.0, 4 * s.ts)
+        assert s.fmu.getRealStatus(fmi2LastSuccessfulTime) == pytest.approx(4 * s.ts, abs=1e-15)
+        assert errors(s) == []
+
+
+@pytest.mark.parametrize("kind", ["get", "set"])
+def test_bad_value_reference(unzipped, kind):
+    with helpers.slave(unzipped) as s:
+        s.initialise()
+        if kind == "get":
+            helpers.expect_error(s.fmu.getReal, [s.vr["thrust"], 9999])
+        else:
+            helpers.expect_error(s.fmu.setReal, [9999], [1.0])
+        (msg,) = errors(s)
+        assert "9999" in msg and "value reference" in msg
+
+
+def test_a_boolean_value_reference_is_not_a_real(unzipped):
+    with helpers.slave(unzipped) as s:
+        s.initialise()
+        helpers.expect_error(s.fmu.setReal, [s.vr["valid"]], [1.0])
+        assert f"value reference {s.vr['valid']}" in errors(s)[0]
+
+
+def test_setting_an_output(unzipped):
+    with helpers.slave(unzipped) as s:
+        s.initialise()
+        helpers.expect_error(s.fmu.setReal, [s.vr["thrust"]], [1.0])
+        (msg,) = errors(s)
+        assert "`thrust` is an output" in msg
+
+
+@pytest.mark.parametrize(
+    "setter, name, value",
+    [("setReal", "forgetting_factor", 0.9), ("setInteger", "thrust_estimator", 1),
+     ("setString", "calibration", "calibration.json")],
+)
+def test_fixed_parameter_after_initialisation(unzipped, setter, name, value):
+    with helpers.slave(unzipped) as s:
+        s.initialise()
+        helpers.expect_error(getattr(s.fmu, setter), [s.vr[name]], [value])
+        (msg,) = errors(s)
+        assert f"fixed parameter `{name}`" in msg and "fmi2ExitInitializationMode" in msg
+
+
+@pytest.mark.parametrize(
+    "name, value, words",
+    [("forgetting_factor", 1.5, ["`forgetting_factor` = 1.5", "(0, 1]"]),
+     ("air_density", -1.0, ["`air_density` = -1", "> 0"]),
+     ("thrust_process_noise", float("nan"), ["`thrust_process_noise` = NaN"])],
+)
+def test_out_of_range_real(unzipped, name, value, words):
+    with helpers.slave(unzipped) as s:
+        s.fmu.setupExperiment(startTime=0.0)
+        s.fmu.enterInitializationMode()
+        helpers.expect_error(s.fmu.setReal, [s.vr[name]], [value])
+        (msg,) = errors(s)
+        for w in words:
+            assert w in msg, msg
+
+
+def test_out_of_range_enumeration(unzipped):
+    with helpers.slave(unzipped) as s:
+        helpers.expect_error(s.fmu.setInteger, [s.vr["thrust_estimator"]], [3])
+        assert "must be 1 (kf_rls) or 2 (akf)" in errors(s)[0]
+
+
+def test_calibration_parameter_with_a_missing_absolute_path(unzipped, tmp_path):
+    missing = tmp_path / "no-such-calibration.json"
+    with helpers.slave(unzipped) as s:
+        helpers.expect_error(s.fmu.setString, [s.vr["calibration"]], [str(missing)])
+        (msg,) = errors(s)
+        assert str(missing) in msg
+
+
+def test_calibration_parameter_with_another_file(unzipped, calibration, tmp_path):
+    """The String parameter loads another calibration: kf-rls here."""
+    cal = copy.deepcopy(calibration)
+    cal["thrust_estimator"]["method"] = "kf-rls"
+    path = tmp_path / "other.json"
+    path.write_text(json.dumps(cal))
+    with helpers.slave(unzipped) as s:
+        s.fmu.setString([s.vr["calibration"]], [str(path)])
+        s.initialise()
+        assert s.fmu.getInteger([s.vr["thrust_estimator"]]) == [1]
+        assert s.fmu.getString([s.vr["calibration"]]) == [str(path).encode()]
+
+
+# ---------------------------------------------------------------------------------------
+# Calibration files
+
+
+def _set(cal, dotted, value):
+    *head, last = dotted.split(".")
+    d = cal
+    for k in head:
+        d = d[k]
+    if value is _DELETE:
+        del d[last]
+    else:
+        d[last] = value
+
+
+_DELETE = object()
+
+MLP_BAD_LAYERS = {
+    "kind": "mlp",
+    "network": {
+        "input_min": [0.0, 0.0], "input_max": [0.1, 0.5], "output_min": 2.0, "output_max": 14.0,
+        "hidden_weights": [[1.0, 0.5], [0.3, -0.2], [0.1, 0.1]],
+        "hidden_biases": [0.0, 0.1, 0.2, 0.3],
+        "output_weights": [0.5, 0.5, 0.5, 0.5],
+        "output_bias": 0.0,
+    },
+    "domain": {"pitch_rad": [0.0, 0.5], "ratio_min": [0.0, 0.0], "ratio_max": [0.1, 0.1]},
+}
+
+
+def _unstable(cal):
+    # A rotation with |z| = 1.0001: a growing oscillation.
+    cal["tower_model"]["a"] = [[0.0, 1.0001], [-1.0001, 0.0]]
+
+
+def _extra_row(cal):
+    cal["tower_model"]["b"] = cal["tower_model"]["b"] + [[0.0]]
+
+
+def _ragged(cal):
+    cal["tower_model"]["a"][1] = cal["tower_model"]["a"][1] + [0.0]
+
+
+CORRUPTIONS = {
+    # name: (edit of the JSON dict, or raw text; words the message must contain)
+    "invalid JSON": ('{"schema_version": 1, "turbine": {', ["EOF while parsing", "line 1"]),
+    "missing field": (
+        lambda c: _set(c, "thrust_estimator.forgetting_factor", _DELETE),
+        ["missing field `forgetting_factor`"],
+    ),
+    "unknown field": (
+        lambda c: _set(c, "tower_model.bogus_gain", 1.0),
+        ["unknown field `bogus_gain`", "expected one of", "sample_time_s"],
+    ),
+    "unstable A": (_unstable, ["tower_model.a", "not stable", "spectral radius 1.0001"]),
+    "forgetting factor 1.5": (
+        lambda c: _set(c, "thrust_estimator.forgetting_factor", 1.5),
+        ["thrust_estimator.forgetting_factor", "is 1.5", "(0, 1]"],
+    ),
+    "negative radius": (
+        lambda c: _set(c, "turbine.rotor_radius_m", -35.0),
+        ["turbine.rotor_radius_m", "is -35"],
+    ),
+    "string for a number": (
+        lambda c: _set(c, "turbine.rotor_radius_m", "NaN"),
+        ['invalid type: string "NaN"', "expected f64"],
+    ),
+    "huge number": (
+        lambda c: _set(c, "thrust_estimator.initial_thrust_n", 1e400),
+        ["number out of range"],
+    ),
+    "mismatched matrix dims": (
+        _extra_row, ["tower_model.b has the wrong size", "expected 2×1", "found 3×1"]
+    ),
+    "ragged matrix": (_ragged, ["matrix row 1 has 3 entries but row 0 has 2"]),
+    "network layer mismatch": (
+        lambda c: _set(c, "inverter", MLP_BAD_LAYERS),
+        ["inverter", "network", "hidden_weights has 3 rows but hidden_biases has 4 neurons"],
+    ),
+    "wrong schema version": (
+        lambda c: _set(c, "schema_version", 99),
+        ["schema_version", "is 99"],
+    ),
+}
+
+
+def _line_of(text, needle):
+    return next(i + 1 for i, line in enumerate(text.splitlines()) if needle in line)
+
+
+@pytest.mark.parametrize("what", list(CORRUPTIONS))
+def test_corrupt_calibration_fails_instantiation(fmu, calibration, tmp_path, what):
+    edit, words = CORRUPTIONS[what]
+    if isinstance(edit, str):
+        text = edit
+    else:
+        cal = copy.deepcopy(calibration)
+        edit(cal)
+        text = json.dumps(cal, indent=2).replace("Infinity", "1e400")
+    bad = helpers.repackage(fmu, tmp_path / "bad.fmu", text)
+    unzipped = helpers.extract_to(bad, tmp_path / "bad")
+    name = helpers.unique("corrupt")
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        helpers.Slave(unzipped, name=name)
+    (msg,) = helpers.messages(name, ERROR)
+    print(f"\n{what}: {msg}")
+    assert msg.startswith("fmi2Instantiate: calibration ")
+    assert str(Path(unzipped, "resources", "calibration.json")) in msg
+    for w in words:
+        assert w in msg, msg
+    # Type errors carry serde's position: the line of the corrupted field.
+    m = re.search(r"at line (\d+) column \d+", msg)
+    if what == "string for a number":
+        assert int(m.group(1)) == _line_of(text, '"rotor_radius_m"')
+    if what == "huge number":
+        assert int(m.group(1)) == _line_of(text, '"initial_thrust_n"')
+
+
+def test_missing_calibration_fails_instantiation(fmu, tmp_path):
+    bad = helpers.repackage(fmu, tmp_path / "nocal.fmu", None)
+    unzipped = helpers.extract_to(bad, tmp_path / "nocal")
+    name = helpers.unique("missing")
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        helpers.Slave(unzipped, name=name)
+    (msg,) = helpers.messages(name, ERROR)
+    assert str(Path(unzipped, "resources", "calibration.json")) in msg
+    assert "No such file" in msg
+
+
+# ---------------------------------------------------------------------------------------
+# Resource location
+
+
+def test_resources_path_with_a_space_and_a_percent(fmu, tmp_path):
+    unzipped = helpers.extract_to(fmu, tmp_path / "my dir 100%")
+    uri = (unzipped / "resources").as_uri()
+    assert "my%20dir%20100%25" in uri  # what fmpy passes as fmuResourceLocation
+    with helpers.slave(unzipped, logging_on=True) as s:
+        s.initialise()
+        s.set_inputs(0.3, 2.0, 0.02)
+        s.fmu.doStep(0.0, s.ts)
+        assert errors(s) == []
+        assert any("initialised: turbine synthetic" in m for m in s.log())
