@@ -230,7 +230,6 @@ mod tests {
             ..Default::default()
         };
         let (ds, domain) = dataset_from_table(&table, &dopts).unwrap();
-        let t0 = std::time::Instant::now();
         let (mlp, _) = train_mlp(
             &ds,
             &TrainOptions {
@@ -240,9 +239,7 @@ mod tests {
             },
         )
         .unwrap();
-        eprintln!("mlp {:?}", t0.elapsed());
         let (rbf, _) = train_rbf(&ds, &RbfOptions::default()).unwrap();
-        eprintln!("rbf {:?}", t0.elapsed());
         let (svr, _) = train_svr(
             &ds,
             &SvrOptions {
@@ -253,12 +250,6 @@ mod tests {
             },
         )
         .unwrap();
-        eprintln!(
-            "svr {:?} iterations {} sv {}",
-            t0.elapsed(),
-            svr.iterations,
-            svr.support.len()
-        );
         let mlp_inv = Inverter::Mlp {
             network: mlp,
             domain,

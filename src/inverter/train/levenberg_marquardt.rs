@@ -26,7 +26,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::report::{set_errors, SetErrors};
 use super::{Dataset, Scaling, Split, TrainError};
-use crate::inverter::Mlp;
+use crate::inverter::{Domain, Inverter, Mlp};
 
 /// How the weights start.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -440,12 +440,25 @@ pub fn train_mlp(ds: &Dataset, opts: &TrainOptions) -> Result<(Mlp, TrainReport)
     Ok((net, report))
 }
 
+/// [`train_mlp`], then wrap the network and the domain it is valid on as the calibration
+/// file's [`Inverter::Mlp`] (checked with [`Inverter::prepare`]).
+pub fn train_mlp_inverter(
+    ds: &Dataset,
+    domain: Domain,
+    opts: &TrainOptions,
+) -> Result<(Inverter, TrainReport), TrainError> {
+    let (network, report) = train_mlp(ds, opts)?;
+    let mut inv = Inverter::Mlp { network, domain };
+    inv.prepare().map_err(TrainError::Diverged)?;
+    Ok((inv, report))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::aero::RotorTable;
     use crate::inverter::train::{dataset_from_table, DatasetOptions};
-    use crate::inverter::{Inverter, TableInverter};
+    use crate::inverter::TableInverter;
 
     /// `Ct = 0.9 (1 - e^{-0.35 λ}) e^{-β/0.25}`: `Ct/λ²` falls monotonically in λ.
     pub(crate) fn smooth_table() -> RotorTable {
@@ -553,12 +566,8 @@ mod tests {
             tip_speed_m_s: Some(63.0),
             ..Default::default()
         };
-        let (net, rep) = train_mlp(&ds, &opts).unwrap();
+        let (inv, rep) = train_mlp_inverter(&ds, domain.clone(), &opts).unwrap();
         let exact = TableInverter::from_rotor_table(&table).unwrap();
-        let inv = Inverter::Mlp {
-            network: net,
-            domain: domain.clone(),
-        };
         let (mut max_d, mut se, mut n) = (0.0_f64, 0.0, 0);
         let (p0, p1) = (
             domain.pitch_rad[0],
@@ -583,7 +592,7 @@ mod tests {
             "synthetic: max |Δλ| = {max_d:.4}, rms = {rms:.5}, report {:?}",
             rep.test
         );
-        assert!(max_d < 0.1 && rms < 0.02, "max {max_d} rms {rms}");
+        assert!(max_d < 0.03 && rms < 0.005, "max {max_d} rms {rms}");
         let t = rep.test.unwrap();
         assert!(t.rmse_wind_m_s.unwrap() < 0.05, "{t:?}");
     }

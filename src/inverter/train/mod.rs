@@ -30,7 +30,7 @@ pub use dataset::{
 };
 pub use error::TrainError;
 pub use levenberg_marquardt::{
-    train_mlp, EpochRecord, Init, StopReason, TrainOptions, TrainReport,
+    train_mlp, train_mlp_inverter, EpochRecord, Init, StopReason, TrainOptions, TrainReport,
 };
 pub use rbf::{train_rbf, RbfNetwork, RbfOptions};
 pub use report::{FitReport, SetErrors};
