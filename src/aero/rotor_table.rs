@@ -48,6 +48,7 @@ impl RotorTable {
         let i1 = (i + 1).min(self.tsr.len() - 1);
         let j1 = (j + 1).min(self.pitch_rad.len() - 1);
         let v = |jj: usize, ii: usize| self.ct[self.index(jj, ii)];
-        (1.0 - t) * ((1.0 - s) * v(j, i) + s * v(j, i1)) + t * ((1.0 - s) * v(j1, i) + s * v(j1, i1))
+        (1.0 - t) * ((1.0 - s) * v(j, i) + s * v(j, i1))
+            + t * ((1.0 - s) * v(j1, i) + s * v(j1, i1))
     }
 }

@@ -1,9 +1,9 @@
 //! Calibration data: the signals a calibration needs, read from OpenFAST-style records
 //! in SI units, with the start-up transient dropped and a validation tail split off.
 
-use crate::io::{ChannelMap, Role};
-use crate::io::Record;
 use crate::io::IoError;
+use crate::io::Record;
+use crate::io::{ChannelMap, Role};
 use std::path::{Path, PathBuf};
 
 /// The signals of one record, in SI units, uniformly sampled.
@@ -32,7 +32,10 @@ impl Signals {
     pub fn read(path: &Path, map: &ChannelMap, skip_start_s: f64) -> Result<Signals, IoError> {
         let rec = Record::read(path)?;
         let t_end = rec.time_s.last().copied().unwrap_or(0.0);
-        let rec = rec.window(rec.time_s.first().copied().unwrap_or(0.0) + skip_start_s, t_end)?;
+        let rec = rec.window(
+            rec.time_s.first().copied().unwrap_or(0.0) + skip_start_s,
+            t_end,
+        )?;
         Self::from_record(&rec, map)
     }
 

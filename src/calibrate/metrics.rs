@@ -30,7 +30,9 @@ pub struct Metrics {
 impl Metrics {
     /// Compare `estimate` with `truth`, both sampled every `dt_s` [s].
     pub fn of(estimate: &[f64], truth: &[f64], dt_s: f64) -> Result<Metrics, SignalError> {
-        let max_lag = MAX_LAG_S.min(0.5 * estimate.len() as f64 * dt_s - dt_s).max(0.0);
+        let max_lag = MAX_LAG_S
+            .min(0.5 * estimate.len() as f64 * dt_s - dt_s)
+            .max(0.0);
         Ok(Metrics {
             rmse: signal::rmse(estimate, truth)?,
             bias: signal::mean(estimate)? - signal::mean(truth)?,

@@ -102,7 +102,10 @@ impl Default for CalibrateOptions {
         CalibrateOptions {
             skip_start_s: 60.0,
             validation_fraction: 0.25,
-            sysid: N4sidOptions { validation_fraction: 0.0, ..N4sidOptions::default() },
+            sysid: N4sidOptions {
+                validation_fraction: 0.0,
+                ..N4sidOptions::default()
+            },
             method: ThrustMethod::Akf,
             thrust_process_noise_n2_per_s: None,
             forgetting_factor: None,
@@ -175,7 +178,11 @@ pub fn evaluate(
     let e = run_estimator(cal, overrides, s, air_density_kg_m3)?;
     let k0 = ((SETTLE_S / s.dt_s) as usize).min(s.len() / 2);
     Ok(Evaluation {
-        record: s.path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default(),
+        record: s
+            .path
+            .file_name()
+            .map(|f| f.to_string_lossy().into_owned())
+            .unwrap_or_default(),
         thrust: Metrics::of(&e.thrust_n[k0..], &s.thrust_n[k0..], s.dt_s)?,
         wind: Metrics::of(&e.wind_m_s[k0..], &s.wind_m_s[k0..], s.dt_s)?,
         valid_fraction: e.valid[k0..].iter().filter(|&&v| v).count() as f64 / (s.len() - k0) as f64,
@@ -231,7 +238,9 @@ pub fn rotor_table(turbine: &Turbine) -> Result<RotorTable, CalibrateError> {
 }
 
 fn records_of(parts: &[Signals], rho: f64, r: f64) -> Records {
-    let cat = |f: &dyn Fn(&Signals) -> &Vec<f64>| parts.iter().flat_map(|s| f(s).iter().copied()).collect();
+    let cat = |f: &dyn Fn(&Signals) -> &Vec<f64>| {
+        parts.iter().flat_map(|s| f(s).iter().copied()).collect()
+    };
     Records {
         thrust_n: cat(&|s| &s.thrust_n),
         rotor_speed_rad_s: cat(&|s| &s.rotor_speed_rad_s),
@@ -262,7 +271,9 @@ pub fn calibrate(
     opts: &CalibrateOptions,
     progress: &dyn Fn(&str),
 ) -> Result<Outcome, CalibrateError> {
-    let first = records.first().ok_or_else(|| CalibrateError::Invalid("no data records given".into()))?;
+    let first = records
+        .first()
+        .ok_or_else(|| CalibrateError::Invalid("no data records given".into()))?;
     let dt = first.dt_s;
     if let Some(s) = records.iter().find(|s| (s.dt_s - dt).abs() > 1e-9 * dt) {
         return Err(CalibrateError::Invalid(format!(
@@ -275,8 +286,10 @@ pub fn calibrate(
     }
     let rho = turbine.environment.air_density_kg_m3;
     let radius = turbine.rotor.rotor_radius_m;
-    let (id_parts, val_parts): (Vec<Signals>, Vec<Signals>) =
-        records.iter().map(|s| s.split_tail(opts.validation_fraction)).unzip();
+    let (id_parts, val_parts): (Vec<Signals>, Vec<Signals>) = records
+        .iter()
+        .map(|s| s.split_tail(opts.validation_fraction))
+        .unzip();
 
     // 1. Tower model.
     progress("identifying the tower model (N4SID)");
@@ -286,7 +299,8 @@ pub fn calibrate(
         ts: dt,
         output_channels: vec!["TTDspFA".into()],
     };
-    let identification = sysid::identify_with_validation(&to_id(&id_parts), &to_id(&val_parts), &opts.sysid)?;
+    let identification =
+        sysid::identify_with_validation(&to_id(&id_parts), &to_id(&val_parts), &opts.sysid)?;
     let model: TowerModel = identification.model.clone();
 
     // 2. Rotor table.
@@ -325,10 +339,17 @@ pub fn calibrate(
             // The records carry the dynamic rotor's behaviour; weigh them as much as the
             // whole table.
             let w = table_ds.len() as f64 / d.len().max(1) as f64;
-            (Dataset::combine(&[(&table_ds, 1.0), (&d, w.max(1.0))])?, union(&table_domain, &dom))
+            (
+                Dataset::combine(&[(&table_ds, 1.0), (&d, w.max(1.0))])?,
+                union(&table_domain, &dom),
+            )
         }
     };
-    let train_opts = TrainOptions { hidden: opts.hidden, seed: opts.seed, ..TrainOptions::default() };
+    let train_opts = TrainOptions {
+        hidden: opts.hidden,
+        seed: opts.seed,
+        ..TrainOptions::default()
+    };
     let (network, training) = tr::train_mlp(&ds, &train_opts)?;
     let inverter = Inverter::Mlp { network, domain };
 
@@ -337,10 +358,18 @@ pub fn calibrate(
     let min_w = opts
         .min_rotor_speed_rad_s
         .unwrap_or(0.6 * turbine.operation.min_rotor_speed_rad_s);
-    let mean_t = signal_mean(&id_parts.iter().flat_map(|s| s.thrust_n.iter().copied()).collect::<Vec<_>>());
+    let mean_t = signal_mean(
+        &id_parts
+            .iter()
+            .flat_map(|s| s.thrust_n.iter().copied())
+            .collect::<Vec<_>>(),
+    );
     let mut cal = Calibration {
         schema_version: SCHEMA_VERSION,
-        turbine: TurbineInfo { name: turbine.name.clone(), rotor_radius_m: radius },
+        turbine: TurbineInfo {
+            name: turbine.name.clone(),
+            rotor_radius_m: radius,
+        },
         tower_model: model,
         thrust_estimator: ThrustEstimatorSettings {
             method: opts.method,
@@ -350,7 +379,9 @@ pub fn calibrate(
             initial_thrust_std_n: mean_t.abs().max(1.0),
         },
         inverter,
-        limits: Limits { min_rotor_speed_rad_s: min_w },
+        limits: Limits {
+            min_rotor_speed_rad_s: min_w,
+        },
         provenance: serde_json::Value::Null,
     };
     cal.validate()?;
@@ -363,7 +394,13 @@ pub fn calibrate(
         validation.push(evaluate(&cal, &Overrides::default(), s, rho)?);
     }
     let exact = TableInverter::from_rotor_table(&rotor_table).map_err(CalibrateError::Invalid)?;
-    let (rbf, _) = tr::train_rbf(&ds, &tr::RbfOptions { seed: opts.seed, ..tr::RbfOptions::default() })?;
+    let (rbf, _) = tr::train_rbf(
+        &ds,
+        &tr::RbfOptions {
+            seed: opts.seed,
+            ..tr::RbfOptions::default()
+        },
+    )?;
     let inverters = compare_inverters(&cal, &exact, &rbf, &records_of(&val_parts, rho, radius))?;
     cal.provenance = serde_json::json!({
         "tool": concat!("towerwse ", env!("CARGO_PKG_VERSION")),
@@ -410,12 +447,19 @@ fn tune(
     rho: f64,
 ) -> Result<Vec<(String, f64)>, CalibrateError> {
     let dt = cal.tower_model.sample_time_s;
-    let diffs: Vec<f64> = parts.iter().flat_map(|s| s.thrust_n.windows(2).map(|w| w[1] - w[0])).collect();
+    let diffs: Vec<f64> = parts
+        .iter()
+        .flat_map(|s| s.thrust_n.windows(2).map(|w| w[1] - w[0]))
+        .collect();
     let m = signal_mean(&diffs);
-    let q0 = (diffs.iter().map(|d| (d - m).powi(2)).sum::<f64>() / diffs.len().max(1) as f64 / dt).max(1.0);
+    let q0 = (diffs.iter().map(|d| (d - m).powi(2)).sum::<f64>() / diffs.len().max(1) as f64 / dt)
+        .max(1.0);
     let qs: Vec<f64> = match opts.thrust_process_noise_n2_per_s {
         Some(q) => vec![q],
-        None => [1e-3, 1e-2, 3e-2, 1e-1, 3e-1, 1.0, 3.0, 10.0].iter().map(|f| f * q0).collect(),
+        None => [1e-3, 1e-2, 3e-2, 1e-1, 3e-1, 1.0, 3.0, 10.0]
+            .iter()
+            .map(|f| f * q0)
+            .collect(),
     };
     let gammas: Vec<f64> = match (opts.method, opts.forgetting_factor) {
         (_, Some(g)) => vec![g],
@@ -446,7 +490,11 @@ fn tune(
                     Err(_) => ok = false,
                 }
             }
-            let rmse = if ok && n > 0 { (se / n as f64).sqrt() } else { f64::INFINITY };
+            let rmse = if ok && n > 0 {
+                (se / n as f64).sqrt()
+            } else {
+                f64::INFINITY
+            };
             log.push((format!("q = {q:.3e} N²/s, γ = {g}"), rmse));
             if rmse < best.0 {
                 best = (rmse, q, g);
@@ -454,7 +502,9 @@ fn tune(
         }
     }
     if !best.0.is_finite() {
-        return Err(CalibrateError::Invalid("no estimator setting in the tuning grid worked".into()));
+        return Err(CalibrateError::Invalid(
+            "no estimator setting in the tuning grid worked".into(),
+        ));
     }
     cal.thrust_estimator.thrust_process_noise_n2_per_s = best.1;
     cal.thrust_estimator.forgetting_factor = best.2;
@@ -474,13 +524,21 @@ pub fn compare_inverters(
         min_rotor_speed_rad_s: cal.limits.min_rotor_speed_rad_s,
         ..tr::RecordFilter::default()
     };
-    let models: Vec<(&str, &dyn tr::TsrModel)> =
-        vec![("MLP", &cal.inverter), ("RBF", rbf), ("BEM table (exact)", exact)];
+    let models: Vec<(&str, &dyn tr::TsrModel)> = vec![
+        ("MLP", &cal.inverter),
+        ("RBF", rbf),
+        ("BEM table (exact)", exact),
+    ];
     let cmp = tr::compare(rec, &filter, &models)?;
     Ok(cmp
         .rows
         .into_iter()
-        .map(|r| InverterRow { name: r.name, mse_m2_s2: r.mse_m2_s2, mae_m_s: r.mae_m_s, bias_m_s: r.bias_m_s })
+        .map(|r| InverterRow {
+            name: r.name,
+            mse_m2_s2: r.mse_m2_s2,
+            mae_m_s: r.mae_m_s,
+            bias_m_s: r.bias_m_s,
+        })
         .collect())
 }
 

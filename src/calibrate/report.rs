@@ -18,7 +18,9 @@ pub fn frequency_response(m: &TowerModel, f: f64) -> f64 {
     let a = m.a.map(|v| Complex::new(v, 0.0));
     let zi_a = DMatrix::<Complex<f64>>::identity(n, n) * z - a;
     let b = m.b.map(|v| Complex::new(v, 0.0));
-    let Some(x) = zi_a.lu().solve(&b) else { return f64::NAN };
+    let Some(x) = zi_a.lu().solve(&b) else {
+        return f64::NAN;
+    };
     let mut h = Complex::new(m.d[(0, 0)], 0.0);
     for j in 0..n {
         h += m.c[(0, j)] * x[(j, 0)];
@@ -35,14 +37,26 @@ pub fn write(o: &Outcome, dir: &Path) -> Result<(), Box<dyn std::error::Error>> 
     // Singular values.
     let sv = &id.singular_values;
     let k: Vec<f64> = (1..=sv.len().min(40)).map(|i| i as f64).collect();
-    let mut spec = PlotSpec::new("Singular values of the weighted oblique projection", "Index [-]", "Singular value [-]");
+    let mut spec = PlotSpec::new(
+        "Singular values of the weighted oblique projection",
+        "Index [-]",
+        "Singular value [-]",
+    );
     spec.log_y = true;
     line_plot(
         &dir.join("singular_values.png"),
         &spec,
-        &[Series::new(format!("chosen order n = {}", id.order), k.clone(), sv[..k.len()].to_vec()).with_style(SeriesStyle::LineMarkers)],
+        &[Series::new(
+            format!("chosen order n = {}", id.order),
+            k.clone(),
+            sv[..k.len()].to_vec(),
+        )
+        .with_style(SeriesStyle::LineMarkers)],
     )?;
-    figures.push(("singular_values.png", "Singular values; the order is chosen at the largest gap."));
+    figures.push((
+        "singular_values.png",
+        "Singular values; the order is chosen at the largest gap.",
+    ));
 
     // Frequency response against the empirical one (H1 = |Puy| / Puu) on the validation data.
     let m = &o.calibration.tower_model;
@@ -59,27 +73,55 @@ pub fn write(o: &Outcome, dir: &Path) -> Result<(), Box<dyn std::error::Error>> 
             .filter(|(_, h)| h.is_finite() && *h > 0.0)
             .unzip();
         let hm: Vec<f64> = fe.iter().map(|&fr| frequency_response(m, fr)).collect();
-        let mut spec = PlotSpec::new("Thrust to tower-top deflection", "Frequency [Hz]", "|H| [m/N]");
+        let mut spec = PlotSpec::new(
+            "Thrust to tower-top deflection",
+            "Frequency [Hz]",
+            "|H| [m/N]",
+        );
         spec.log_x = true;
         spec.log_y = true;
         line_plot(
             &dir.join("frequency_response.png"),
             &spec,
-            &[Series::new("empirical (Welch, validation data)", fe.clone(), he).with_colour(0), Series::new("identified model", fe, hm).with_colour(1)],
+            &[
+                Series::new("empirical (Welch, validation data)", fe.clone(), he).with_colour(0),
+                Series::new("identified model", fe, hm).with_colour(1),
+            ],
         )?;
         figures.push(("frequency_response.png", "Frequency response of the identified model against the empirical estimate H1 = |Puy|/Puu."));
 
         // Validation time series.
         let e = super::run_estimator(&o.calibration, &Default::default(), s, 1.225)?;
-        let t: Vec<f64> = (0..s.len()).map(|k| s.t0_s + k as f64 * s.dt_s).step_by(4).collect();
+        let t: Vec<f64> = (0..s.len())
+            .map(|k| s.t0_s + k as f64 * s.dt_s)
+            .step_by(4)
+            .collect();
         let th = |v: &[f64]| v.iter().step_by(4).map(|x| x / 1e3).collect::<Vec<_>>();
         let w = |v: &[f64]| v.iter().step_by(4).copied().collect::<Vec<_>>();
         stacked_plots(
             &dir.join("validation.png"),
-            &format!("Validation on {}", s.path.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_default()),
+            &format!(
+                "Validation on {}",
+                s.path
+                    .file_name()
+                    .map(|f| f.to_string_lossy().into_owned())
+                    .unwrap_or_default()
+            ),
             &[
-                (PlotSpec::new("Thrust", "Time [s]", "Thrust [kN]"), vec![Series::new("true", t.clone(), th(&s.thrust_n)).with_colour(0), Series::new("estimated", t.clone(), th(&e.thrust_n)).with_colour(1)]),
-                (PlotSpec::new("Wind", "Time [s]", "Wind speed [m/s]"), vec![Series::new("rotor-averaged", t.clone(), w(&s.wind_m_s)).with_colour(0), Series::new("estimated", t, w(&e.wind_m_s)).with_colour(1)]),
+                (
+                    PlotSpec::new("Thrust", "Time [s]", "Thrust [kN]"),
+                    vec![
+                        Series::new("true", t.clone(), th(&s.thrust_n)).with_colour(0),
+                        Series::new("estimated", t.clone(), th(&e.thrust_n)).with_colour(1),
+                    ],
+                ),
+                (
+                    PlotSpec::new("Wind", "Time [s]", "Wind speed [m/s]"),
+                    vec![
+                        Series::new("rotor-averaged", t.clone(), w(&s.wind_m_s)).with_colour(0),
+                        Series::new("estimated", t, w(&e.wind_m_s)).with_colour(1),
+                    ],
+                ),
             ],
         )?;
         figures.push(("validation.png", "The complete estimator on held-out data."));
@@ -113,27 +155,60 @@ pub fn write(o: &Outcome, dir: &Path) -> Result<(), Box<dyn std::error::Error>> 
             colorbar_label: "Δλ [-]".into(),
             ..HeatmapSpec::default()
         };
-        heatmap(&dir.join("inverter_error.png"), &spec, &tsr, &pitch_deg, &z, &[])?;
+        heatmap(
+            &dir.join("inverter_error.png"),
+            &spec,
+            &tsr,
+            &pitch_deg,
+            &z,
+            &[],
+        )?;
         figures.push(("inverter_error.png", "Error of the network against the exact inversion of the BEM table (grey: outside the domain)."));
     }
 
-    let mut rep = Report { title: format!("Calibration of {}", o.calibration.turbine.name), sections: Vec::new() };
+    let mut rep = Report {
+        title: format!("Calibration of {}", o.calibration.turbine.name),
+        sections: Vec::new(),
+    };
     let mut s = Section::new("Tower model");
     s.paragraphs.push(id.to_string());
     s.tables.push(Table {
         headers: vec!["frequency [Hz]".into(), "damping ratio [%]".into()],
-        rows: id.modes.iter().map(|m| vec![format!("{:.4}", m.frequency_hz), format!("{:.2}", 100.0 * m.damping_ratio)]).collect(),
+        rows: id
+            .modes
+            .iter()
+            .map(|m| {
+                vec![
+                    format!("{:.4}", m.frequency_hz),
+                    format!("{:.2}", 100.0 * m.damping_ratio),
+                ]
+            })
+            .collect(),
     });
     rep.sections.push(s);
     let mut s = Section::new("Thrust estimator tuning (identification data)");
     s.tables.push(Table {
         headers: vec!["setting".into(), "thrust RMSE [kN]".into()],
-        rows: o.tuning.iter().map(|(k, v)| vec![k.clone(), format!("{:.2}", v / 1e3)]).collect(),
+        rows: o
+            .tuning
+            .iter()
+            .map(|(k, v)| vec![k.clone(), format!("{:.2}", v / 1e3)])
+            .collect(),
     });
     rep.sections.push(s);
     let mut s = Section::new("Validation: the complete estimator on held-out data");
     s.tables.push(Table {
-        headers: vec!["record".into(), "thrust RMSE [kN]".into(), "thrust corr".into(), "thrust lag [s]".into(), "wind RMSE [m/s]".into(), "wind bias [m/s]".into(), "wind corr".into(), "wind lag [s]".into(), "valid [%]".into()],
+        headers: vec![
+            "record".into(),
+            "thrust RMSE [kN]".into(),
+            "thrust corr".into(),
+            "thrust lag [s]".into(),
+            "wind RMSE [m/s]".into(),
+            "wind bias [m/s]".into(),
+            "wind corr".into(),
+            "wind lag [s]".into(),
+            "valid [%]".into(),
+        ],
         rows: o
             .validation
             .iter()
@@ -155,13 +230,32 @@ pub fn write(o: &Outcome, dir: &Path) -> Result<(), Box<dyn std::error::Error>> 
     rep.sections.push(s);
     let mut s = Section::new("Inverters fed the true thrust (validation data)");
     s.tables.push(Table {
-        headers: vec!["inverter".into(), "MSE [m²/s²]".into(), "MAE [m/s]".into(), "bias [m/s]".into()],
-        rows: o.inverters.iter().map(|r| vec![r.name.clone(), format!("{:.4}", r.mse_m2_s2), format!("{:.3}", r.mae_m_s), format!("{:+.3}", r.bias_m_s)]).collect(),
+        headers: vec![
+            "inverter".into(),
+            "MSE [m²/s²]".into(),
+            "MAE [m/s]".into(),
+            "bias [m/s]".into(),
+        ],
+        rows: o
+            .inverters
+            .iter()
+            .map(|r| {
+                vec![
+                    r.name.clone(),
+                    format!("{:.4}", r.mse_m2_s2),
+                    format!("{:.3}", r.mae_m_s),
+                    format!("{:+.3}", r.bias_m_s),
+                ]
+            })
+            .collect(),
     });
     rep.sections.push(s);
     let mut s = Section::new("Figures");
     for (f, c) in figures {
-        s.figures.push(Figure { path: f.into(), caption: c.into() });
+        s.figures.push(Figure {
+            path: f.into(),
+            caption: c.into(),
+        });
     }
     rep.sections.push(s);
     rep.write_markdown(&dir.join("report.md"))?;

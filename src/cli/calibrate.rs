@@ -114,12 +114,19 @@ pub fn run_calibrate(a: CalibrateArgs) -> Result<(), super::CliError> {
     let dir = a.report_dir.unwrap_or_else(|| default_report_dir(&a.out));
     crate::calibrate::report::write(&outcome, &dir)?;
     print_summary(&outcome);
-    println!("wrote {} and the report in {}", a.out.display(), dir.display());
+    println!(
+        "wrote {} and the report in {}",
+        a.out.display(),
+        dir.display()
+    );
     Ok(())
 }
 
 fn default_report_dir(out: &Path) -> PathBuf {
-    let stem = out.file_stem().map(|s| s.to_string_lossy().into_owned()).unwrap_or_else(|| "calibration".into());
+    let stem = out
+        .file_stem()
+        .map(|s| s.to_string_lossy().into_owned())
+        .unwrap_or_else(|| "calibration".into());
     out.with_file_name(format!("{stem}-report"))
 }
 
@@ -153,7 +160,10 @@ pub fn print_summary(o: &Outcome) {
     }
     println!("inverters fed the true thrust (validation parts):");
     for r in &o.inverters {
-        println!("  {:<20} MSE {:.4} m²/s², MAE {:.3} m/s, bias {:+.3} m/s", r.name, r.mse_m2_s2, r.mae_m_s, r.bias_m_s);
+        println!(
+            "  {:<20} MSE {:.4} m²/s², MAE {:.3} m/s, bias {:+.3} m/s",
+            r.name, r.mse_m2_s2, r.mae_m_s, r.bias_m_s
+        );
     }
 }
 
@@ -170,8 +180,10 @@ pub struct IdentifyArgs {
 /// Run `identify`.
 pub fn run_identify(a: IdentifyArgs) -> Result<(), super::CliError> {
     let records = a.data.read()?;
-    let (id, val): (Vec<Signals>, Vec<Signals>) =
-        records.iter().map(|s| s.split_tail(a.data.validation_fraction)).unzip();
+    let (id, val): (Vec<Signals>, Vec<Signals>) = records
+        .iter()
+        .map(|s| s.split_tail(a.data.validation_fraction))
+        .unzip();
     let to_id = |parts: &[Signals]| IdData {
         u: parts.iter().map(|s| s.thrust_n.clone()).collect(),
         y: parts.iter().map(|s| vec![s.deflection_m.clone()]).collect(),

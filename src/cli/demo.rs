@@ -18,5 +18,9 @@ pub struct Args {
 
 /// Run the demo.
 pub fn run(a: Args) -> Result<(), super::CliError> {
-    crate::demo::run(&crate::demo::DemoOptions { out_dir: a.out_dir, turbine: a.turbine, quick: a.quick })
+    crate::demo::run(&crate::demo::DemoOptions {
+        out_dir: a.out_dir,
+        turbine: a.turbine,
+        quick: a.quick,
+    })
 }

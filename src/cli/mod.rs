@@ -2,8 +2,8 @@
 
 mod build_fmu;
 pub mod calibrate;
-mod simulate;
 mod demo;
+mod simulate;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

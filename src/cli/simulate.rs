@@ -94,18 +94,31 @@ pub fn run(a: Args) -> Result<(), super::CliError> {
         cfg.dt_s = 0.05;
         cfg.nt = ((a.duration + 5.0) / cfg.dt_s).ceil() as usize;
         cfg.nt += cfg.nt % 2;
-        eprintln!("  - generating the turbulent field ({0} × {0} points)", a.grid);
+        eprintln!(
+            "  - generating the turbulent field ({0} × {0} points)",
+            a.grid
+        );
         field = cfg.generate()?;
         &field
     };
     let v0 = wind.hub_speed(0.0).max(1.0);
-    let opts = SimOptions { duration_s: a.duration, dt_s: a.dt, initial_wind_m_s: v0, progress: true };
+    let opts = SimOptions {
+        duration_s: a.duration,
+        dt_s: a.dt,
+        initial_wind_m_s: v0,
+        progress: true,
+    };
     let rec = simulate(&turbine, wind, &opts)?;
     if a.out.extension().is_some_and(|e| e == "out") {
         crate::io::write_out(&rec, &a.out)?;
     } else {
         crate::io::write_csv(&rec, &a.out)?;
     }
-    println!("wrote {} ({} samples, {} channels)", a.out.display(), rec.time_s.len(), rec.channels.len());
+    println!(
+        "wrote {} ({} samples, {} channels)",
+        a.out.display(),
+        rec.time_s.len(),
+        rec.channels.len()
+    );
     Ok(())
 }

@@ -6,9 +6,9 @@ use crate::io::ChannelMap;
 use crate::io::Record;
 use crate::runner::{self, Inputs};
 use crate::sim::SimOptions;
+use crate::wind::iec::IecTurbulenceClass;
 use crate::wind::source::WindSource;
 use crate::wind::turbulence::{GridSpec, TurbulenceConfig, TurbulenceLevel};
-use crate::wind::iec::IecTurbulenceClass;
 use crate::wind::uniform::UniformWind;
 use crate::wind::WindField;
 use std::path::Path;
@@ -44,12 +44,20 @@ pub enum Case {
 impl Case {
     /// A turbulent case.
     pub fn turbulent(mean_m_s: f64, ti: Option<f64>, seed: u64, duration_s: f64) -> Case {
-        Case::Turbulent { mean_m_s, ti, seed, duration_s }
+        Case::Turbulent {
+            mean_m_s,
+            ti,
+            seed,
+            duration_s,
+        }
     }
 
     /// The paper's uniform staircase.
     pub fn uniform_steps(duration_s: f64) -> Case {
-        Case::Uniform { wind: UniformWind::paper_steps(), duration_s }
+        Case::Uniform {
+            wind: UniformWind::paper_steps(),
+            duration_s,
+        }
     }
 
     fn duration_s(&self) -> f64 {
@@ -60,7 +68,13 @@ impl Case {
 
     /// The full field of a turbulent case.
     pub fn field(&self, turbine: &Turbine) -> Result<Option<WindField>, super::DemoError> {
-        let Case::Turbulent { mean_m_s, ti, seed, duration_s } = self else {
+        let Case::Turbulent {
+            mean_m_s,
+            ti,
+            seed,
+            duration_s,
+        } = self
+        else {
             return Ok(None);
         };
         let level = match ti {
@@ -93,12 +107,21 @@ pub fn simulate_case(
         (Case::Turbulent { mean_m_s, .. }, Some(f)) => (f, *mean_m_s),
         _ => unreachable!("a turbulent case has a field"),
     };
-    let opts = SimOptions { duration_s: case.duration_s(), dt_s: DT_S, initial_wind_m_s: v0, progress };
+    let opts = SimOptions {
+        duration_s: case.duration_s(),
+        dt_s: DT_S,
+        initial_wind_m_s: v0,
+        progress,
+    };
     Ok((crate::sim::simulate(turbine, wind, &opts)?, field))
 }
 
 /// Simulate a case (record only).
-pub fn simulate(turbine: &Turbine, case: &Case, progress: bool) -> Result<Record, super::DemoError> {
+pub fn simulate(
+    turbine: &Turbine,
+    case: &Case,
+    progress: bool,
+) -> Result<Record, super::DemoError> {
     Ok(simulate_case(turbine, case, progress)?.0)
 }
 
@@ -191,8 +214,18 @@ pub fn run_case(
     hub_sig.wind_m_s = tail(&hub);
     let radius = turbine.rotor.rotor_radius_m;
     let cal = &outcome.calibration;
-    let inv_hub = calibrate::compare_inverters(cal, &outcome.exact, &outcome.rbf, &calibrate::records_for(&[hub_sig], rho, radius))?;
-    let inv_avg = calibrate::compare_inverters(cal, &outcome.exact, &outcome.rbf, &calibrate::records_for(&[sig_tail], rho, radius))?;
+    let inv_hub = calibrate::compare_inverters(
+        cal,
+        &outcome.exact,
+        &outcome.rbf,
+        &calibrate::records_for(&[hub_sig], rho, radius),
+    )?;
+    let inv_avg = calibrate::compare_inverters(
+        cal,
+        &outcome.exact,
+        &outcome.rbf,
+        &calibrate::records_for(&[sig_tail], rho, radius),
+    )?;
     let res = CaseResult {
         name: t.name.into(),
         title: t.title.into(),
@@ -202,7 +235,8 @@ pub fn run_case(
         rotor_avg_m_s: tail(&s.wind_m_s),
         hub_m_s: tail(&hub),
         wind_est_m_s: tail(&out.wind_speed_m_s),
-        valid_fraction: out.valid[k0..].iter().filter(|&&v| v).count() as f64 / (out.valid.len() - k0) as f64,
+        valid_fraction: out.valid[k0..].iter().filter(|&&v| v).count() as f64
+            / (out.valid.len() - k0) as f64,
         mean_rotor_plane_m_s: mean_rotor_plane,
         thrust: Metrics::of(&out.thrust_n[k0..], &s.thrust_n[k0..], s.dt_s)?,
         wind_vs_rotor_avg: Metrics::of(&out.wind_speed_m_s[k0..], &s.wind_m_s[k0..], s.dt_s)?,
@@ -252,7 +286,10 @@ pub fn print_tables(results: &[CaseResult]) {
         );
     }
     println!("\nTable 3: mean wind speeds [m/s]");
-    println!("  {:<34} {:>10} {:>10} {:>12}", "case", "estimated", "hub", "rotor plane");
+    println!(
+        "  {:<34} {:>10} {:>10} {:>12}",
+        "case", "estimated", "hub", "rotor plane"
+    );
     for r in results {
         println!(
             "  {:<34} {:10.3} {:10.3} {:12.3}",
@@ -262,11 +299,19 @@ pub fn print_tables(results: &[CaseResult]) {
     println!("\nTable 4: second stage alone (true thrust, rotor speed and pitch), against the hub-height wind");
     for r in results {
         for i in &r.inverters_vs_hub {
-            println!("  {:<34} {:<20} MSE {:.4} m²/s²  MAE {:.3} m/s", r.title, i.name, i.mse_m2_s2, i.mae_m_s);
+            println!(
+                "  {:<34} {:<20} MSE {:.4} m²/s²  MAE {:.3} m/s",
+                r.title, i.name, i.mse_m2_s2, i.mae_m_s
+            );
         }
     }
     println!("\nWind estimate against the rotor-averaged wind (RtVAvgxh)");
     for r in results {
-        println!("  {:<34} {}   valid {:.1} %", r.title, r.wind_vs_rotor_avg, 100.0 * r.valid_fraction);
+        println!(
+            "  {:<34} {}   valid {:.1} %",
+            r.title,
+            r.wind_vs_rotor_avg,
+            100.0 * r.valid_fraction
+        );
     }
 }

@@ -17,7 +17,11 @@ fn series(name: &str, t: &[f64], y: &[f64], colour: usize) -> Series {
 }
 
 /// Write all figures into `dir/figures/`.
-pub fn write_all(results: &[CaseResult], _outcome: &Outcome, dir: &Path) -> Result<(), super::DemoError> {
+pub fn write_all(
+    results: &[CaseResult],
+    _outcome: &Outcome,
+    dir: &Path,
+) -> Result<(), super::DemoError> {
     let fig = dir.join("figures");
     std::fs::create_dir_all(&fig)?;
     for r in results {
@@ -25,7 +29,10 @@ pub fn write_all(results: &[CaseResult], _outcome: &Outcome, dir: &Path) -> Resu
         let kn_est: Vec<f64> = r.thrust_est_n.iter().map(|v| v / 1e3).collect();
         let thrust_panel = (
             PlotSpec::new("Aerodynamic thrust", "Time [s]", "Thrust [kN]"),
-            vec![series("simulated", &r.time_s, &kn, 0), series("estimated (FMU)", &r.time_s, &kn_est, 1)],
+            vec![
+                series("simulated", &r.time_s, &kn, 0),
+                series("estimated (FMU)", &r.time_s, &kn_est, 1),
+            ],
         );
         let wind_panel = (
             PlotSpec::new("Wind speed", "Time [s]", "Wind speed [m/s]"),
@@ -44,7 +51,11 @@ pub fn write_all(results: &[CaseResult], _outcome: &Outcome, dir: &Path) -> Resu
         let n = r.time_s.len().min((100.0 / DT_S) as usize);
         line_plot(
             &fig.join(format!("{}_wind_zoom.png", r.name)),
-            &PlotSpec::new(format!("{}: wind, first 100 s", r.title), "Time [s]", "Wind speed [m/s]"),
+            &PlotSpec::new(
+                format!("{}: wind, first 100 s", r.title),
+                "Time [s]",
+                "Wind speed [m/s]",
+            ),
             &[
                 series("hub height", &r.time_s[..n], &r.hub_m_s[..n], 3),
                 series("rotor-averaged", &r.time_s[..n], &r.rotor_avg_m_s[..n], 0),
@@ -57,12 +68,21 @@ pub fn write_all(results: &[CaseResult], _outcome: &Outcome, dir: &Path) -> Resu
         let (_, p_hub) = crate::signal::welch_psd(&r.hub_m_s, DT_S, seg)?;
         let (_, p_avg) = crate::signal::welch_psd(&r.rotor_avg_m_s, DT_S, seg)?;
         let keep = |p: &[f64]| -> (Vec<f64>, Vec<f64>) {
-            f.iter().zip(p).skip(1).filter(|(&fr, &v)| fr <= 10.0 && v > 0.0).map(|(&a, &b)| (a, b)).unzip()
+            f.iter()
+                .zip(p)
+                .skip(1)
+                .filter(|(&fr, &v)| fr <= 10.0 && v > 0.0)
+                .map(|(&a, &b)| (a, b))
+                .unzip()
         };
         let (fe, pe) = keep(&p_est);
         let (fh, ph) = keep(&p_hub);
         let (fa, pa) = keep(&p_avg);
-        let mut spec = PlotSpec::new(format!("{}: wind spectra", r.title), "Frequency [Hz]", "PSD [(m/s)²/Hz]");
+        let mut spec = PlotSpec::new(
+            format!("{}: wind spectra", r.title),
+            "Frequency [Hz]",
+            "PSD [(m/s)²/Hz]",
+        );
         spec.log_x = true;
         spec.log_y = true;
         line_plot(
@@ -89,21 +109,33 @@ pub fn write_all(results: &[CaseResult], _outcome: &Outcome, dir: &Path) -> Resu
                 .map(|iz| {
                     (0..field.y_m.len())
                         .map(|iy| {
-                            let u: Vec<f64> = (it0..it0 + m).map(|it| f64::from(field.u[field.index(it, iz, iy)])).collect();
+                            let u: Vec<f64> = (it0..it0 + m)
+                                .map(|it| f64::from(field.u[field.index(it, iz, iy)]))
+                                .collect();
                             crate::signal::correlation(&est, &u).unwrap_or(f64::NAN)
                         })
                         .collect()
                 })
                 .collect();
             let spec = HeatmapSpec {
-                title: format!("{}: correlation of the estimated wind with the field", r.title),
+                title: format!(
+                    "{}: correlation of the estimated wind with the field",
+                    r.title
+                ),
                 x_label: "y (lateral) [m]".into(),
                 y_label: "z (height) [m]".into(),
                 colorbar_label: "Correlation coefficient [-]".into(),
                 equal_aspect: true,
                 ..HeatmapSpec::default()
             };
-            heatmap(&fig.join(format!("{}_correlation_map.png", r.name)), &spec, &field.y_m, &field.z_m, &z, &[(0.0, r.rotor.1, r.rotor.0)])?;
+            heatmap(
+                &fig.join(format!("{}_correlation_map.png", r.name)),
+                &spec,
+                &field.y_m,
+                &field.z_m,
+                &z,
+                &[(0.0, r.rotor.1, r.rotor.0)],
+            )?;
         }
     }
     Ok(())
@@ -114,8 +146,15 @@ fn f3(v: f64) -> String {
 }
 
 /// Write `dir/report.md` and `dir/report.html`.
-pub fn write_report(results: &[CaseResult], outcome: &Outcome, dir: &Path) -> Result<(), super::DemoError> {
-    let mut rep = Report { title: "towerwse demo: wind speed from tower deflection".into(), sections: Vec::new() };
+pub fn write_report(
+    results: &[CaseResult],
+    outcome: &Outcome,
+    dir: &Path,
+) -> Result<(), super::DemoError> {
+    let mut rep = Report {
+        title: "towerwse demo: wind speed from tower deflection".into(),
+        sections: Vec::new(),
+    };
     let cal = &outcome.calibration;
     let mut s = Section::new("Calibration");
     s.paragraphs.push(format!(
@@ -138,14 +177,24 @@ pub fn write_report(results: &[CaseResult], outcome: &Outcome, dir: &Path) -> Re
 
     let mut s = Section::new("Table 2: mean absolute thrust error");
     s.tables.push(Table {
-        headers: vec!["case".into(), "MAE [kN]".into(), "MAE / mean thrust [%]".into(), "RMSE [kN]".into(), "correlation".into(), "lag [s]".into()],
+        headers: vec![
+            "case".into(),
+            "MAE [kN]".into(),
+            "MAE / mean thrust [%]".into(),
+            "RMSE [kN]".into(),
+            "correlation".into(),
+            "lag [s]".into(),
+        ],
         rows: results
             .iter()
             .map(|r| {
                 vec![
                     r.title.clone(),
                     format!("{:.2}", r.thrust.mae / 1e3),
-                    format!("{:.1}", 100.0 * r.thrust.mae / r.thrust.mean_truth.abs().max(1.0)),
+                    format!(
+                        "{:.1}",
+                        100.0 * r.thrust.mae / r.thrust.mean_truth.abs().max(1.0)
+                    ),
                     format!("{:.2}", r.thrust.rmse / 1e3),
                     f3(r.thrust.correlation),
                     format!("{:.2}", r.thrust.lag_s),
@@ -157,36 +206,81 @@ pub fn write_report(results: &[CaseResult], outcome: &Outcome, dir: &Path) -> Re
 
     let mut s = Section::new("Table 3: mean wind speeds");
     s.tables.push(Table {
-        headers: vec!["case".into(), "estimated [m/s]".into(), "hub height [m/s]".into(), "rotor plane [m/s]".into(), "rotor-averaged [m/s]".into()],
+        headers: vec![
+            "case".into(),
+            "estimated [m/s]".into(),
+            "hub height [m/s]".into(),
+            "rotor plane [m/s]".into(),
+            "rotor-averaged [m/s]".into(),
+        ],
         rows: results
             .iter()
-            .map(|r| vec![r.title.clone(), f3(r.wind_vs_hub.mean_estimate), f3(r.wind_vs_hub.mean_truth), f3(r.mean_rotor_plane_m_s), f3(r.wind_vs_rotor_avg.mean_truth)])
+            .map(|r| {
+                vec![
+                    r.title.clone(),
+                    f3(r.wind_vs_hub.mean_estimate),
+                    f3(r.wind_vs_hub.mean_truth),
+                    f3(r.mean_rotor_plane_m_s),
+                    f3(r.wind_vs_rotor_avg.mean_truth),
+                ]
+            })
             .collect(),
     });
     rep.sections.push(s);
 
     let mut s = Section::new("Table 4: the second stage alone (true thrust, rotor speed, pitch)");
-    s.paragraphs.push("Errors against the hub-height wind, as in the paper, and against the rotor-averaged wind.".into());
+    s.paragraphs.push(
+        "Errors against the hub-height wind, as in the paper, and against the rotor-averaged wind."
+            .into(),
+    );
     let mut rows = Vec::new();
     for r in results {
         for (h, a) in r.inverters_vs_hub.iter().zip(&r.inverters_vs_rotor_avg) {
-            rows.push(vec![r.title.clone(), h.name.clone(), format!("{:.4}", h.mse_m2_s2), f3(h.mae_m_s), format!("{:.4}", a.mse_m2_s2), f3(a.mae_m_s)]);
+            rows.push(vec![
+                r.title.clone(),
+                h.name.clone(),
+                format!("{:.4}", h.mse_m2_s2),
+                f3(h.mae_m_s),
+                format!("{:.4}", a.mse_m2_s2),
+                f3(a.mae_m_s),
+            ]);
         }
     }
     s.tables.push(Table {
-        headers: vec!["case".into(), "inverter".into(), "MSE vs hub [m²/s²]".into(), "MAE vs hub [m/s]".into(), "MSE vs rotor-avg [m²/s²]".into(), "MAE vs rotor-avg [m/s]".into()],
+        headers: vec![
+            "case".into(),
+            "inverter".into(),
+            "MSE vs hub [m²/s²]".into(),
+            "MAE vs hub [m/s]".into(),
+            "MSE vs rotor-avg [m²/s²]".into(),
+            "MAE vs rotor-avg [m/s]".into(),
+        ],
         rows,
     });
     rep.sections.push(s);
 
     let mut s = Section::new("Wind estimate against the rotor-averaged wind");
     s.tables.push(Table {
-        headers: vec!["case".into(), "RMSE [m/s]".into(), "bias [m/s]".into(), "correlation".into(), "lag [s]".into(), "valid [%]".into()],
+        headers: vec![
+            "case".into(),
+            "RMSE [m/s]".into(),
+            "bias [m/s]".into(),
+            "correlation".into(),
+            "lag [s]".into(),
+            "valid [%]".into(),
+        ],
         rows: results
             .iter()
             .map(|r| {
                 let m = &r.wind_vs_rotor_avg;
-                vec![r.title.clone(), f3(m.rmse), f3(m.bias), f3(m.correlation), format!("{:.2}", m.lag_s), format!("{:.1}", 100.0 * r.valid_fraction)]
+                vec![
+                    r.title.clone(),
+                    f3(m.rmse),
+                    f3(m.bias),
+                    f3(m.correlation),
+                    format!("{:.2}", m.lag_s),
+                    format!("{:.1}", 100.0 * r.valid_fraction),
+                ]
             })
             .collect(),
     });
@@ -196,13 +290,26 @@ pub fn write_report(results: &[CaseResult], outcome: &Outcome, dir: &Path) -> Re
         let mut s = Section::new(r.title.clone());
         let mut add = |file: String, caption: String| {
             if dir.join("figures").join(&file).exists() {
-                s.figures.push(Figure { path: Path::new("figures").join(file), caption });
+                s.figures.push(Figure {
+                    path: Path::new("figures").join(file),
+                    caption,
+                });
             }
         };
-        add(format!("{}_time_series.png", r.name), "Thrust and wind: estimates against the simulation (paper Figures 4, 7, 8).".into());
-        add(format!("{}_wind_zoom.png", r.name), "The first 100 s of the wind.".into());
+        add(
+            format!("{}_time_series.png", r.name),
+            "Thrust and wind: estimates against the simulation (paper Figures 4, 7, 8).".into(),
+        );
+        add(
+            format!("{}_wind_zoom.png", r.name),
+            "The first 100 s of the wind.".into(),
+        );
         add(format!("{}_correlation_map.png", r.name), "Correlation coefficient between the estimated wind and the wind at each point of the field; the circle is the rotor disc (paper Figure 9).".into());
-        add(format!("{}_spectra.png", r.name), "Spectra of the estimated, rotor-averaged and hub-height wind (paper Figure 10).".into());
+        add(
+            format!("{}_spectra.png", r.name),
+            "Spectra of the estimated, rotor-averaged and hub-height wind (paper Figure 10)."
+                .into(),
+        );
         rep.sections.push(s);
     }
     rep.write_markdown(&dir.join("report.md"))?;

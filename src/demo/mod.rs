@@ -43,23 +43,39 @@ pub fn run(opts: &DemoOptions) -> Result<(), DemoError> {
     let dir = &opts.out_dir;
     std::fs::create_dir_all(dir.join("records"))?;
     let turbine = Turbine::load(&opts.turbine)?;
-    let (cal_len, test_len): (f64, f64) = if opts.quick { (150.0, 150.0) } else { (330.0, 630.0) };
-    println!("towerwse demo: {} ({} m rotor radius)", turbine.name, turbine.rotor.rotor_radius_m);
+    let (cal_len, test_len): (f64, f64) = if opts.quick {
+        (150.0, 150.0)
+    } else {
+        (330.0, 630.0)
+    };
+    println!(
+        "towerwse demo: {} ({} m rotor radius)",
+        turbine.name, turbine.rotor.rotor_radius_m
+    );
 
     // 1. Calibration records.
-    println!("1. simulating {} calibration records of {cal_len} s", CALIBRATION_WINDS_M_S.len());
+    println!(
+        "1. simulating {} calibration records of {cal_len} s",
+        CALIBRATION_WINDS_M_S.len()
+    );
     let mut signals = Vec::new();
     for (i, &v) in CALIBRATION_WINDS_M_S.iter().enumerate() {
         let case = Case::turbulent(v, None, 1000 + i as u64, cal_len);
         let rec = cases::simulate(&turbine, &case, true)?;
-        let path = dir.join("records").join(format!("calibration_{:02}ms.csv", v as u32));
+        let path = dir
+            .join("records")
+            .join(format!("calibration_{:02}ms.csv", v as u32));
         crate::io::write_csv(&rec, &path)?;
-        let mut s = Signals::from_record(&rec.window(30.0, f64::INFINITY)?, &ChannelMap::default())?;
+        let mut s =
+            Signals::from_record(&rec.window(30.0, f64::INFINITY)?, &ChannelMap::default())?;
         s.path = path;
         signals.push(s);
     }
     println!("2. calibrating");
-    let copts = CalibrateOptions { skip_start_s: 30.0, ..CalibrateOptions::default() };
+    let copts = CalibrateOptions {
+        skip_start_s: 30.0,
+        ..CalibrateOptions::default()
+    };
     let outcome = calibrate::calibrate(&turbine, &signals, &copts, &crate::cli::calibrate::step)?;
     let cal_path = dir.join("calibration.json");
     outcome.calibration.save(&cal_path)?;
@@ -72,9 +88,21 @@ pub fn run(opts: &DemoOptions) -> Result<(), DemoError> {
     // 2. Unseen test records through the FMU.
     println!("3. running the FMU on unseen records");
     let tests = [
-        TestCase { name: "uniform", title: "Uniform wind varying in time", case: Case::uniform_steps(test_len.min(450.0)) },
-        TestCase { name: "test1", title: "Turbulent test 1 (higher TI)", case: Case::turbulent(15.0, Some(0.16), 7001, test_len) },
-        TestCase { name: "test2", title: "Turbulent test 2 (lower TI)", case: Case::turbulent(11.0, Some(0.08), 7002, test_len) },
+        TestCase {
+            name: "uniform",
+            title: "Uniform wind varying in time",
+            case: Case::uniform_steps(test_len.min(450.0)),
+        },
+        TestCase {
+            name: "test1",
+            title: "Turbulent test 1 (higher TI)",
+            case: Case::turbulent(15.0, Some(0.16), 7001, test_len),
+        },
+        TestCase {
+            name: "test2",
+            title: "Turbulent test 2 (lower TI)",
+            case: Case::turbulent(11.0, Some(0.08), 7002, test_len),
+        },
     ];
     let mut results = Vec::new();
     for t in &tests {

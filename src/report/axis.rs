@@ -169,7 +169,10 @@ impl Axis {
                 };
                 let s = format!("{v:.d$}");
                 // Avoid "-0.0".
-                if s.trim_start_matches('-').chars().all(|c| c == '0' || c == '.') {
+                if s.trim_start_matches('-')
+                    .chars()
+                    .all(|c| c == '0' || c == '.')
+                {
                     s.trim_start_matches('-').to_string()
                 } else {
                     s.replace('-', "\u{2212}")

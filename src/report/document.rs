@@ -91,11 +91,12 @@ impl Report {
                 if f.path.as_os_str().is_empty() {
                     return Err(bad("the path is empty"));
                 }
-                if !f
-                    .path
-                    .components()
-                    .all(|c| matches!(c, Component::Normal(_) | Component::CurDir | Component::ParentDir))
-                {
+                if !f.path.components().all(|c| {
+                    matches!(
+                        c,
+                        Component::Normal(_) | Component::CurDir | Component::ParentDir
+                    )
+                }) {
                     return Err(bad("must be relative to the report's folder"));
                 }
                 if !dir.join(&f.path).is_file() {

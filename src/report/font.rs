@@ -18,11 +18,8 @@ pub(crate) const FAMILY: &str = "sans-serif";
 pub(crate) fn ensure_registered() -> bool {
     static DONE: OnceLock<bool> = OnceLock::new();
     *DONE.get_or_init(|| {
-        let regular = plotters::style::register_font(
-            FAMILY,
-            FontStyle::Normal,
-            dejavu::sans::regular(),
-        );
+        let regular =
+            plotters::style::register_font(FAMILY, FontStyle::Normal, dejavu::sans::regular());
         let bold = plotters::style::register_font(FAMILY, FontStyle::Bold, dejavu::sans::bold());
         regular.is_ok() && bold.is_ok()
     })

@@ -17,7 +17,9 @@ use super::colour::{Colormap, MISSING};
 use super::error::ReportError;
 use super::font::FAMILY;
 use super::plots::{desc_height, fit_x_axis, MARGIN_LEFT, TICK_GAP, TITLE_BAND};
-use super::render::{centred_text, check_target, render, text_size, Painter, DESC_SIZE, TICK_SIZE, TITLE_SIZE};
+use super::render::{
+    centred_text, check_target, render, text_size, Painter, DESC_SIZE, TICK_SIZE, TITLE_SIZE,
+};
 
 /// Titles, colours and size of a heat map.
 #[derive(Debug, Clone, PartialEq)]
@@ -111,7 +113,10 @@ pub fn heatmap(
                 (-1.0, 1.0)
             }
         }
-        None if lo == hi => (lo - (lo.abs() * 0.1).max(1.0), hi + (hi.abs() * 0.1).max(1.0)),
+        None if lo == hi => (
+            lo - (lo.abs() * 0.1).max(1.0),
+            hi + (hi.abs() * 0.1).max(1.0),
+        ),
         None => (lo, hi),
     };
     if let Some((k, c)) = circles
@@ -180,11 +185,21 @@ impl Painter for HeatPainter<'_> {
         let (width, height) = root.dim_in_pixel();
         let (x_lo, x_hi) = (self.x_edges[0], self.x_edges[self.x_edges.len() - 1]);
         let (y_lo, y_hi) = (self.y_edges[0], self.y_edges[self.y_edges.len() - 1]);
-        let top = if spec.title.is_empty() { 16 } else { TITLE_BAND };
+        let top = if spec.title.is_empty() {
+            16
+        } else {
+            TITLE_BAND
+        };
         let bottom = text_size("0", TICK_SIZE).1 + 12 + desc_height(&spec.x_label) + 12;
         let mut plot_h = height.saturating_sub(top + bottom + 8).max(40);
         let ticks_for = |h: u32| (h / 60).clamp(2, 9) as usize;
-        let za = Axis::new(self.z_range.0, self.z_range.1, false, 0.0, ticks_for(plot_h));
+        let za = Axis::new(
+            self.z_range.0,
+            self.z_range.1,
+            false,
+            0.0,
+            ticks_for(plot_h),
+        );
         let widest = |a: &Axis| {
             a.labels()
                 .iter()
@@ -213,10 +228,18 @@ impl Painter for HeatPainter<'_> {
             }
         }
         let ya = Axis::new(y_lo, y_hi, false, 0.0, ticks_for(plot_h));
-        let za = Axis::new(self.z_range.0, self.z_range.1, false, 0.0, ticks_for(plot_h));
+        let za = Axis::new(
+            self.z_range.0,
+            self.z_range.1,
+            false,
+            0.0,
+            ticks_for(plot_h),
+        );
         let xa = fit_x_axis(x_lo, x_hi, false, plot_w);
         let y0 = top + pad_y;
-        let main = root.clone().shrink((pad_x, y0), (MARGIN_LEFT + left + plot_w, plot_h + bottom));
+        let main = root
+            .clone()
+            .shrink((pad_x, y0), (MARGIN_LEFT + left + plot_w, plot_h + bottom));
         let bar = root.clone().shrink(
             (pad_x + MARGIN_LEFT + left + plot_w + BAR_GAP, y0),
             (BAR_W + bar_label_w, plot_h + bottom),
@@ -316,7 +339,13 @@ impl Painter for HeatPainter<'_> {
             .map_err(s)?;
 
         let cx = (pad_x + MARGIN_LEFT + left + plot_w / 2) as i32;
-        centred_text(root, &spec.title, TITLE_SIZE, true, (cx, TITLE_BAND as i32 / 2 + 4))?;
+        centred_text(
+            root,
+            &spec.title,
+            TITLE_SIZE,
+            true,
+            (cx, TITLE_BAND as i32 / 2 + 4),
+        )?;
         Ok(())
     }
 }
@@ -395,7 +424,11 @@ mod png_tests {
         let z_c = grid(21, 70.0);
         let mut z: Vec<Vec<f64>> = z_c
             .iter()
-            .map(|zz| y.iter().map(|yy| (-(yy * yy + zz * zz) / 3000.0).exp()).collect())
+            .map(|zz| {
+                y.iter()
+                    .map(|yy| (-(yy * yy + zz * zz) / 3000.0).exp())
+                    .collect()
+            })
             .collect();
         let spec = HeatmapSpec {
             title: "Correlation with the rotor-effective wind".into(),
@@ -431,18 +464,39 @@ mod png_tests {
         assert!(e.to_string().contains("1 rows but y has 2"), "{e}");
         let e = heatmap(&path, &spec, &x, &y, &[vec![0.0; 3], vec![0.0; 2]], &[]).unwrap_err();
         assert!(e.to_string().contains("row 1 has 2 values"), "{e}");
-        let e = heatmap(&path, &spec, &x, &y, &[vec![f64::NAN; 3], vec![f64::NAN; 3]], &[])
-            .unwrap_err();
+        let e = heatmap(
+            &path,
+            &spec,
+            &x,
+            &y,
+            &[vec![f64::NAN; 3], vec![f64::NAN; 3]],
+            &[],
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("no finite value"), "{e}");
-        let e = heatmap(&path, &spec, &x, &y, &[vec![0.0; 3], vec![1.0; 3]], &[(0.0, 0.0, -1.0)])
-            .unwrap_err();
+        let e = heatmap(
+            &path,
+            &spec,
+            &x,
+            &y,
+            &[vec![0.0; 3], vec![1.0; 3]],
+            &[(0.0, 0.0, -1.0)],
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("circle 0"), "{e}");
         let bad_range = HeatmapSpec {
             z_range: Some((1.0, 1.0)),
             ..HeatmapSpec::default()
         };
-        let e = heatmap(&path, &bad_range, &x, &y, &[vec![0.0; 3], vec![1.0; 3]], &[])
-            .unwrap_err();
+        let e = heatmap(
+            &path,
+            &bad_range,
+            &x,
+            &y,
+            &[vec![0.0; 3], vec![1.0; 3]],
+            &[],
+        )
+        .unwrap_err();
         assert!(matches!(e, ReportError::BadGrid { .. }) && e.to_string().contains("z_range"));
     }
 }

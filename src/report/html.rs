@@ -43,9 +43,8 @@ impl Report {
                     let _ = write!(o, "<th>{}</th>", escape(h));
                 }
                 o.push_str("</tr></thead>\n<tbody>\n");
-                let numeric: Vec<bool> = (0..t.headers.len())
-                    .map(|c| numeric_column(t, c))
-                    .collect();
+                let numeric: Vec<bool> =
+                    (0..t.headers.len()).map(|c| numeric_column(t, c)).collect();
                 for r in &t.rows {
                     o.push_str("<tr>");
                     for (c, v) in r.iter().enumerate() {
@@ -143,7 +142,16 @@ mod tests {
         r.sections[0].tables[0].rows[1].push("extra".into());
         let e = r.write_html(&path).unwrap_err();
         assert!(
-            matches!(e, ReportError::TableShape { table: 0, row: 1, expected: 2, found: 3, .. }),
+            matches!(
+                e,
+                ReportError::TableShape {
+                    table: 0,
+                    row: 1,
+                    expected: 2,
+                    found: 3,
+                    ..
+                }
+            ),
             "{e}"
         );
         assert!(e.to_string().contains("Modes <identified>"), "{e}");

@@ -363,7 +363,9 @@ impl Painter for StackPainter<'_> {
                 plot_w: 0,
             });
         }
-        let plot_w = width.saturating_sub(left + MARGIN_LEFT + MARGIN_RIGHT).max(20);
+        let plot_w = width
+            .saturating_sub(left + MARGIN_LEFT + MARGIN_RIGHT)
+            .max(20);
         for g in &mut geoms {
             g.left = left;
             g.plot_w = plot_w;
@@ -379,7 +381,13 @@ impl Painter for StackPainter<'_> {
         let xa = fit_x_axis(x_min, x_max, log_x, plot_w);
         if let Some(t) = title_area {
             let x = (MARGIN_LEFT + left + plot_w / 2) as i32;
-            centred_text(&t, self.title, TITLE_SIZE, true, (x, TITLE_BAND as i32 / 2 + 4))?;
+            centred_text(
+                &t,
+                self.title,
+                TITLE_SIZE,
+                true,
+                (x, TITLE_BAND as i32 / 2 + 4),
+            )?;
         }
         for (i, ((p, area), (g, ya))) in self
             .panels
@@ -626,7 +634,10 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("psd.png");
         let f: Vec<f64> = (0..400).map(|k| k as f64 * 0.01).collect(); // starts at 0 Hz
-        let psd: Vec<f64> = f.iter().map(|f| 1.0 / (1.0 + (f / 0.1f64).powi(2))).collect();
+        let psd: Vec<f64> = f
+            .iter()
+            .map(|f| 1.0 / (1.0 + (f / 0.1f64).powi(2)))
+            .collect();
         let mut spec = PlotSpec::new("Spectrum", "Frequency [Hz]", "PSD [(m/s)²/Hz]");
         spec.log_x = true;
         spec.log_y = true;
@@ -688,13 +699,27 @@ mod tests {
             &[Series::new("wind", vec![1.0, 2.0], vec![1.0])],
         )
         .unwrap_err();
-        assert!(matches!(e, ReportError::LengthMismatch { x_len: 2, y_len: 1, .. }), "{e}");
+        assert!(
+            matches!(
+                e,
+                ReportError::LengthMismatch {
+                    x_len: 2,
+                    y_len: 1,
+                    ..
+                }
+            ),
+            "{e}"
+        );
         let e = line_plot(&path, &spec, &[]).unwrap_err();
         assert!(matches!(e, ReportError::NothingToPlot { .. }), "{e}");
         let e = line_plot(
             &path,
             &spec,
-            &[Series::new("gap", vec![0.0, 1.0], vec![f64::NAN, f64::INFINITY])],
+            &[Series::new(
+                "gap",
+                vec![0.0, 1.0],
+                vec![f64::NAN, f64::INFINITY],
+            )],
         )
         .unwrap_err();
         assert!(matches!(e, ReportError::NoPlottablePoint { .. }), "{e}");
@@ -706,8 +731,12 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("missing-dir").join("x.png");
         let spec = PlotSpec::new("t", "x [-]", "y [-]");
-        let e = line_plot(&path, &spec, &[Series::new("a", vec![0.0, 1.0], vec![0.0, 1.0])])
-            .unwrap_err();
+        let e = line_plot(
+            &path,
+            &spec,
+            &[Series::new("a", vec![0.0, 1.0], vec![0.0, 1.0])],
+        )
+        .unwrap_err();
         assert!(matches!(e, ReportError::Draw { .. }), "{e}");
         assert!(e.to_string().contains("missing-dir"), "{e}");
     }
@@ -717,7 +746,10 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("stack.png");
         let (t, wind) = sine(3000, 0.2, 1.5);
-        let thrust: Vec<f64> = wind.iter().map(|v| 0.5 * 1.225 * 0.8 * 11309.0 * v * v / 1e3).collect();
+        let thrust: Vec<f64> = wind
+            .iter()
+            .map(|v| 0.5 * 1.225 * 0.8 * 11309.0 * v * v / 1e3)
+            .collect();
         let mut top = PlotSpec::new("Thrust", "Time [s]", "Thrust [kN]");
         top.height = 320;
         let mut bottom = PlotSpec::new("Wind", "Time [s]", "Wind speed [m/s]");
@@ -726,8 +758,14 @@ mod tests {
             &path,
             "Estimation from tower deflection",
             &[
-                (top.clone(), vec![Series::new("thrust", t.clone(), thrust).with_colour(3)]),
-                (bottom, vec![Series::new("wind", t.clone(), wind).with_colour(4)]),
+                (
+                    top.clone(),
+                    vec![Series::new("thrust", t.clone(), thrust).with_colour(3)],
+                ),
+                (
+                    bottom,
+                    vec![Series::new("wind", t.clone(), wind).with_colour(4)],
+                ),
             ],
         )
         .unwrap();
@@ -754,12 +792,21 @@ mod tests {
             &path,
             "",
             &[
-                (PlotSpec::default(), vec![Series::new("a", vec![1.0, 2.0], vec![1.0, 2.0])]),
-                (log_top, vec![Series::new("b", vec![1.0, 2.0], vec![1.0, 2.0])]),
+                (
+                    PlotSpec::default(),
+                    vec![Series::new("a", vec![1.0, 2.0], vec![1.0, 2.0])],
+                ),
+                (
+                    log_top,
+                    vec![Series::new("b", vec![1.0, 2.0], vec![1.0, 2.0])],
+                ),
             ],
         )
         .unwrap_err();
-        assert!(matches!(e, ReportError::PanelMismatch { panel: 1, .. }), "{e}");
+        assert!(
+            matches!(e, ReportError::PanelMismatch { panel: 1, .. }),
+            "{e}"
+        );
     }
 
     #[test]
@@ -767,7 +814,12 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("a.svg");
         let spec = PlotSpec::new("Ct <λ> & β", "λ [-]", "Ct [-]");
-        line_plot(&path, &spec, &[Series::new("a", vec![0.0, 1.0], vec![0.0, 1.0])]).unwrap();
+        line_plot(
+            &path,
+            &spec,
+            &[Series::new("a", vec![0.0, 1.0], vec![0.0, 1.0])],
+        )
+        .unwrap();
         let text = std::fs::read_to_string(&path).unwrap();
         assert!(text.starts_with("<svg"), "{}", &text[..40]);
         assert!(text.contains("sans-serif"));

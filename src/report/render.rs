@@ -118,9 +118,7 @@ pub(crate) fn centred_text<DB: DrawingBackend>(
     } else {
         (FAMILY, size).into_font()
     };
-    let style = font
-        .color(&BLACK)
-        .pos(Pos::new(HPos::Center, VPos::Center));
+    let style = font.color(&BLACK).pos(Pos::new(HPos::Center, VPos::Center));
     area.draw_text(text, &style, (x, y))
         .map_err(|e| e.to_string())
 }
@@ -135,7 +133,10 @@ mod tests {
         assert!(matches!(e, ReportError::UnsupportedFormat { .. }));
         assert!(e.to_string().contains("out/fig.jpg"), "{e}");
         let e = check_target(Path::new("fig.PNG"), (10, 600)).unwrap_err();
-        assert!(matches!(e, ReportError::InvalidSize { width: 10, .. }), "{e}");
+        assert!(
+            matches!(e, ReportError::InvalidSize { width: 10, .. }),
+            "{e}"
+        );
         assert!(check_target(Path::new("fig.svg"), (800, 600)).is_ok());
     }
 }

@@ -12,7 +12,12 @@ impl Png {
     /// Reads `path`, checking the PNG signature first.
     pub fn read(path: &Path) -> Png {
         let bytes = std::fs::read(path).expect("figure written");
-        assert!(bytes.len() > 1000, "{} is only {} bytes", path.display(), bytes.len());
+        assert!(
+            bytes.len() > 1000,
+            "{} is only {} bytes",
+            path.display(),
+            bytes.len()
+        );
         assert_eq!(&bytes[..8], b"\x89PNG\r\n\x1a\n", "PNG signature");
         let img = image::load_from_memory(&bytes).expect("decodes").to_rgb8();
         Png { img }

@@ -65,7 +65,9 @@ impl Controller {
             constant_power: tc.constant_power_above_rated,
             fine_pitch_rad: turbine.operation.fine_pitch_rad,
             max_pitch_rate_rad_s: pc.max_pitch_rate_rad_s.unwrap_or(0.1396),
-            filter_corner_rad_s: pc.speed_filter_corner_rad_s.unwrap_or(DEFAULT_SPEED_FILTER_RAD_S),
+            filter_corner_rad_s: pc
+                .speed_filter_corner_rad_s
+                .unwrap_or(DEFAULT_SPEED_FILTER_RAD_S),
             speed_filtered_rad_s: speed_rad_s,
             integral_rad: 0.0,
             pitch_command_rad: pitch_rad,
@@ -83,7 +85,8 @@ impl Controller {
     /// The static torque law [N m] at generator speed `w` [rad/s] and pitch [rad].
     pub fn torque_law(&self, w: f64, pitch_rad: f64) -> f64 {
         let w = w.max(0.0);
-        let region3 = pitch_rad > self.fine_pitch_rad + 1f64.to_radians() || w >= self.rated_speed_rad_s;
+        let region3 =
+            pitch_rad > self.fine_pitch_rad + 1f64.to_radians() || w >= self.rated_speed_rad_s;
         let q = if region3 {
             if self.constant_power {
                 self.rated_power_w / (self.generator_efficiency * w.max(1e-3))
@@ -106,7 +109,8 @@ impl Controller {
     /// blade pitch [rad]; updates the torque and pitch commands.
     pub fn step(&mut self, dt: f64, generator_speed_rad_s: f64, pitch_rad: f64) {
         let a = (-self.filter_corner_rad_s * dt).exp();
-        self.speed_filtered_rad_s = a * self.speed_filtered_rad_s + (1.0 - a) * generator_speed_rad_s;
+        self.speed_filtered_rad_s =
+            a * self.speed_filtered_rad_s + (1.0 - a) * generator_speed_rad_s;
         let w = self.speed_filtered_rad_s;
         // Pitch: PI with anti-windup by clamping the integral.
         let e = w - self.pitch.reference_generator_speed_rad_s;

@@ -123,7 +123,9 @@ pub struct Loads {
 impl Plant {
     /// Derive the plant from a turbine definition.
     pub fn new(turbine: &Turbine) -> Self {
-        let tower = turbine.tower.fore_aft_mode(0, turbine.environment.gravity_m_s2);
+        let tower = turbine
+            .tower
+            .fore_aft_mode(0, turbine.environment.gravity_m_s2);
         let n = turbine.drivetrain.gearbox_ratio;
         Plant {
             elements: blade_elements(turbine),
@@ -157,7 +159,16 @@ impl Plant {
                 let vx = (u * self.cos_tilt - s.tower_top_velocity_m_s) * self.cos_precone;
                 let vy = s.rotor_speed_rad_s * r_plane + v * cp + w * sp;
                 let polar = &self.polars[el.airfoil.min(self.polars.len() - 1)];
-                let l = element(&self.geometry, el, polar, vx, vy, s.pitch_rad, rho, &self.options);
+                let l = element(
+                    &self.geometry,
+                    el,
+                    polar,
+                    vx,
+                    vy,
+                    s.pitch_rad,
+                    rho,
+                    &self.options,
+                );
                 out.thrust_n += l.normal_force_per_length_n_m * self.cos_precone * el.span_m;
                 out.torque_n_m += l.tangential_force_per_length_n_m * r_plane * el.span_m;
             }

@@ -23,7 +23,12 @@ pub struct SimOptions {
 
 impl Default for SimOptions {
     fn default() -> Self {
-        SimOptions { duration_s: 660.0, dt_s: 0.0125, initial_wind_m_s: 11.0, progress: false }
+        SimOptions {
+            duration_s: 660.0,
+            dt_s: 0.0125,
+            initial_wind_m_s: 11.0,
+            progress: false,
+        }
     }
 }
 
@@ -68,7 +73,11 @@ pub fn simulate_samples(
 }
 
 /// Simulate and return an OpenFAST-named record.
-pub fn simulate(turbine: &Turbine, wind: &dyn WindSource, opts: &SimOptions) -> Result<Record, AeroError> {
+pub fn simulate(
+    turbine: &Turbine,
+    wind: &dyn WindSource,
+    opts: &SimOptions,
+) -> Result<Record, AeroError> {
     Ok(to_record(&simulate_samples(turbine, wind, opts)?))
 }
 

@@ -6,9 +6,9 @@
 //! Ω exceeds rated, Ω is rated and the pitch balances the rated torque. The thrust is
 //! `½ρπR²Ct v²` and the deflection `T / K` of the tower mode.
 
+use crate::aero::bem::BemOptions;
 use crate::aero::error::AeroError;
 use crate::aero::rotor::RotorModel;
-use crate::aero::bem::BemOptions;
 use crate::aero::turbine::Turbine;
 use std::f64::consts::PI;
 
@@ -67,7 +67,9 @@ pub fn operating_point(turbine: &Turbine, v: f64) -> Result<OperatingPoint, Aero
     let (w, pitch) = if residual(w_max) > 0.0 {
         // Above rated: rated speed, pitch to shed the excess torque.
         let q_rated = n * ctrl.torque_law(w_max * n, fine + 0.1) / eta;
-        let p = bisect(fine, turbine.pitch_controller.max_pitch_rad, |p| aero_q(w_max, p) - q_rated);
+        let p = bisect(fine, turbine.pitch_controller.max_pitch_rad, |p| {
+            aero_q(w_max, p) - q_rated
+        });
         (w_max, p)
     } else if residual(w_min) < 0.0 {
         (w_min, fine)
@@ -76,7 +78,10 @@ pub fn operating_point(turbine: &Turbine, v: f64) -> Result<OperatingPoint, Aero
     };
     let c = model.coefficients(w * r / v, pitch)?;
     let thrust = 0.5 * rho * PI * r * r * c.ct * v * v;
-    let k = turbine.tower.fore_aft_mode(0, turbine.environment.gravity_m_s2).stiffness_n_m();
+    let k = turbine
+        .tower
+        .fore_aft_mode(0, turbine.environment.gravity_m_s2)
+        .stiffness_n_m();
     Ok(OperatingPoint {
         wind_m_s: v,
         rotor_speed_rad_s: w,
