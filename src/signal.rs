@@ -363,7 +363,7 @@ fn welch_all(
     let base = dt_s / (w2 * segments as f64);
     for a in acc.iter_mut() {
         for (k, v) in a.iter_mut().enumerate() {
-            let one_sided = if k == 0 || (m % 2 == 0 && k == m / 2) {
+            let one_sided = if k == 0 || (m.is_multiple_of(2) && k == m / 2) {
                 1.0
             } else {
                 2.0

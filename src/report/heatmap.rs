@@ -292,7 +292,7 @@ impl Painter for HeatPainter<'_> {
                     .draw_series(LineSeries::new(seg.iter().copied(), BLACK.stroke_width(4)))
                     .map_err(s)?;
                 chart
-                    .draw_series(LineSeries::new(seg.into_iter(), WHITE.stroke_width(2)))
+                    .draw_series(LineSeries::new(seg, WHITE.stroke_width(2)))
                     .map_err(s)?;
             }
         }

@@ -21,7 +21,7 @@ use crate::aero::turbine::{PitchController, Turbine};
 pub const PITCH_ACTUATOR_TIME_CONSTANT_S: f64 = 0.1;
 
 /// Default corner frequency of the generator-speed filter when the turbine file has none [rad/s].
-pub const DEFAULT_SPEED_FILTER_RAD_S: f64 = 1.570796;
+pub const DEFAULT_SPEED_FILTER_RAD_S: f64 = std::f64::consts::FRAC_PI_2;
 
 /// Controller state.
 #[derive(Debug, Clone, PartialEq)]

@@ -538,7 +538,7 @@ fn cholesky_in_place(a: &mut [f64], n: usize) -> Result<(), ()> {
                 row_i[j] - dot(&row_i[..j], &row_i[..j])
             };
             if j == i {
-                if !(s > 0.0) {
+                if s.is_nan() || s <= 0.0 {
                     return Err(());
                 }
                 row_i[j] = s.sqrt();
@@ -640,9 +640,11 @@ mod tests {
         x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / x.len() as f64
     }
 
+    type Mutation = Box<dyn Fn(&mut TurbulenceConfig)>;
+
     #[test]
     fn bad_parameters_are_named() {
-        let cases: Vec<(Box<dyn Fn(&mut TurbulenceConfig)>, &str)> = vec![
+        let cases: Vec<(Mutation, &str)> = vec![
             (
                 Box::new(|c| c.mean_hub_speed_m_s = -1.0),
                 "mean_hub_speed_m_s",

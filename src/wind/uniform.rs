@@ -184,7 +184,7 @@ impl UniformWind {
         if n == 0 {
             return 0.0;
         }
-        if !(t_s > t[0]) {
+        if t_s.is_nan() || t_s <= t[0] {
             return v[0];
         }
         if t_s >= t[n - 1] {
