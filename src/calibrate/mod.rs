@@ -299,8 +299,20 @@ pub fn calibrate(
         ts: dt,
         output_channels: vec!["TTDspFA".into()],
     };
-    let identification =
-        sysid::identify_with_validation(&to_id(&id_parts), &to_id(&val_parts), &opts.sysid)?;
+    let (id_data, val_data) = (to_id(&id_parts), to_id(&val_parts));
+    let identification = match sysid::identify_with_validation(&id_data, &val_data, &opts.sysid) {
+        // An automatic order that comes out unstable (a spurious slow mode): fall back
+        // to the tower's first fore-aft mode alone, order 2, and say so.
+        Err(crate::sysid::SysIdError::Unstable { .. }) if opts.sysid.order.is_none() => {
+            progress("the automatic order gave an unstable model; identifying order 2 (first fore-aft mode)");
+            let o = N4sidOptions {
+                order: Some(2),
+                ..opts.sysid.clone()
+            };
+            sysid::identify_with_validation(&id_data, &val_data, &o)?
+        }
+        r => r?,
+    };
     let model: TowerModel = identification.model.clone();
 
     // 2. Rotor table.

@@ -5,8 +5,10 @@
 //! `s = m · 10^k`, `m ∈ {1, 2, 2.5, 5}`, chosen as the smallest step giving at most the
 //! requested number of ticks; all labels then carry the same number of decimals. A log
 //! axis spanning two or more decades has major ticks at decades (`10ⁿ`, every `d`-th
-//! decade if there are many) and unlabelled minor grid lines at `2…9 · 10ⁿ`; a narrower log
-//! axis is ticked at `{1, 2, 5} · 10ⁿ` (or `1…9 · 10ⁿ`) and labelled with plain numbers.
+//! decade if there are many) and unlabelled minor grid lines at `2…9 · 10ⁿ` (when the decades are long enough); a narrower log
+//! axis is ticked at `{1, 2, 5} · 10ⁿ` (or `1…9 · 10ⁿ`), labelled with plain numbers, with
+//! minor lines at the other `1…9 · 10ⁿ`. Large or small linear values are labelled
+//! `m×10ᴱ` with one exponent for the whole axis.
 
 use std::ops::Range;
 
@@ -32,8 +34,8 @@ pub(crate) struct Axis {
 enum LabelStyle {
     /// Fixed decimals.
     Fixed(usize),
-    /// Scientific, with the given mantissa decimals.
-    Scientific(usize),
+    /// `m×10ᴱ` with a common exponent `E` and the given mantissa decimals.
+    Scientific(i32, usize),
     /// `10ⁿ` with superscript exponent.
     Decade,
     /// Plain number with up to 3 significant digits (log axis below two decades).
@@ -62,7 +64,7 @@ impl Axis {
             let half = if log { 0.5 } else { (lo.abs() * 0.1).max(1.0) };
             lo -= half;
             hi += half;
-        } else {
+        } else if (span * (1.0 + 2.0 * pad)).is_finite() {
             lo -= pad * span;
             hi += pad * span;
         }
@@ -82,7 +84,7 @@ impl Axis {
         let magnitude = lo.abs().max(hi.abs());
         let style = if !(1e-3..1e5).contains(&magnitude) {
             let exp = magnitude.log10().floor();
-            LabelStyle::Scientific(decimals_for(step / 10f64.powf(exp), mantissa))
+            LabelStyle::Scientific(exp as i32, decimals_for(step / 10f64.powf(exp), mantissa))
         } else {
             LabelStyle::Fixed(decimals_for(step, mantissa))
         };
@@ -106,7 +108,8 @@ impl Axis {
                 .map(f64::from)
                 .collect();
             let mut minor = Vec::new();
-            if stride == 1 && hi - lo <= 12.0 {
+            // Minor lines only where a decade is at least ~80 px long.
+            if stride == 1 && hi - lo <= 0.7 * max_ticks as f64 {
                 for e in (lo.floor() as i32)..=last {
                     for m in 2..=9 {
                         let p = f64::from(e) + f64::from(m).log10();
@@ -149,11 +152,15 @@ impl Axis {
         while major.len() > max_ticks {
             major = major.into_iter().step_by(2).collect();
         }
+        let minor = candidates(&[1, 2, 3, 4, 5, 6, 7, 8, 9])
+            .into_iter()
+            .filter(|p| major.iter().all(|m| (m - p).abs() > 1e-9))
+            .collect();
         Axis {
             lo,
             hi,
             major,
-            minor: Vec::new(),
+            minor,
             style: LabelStyle::Plain,
         }
     }
@@ -178,11 +185,12 @@ impl Axis {
                     s.replace('-', "\u{2212}")
                 }
             }
-            LabelStyle::Scientific(d) => {
-                if p == 0.0 {
+            LabelStyle::Scientific(e, d) => {
+                let m = p / 10f64.powi(e);
+                if m.abs() < 1e-9 {
                     "0".to_string()
                 } else {
-                    format!("{p:.d$e}").replace('-', "\u{2212}")
+                    format!("{m:.d$}×10{}", superscript(e)).replace('-', "\u{2212}")
                 }
             }
             LabelStyle::Decade => format!("10{}", superscript(p.round() as i32)),
@@ -247,14 +255,17 @@ fn count_multiples(lo: f64, hi: f64, step: f64) -> usize {
     if b < a {
         0
     } else {
-        (b - a) as usize + 1
+        ((b - a) as usize).saturating_add(1)
     }
 }
 
 fn multiples(lo: f64, hi: f64, step: f64) -> Vec<f64> {
-    let a = (lo / step - 1e-9).ceil() as i64;
-    let b = (hi / step + 1e-9).floor() as i64;
-    (a..=b).map(|i| i as f64 * step).collect()
+    let a = (lo / step - 1e-9).ceil();
+    let b = (hi / step + 1e-9).floor();
+    if !(a.is_finite() && b.is_finite()) || b - a > 1000.0 {
+        return Vec::new();
+    }
+    (a as i64..=b as i64).map(|i| i as f64 * step).collect()
 }
 
 /// Decimals needed to write multiples of `step` exactly.
@@ -313,7 +324,19 @@ mod tests {
     #[test]
     fn large_values_use_scientific_labels() {
         let a = Axis::new(0.0, 2.0e6, false, 0.0, 5);
-        assert_eq!(a.labels(), vec!["0", "5.0e5", "1.0e6", "1.5e6", "2.0e6"]);
+        assert_eq!(
+            a.labels(),
+            vec!["0", "0.5×10⁶", "1.0×10⁶", "1.5×10⁶", "2.0×10⁶"]
+        );
+        let b = Axis::new(-3.0e-4, 3.0e-4, false, 0.0, 4);
+        assert_eq!(b.labels(), vec!["\u{2212}2×10⁻⁴", "0", "2×10⁻⁴"]);
+    }
+
+    #[test]
+    fn extreme_ranges_stay_bounded() {
+        let a = Axis::new(-1e308, 1e308, false, 0.05, 6);
+        assert!(a.lo.is_finite() && a.hi.is_finite());
+        assert!(a.major.len() <= 6, "{:?}", a.major);
     }
 
     #[test]

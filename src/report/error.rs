@@ -16,9 +16,9 @@ pub enum ReportError {
     InvalidSize {
         /// Output file.
         path: PathBuf,
-        /// Requested width [px].
+        /// Requested width \[px\].
         width: u32,
-        /// Requested height [px].
+        /// Requested height \[px\].
         height: u32,
     },
     /// A plot was asked for with no series (or a stacked plot with no panels).

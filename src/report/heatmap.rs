@@ -38,9 +38,9 @@ pub struct HeatmapSpec {
     pub z_range: Option<(f64, f64)>,
     /// Same scale on both axes, so that a circle looks round (the rotor disc).
     pub equal_aspect: bool,
-    /// Image width [px].
+    /// Image width \[px\].
     pub width: u32,
-    /// Image height [px].
+    /// Image height \[px\].
     pub height: u32,
 }
 
@@ -173,13 +173,17 @@ struct HeatPainter<'a> {
     circles: &'a [(f64, f64, f64)],
 }
 
-/// Colour bar width [px] and its gap from the map [px].
+/// Colour bar width \[px\] and its gap from the map \[px\].
 const BAR_W: u32 = 24;
 const BAR_GAP: u32 = 26;
 const MARGIN_RIGHT: u32 = 16;
 
 impl Painter for HeatPainter<'_> {
-    fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn paint<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        _bitmap: bool,
+    ) -> Result<(), String> {
         let s = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
         let spec = self.spec;
         let (width, height) = root.dim_in_pixel();
@@ -235,7 +239,7 @@ impl Painter for HeatPainter<'_> {
             0.0,
             ticks_for(plot_h),
         );
-        let xa = fit_x_axis(x_lo, x_hi, false, plot_w);
+        let xa = fit_x_axis(x_lo, x_hi, false, 0.0, plot_w);
         let y0 = top + pad_y;
         let main = root
             .clone()

@@ -1,4 +1,6 @@
-//! Markdown output of a [`Report`] (CommonMark with GitHub-style tables).
+//! Markdown output of a [`Report`] (CommonMark with GitHub-style tables). Text is written
+//! as given (so `*emphasis*` works) except that `&`, `<` and `>` become entities and `|`
+//! in table cells is escaped.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -16,20 +18,21 @@ impl Report {
     /// The report as Markdown text (not validated).
     pub(crate) fn to_markdown(&self) -> String {
         let mut out = String::new();
-        let _ = writeln!(out, "# {}\n", one_line(&self.title));
+        let _ = writeln!(out, "# {}\n", text(&one_line(&self.title)));
         for s in &self.sections {
-            let _ = writeln!(out, "## {}\n", one_line(&s.heading));
+            let _ = writeln!(out, "## {}\n", text(&one_line(&s.heading)));
             for p in &s.paragraphs {
-                let _ = writeln!(out, "{}\n", p.trim());
+                let _ = writeln!(out, "{}\n", text(p.trim()));
             }
             for t in &s.tables {
                 table(&mut out, t);
             }
             for f in &s.figures {
-                let alt = one_line(&f.caption).replace(['[', ']'], "");
+                let caption = text(&one_line(&f.caption));
+                let alt = caption.replace(['[', ']'], "");
                 let _ = writeln!(out, "![{alt}]({})\n", url_path(&f.path));
                 if !f.caption.is_empty() {
-                    let _ = writeln!(out, "*{}*\n", one_line(&f.caption));
+                    let _ = writeln!(out, "*{}*\n", caption.replace('*', "\\*"));
                 }
             }
         }
@@ -41,8 +44,15 @@ fn one_line(s: &str) -> String {
     s.split_whitespace().collect::<Vec<_>>().join(" ")
 }
 
+/// Text with `&`, `<`, `>` written as entities, so that nothing is taken for HTML.
+fn text(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
 fn cell(s: &str) -> String {
-    one_line(s).replace('|', "\\|")
+    text(&one_line(s)).replace('|', "\\|")
 }
 
 fn table(out: &mut String, t: &Table) {
@@ -75,7 +85,7 @@ mod tests {
             ],
         });
         let md = Report {
-            title: "Calibration".into(),
+            title: "Calibration <draft>".into(),
             sections: vec![s],
         }
         .to_markdown();
@@ -87,6 +97,6 @@ mod tests {
         for l in &lines {
             assert_eq!(l.replace("\\|", "").matches('|').count(), 3, "{l}");
         }
-        assert!(md.starts_with("# Calibration\n\n## Inverter\n"));
+        assert!(md.starts_with("# Calibration &lt;draft&gt;\n\n## Inverter\n"));
     }
 }

@@ -43,8 +43,8 @@ pub struct Series {
     pub y: Vec<f64>,
     /// Line, markers or both.
     pub style: SeriesStyle,
-    /// Index into [`PALETTE`](super::PALETTE) (0 = black); `None` takes `1 + position` of
-    /// the series in its plot.
+    /// Index into [`PALETTE`](super::PALETTE) (0 = black); `None` takes the next palette
+    /// colour from 1 on, counting only the series of the plot without a colour.
     pub colour: Option<usize>,
 }
 
@@ -86,9 +86,9 @@ pub struct PlotSpec {
     pub log_x: bool,
     /// Logarithmic vertical axis.
     pub log_y: bool,
-    /// Image (or panel) width [px].
+    /// Image (or panel) width \[px\].
     pub width: u32,
-    /// Image (or panel) height [px].
+    /// Image (or panel) height \[px\].
     pub height: u32,
 }
 
@@ -124,7 +124,7 @@ impl PlotSpec {
 
 /// Writes a plot of `series` to `path` (`.png` or `.svg`).
 ///
-/// Linear axes get 5 % padding in `y` and none in `x`; log axes are base 10 with decade
+/// Linear axes get 5 % padding in `y` and none in `x` (3 % if there are markers); log axes are base 10 with decade
 /// labels. The legend goes in the corner of the plot that hides the fewest points.
 pub fn line_plot(path: &Path, spec: &PlotSpec, series: &[Series]) -> Result<(), ReportError> {
     super::render::check_target(path, (spec.width, spec.height))?;
@@ -177,12 +177,12 @@ pub fn stacked_plots(
     render(path, (width, height), &painter)
 }
 
-/// Height of the band holding a stacked figure's title [px].
+/// Height of the band holding a stacked figure's title \[px\].
 pub(crate) const TITLE_BAND: u32 = 44;
-/// Margins around a plot area [px].
+/// Margins around a plot area \[px\].
 const MARGIN_RIGHT: u32 = 30;
 pub(crate) const MARGIN_LEFT: u32 = 10;
-/// Tick mark length plus gap to its label [px].
+/// Tick mark length plus gap to its label \[px\].
 pub(crate) const TICK_GAP: u32 = 14;
 
 /// A series mapped to plot coordinates, split at skipped points.
@@ -222,8 +222,12 @@ impl<'a> PanelData<'a> {
             f64::INFINITY,
             f64::NEG_INFINITY,
         );
-        for (i, s) in series.iter().enumerate() {
-            let p = prepare(path, s, i, spec.log_x, spec.log_y)?;
+        let mut auto = 0;
+        for s in series {
+            let p = prepare(path, s, auto, spec.log_x, spec.log_y)?;
+            if s.colour.is_none() {
+                auto += 1;
+            }
             for &(x, y) in p.points() {
                 b = (b.0.min(x), b.1.max(x), b.2.min(y), b.3.max(y));
             }
@@ -237,10 +241,11 @@ impl<'a> PanelData<'a> {
     }
 }
 
+/// Validates `s` and maps it to plot coordinates; `auto` is its automatic colour number.
 fn prepare(
     path: &Path,
     s: &Series,
-    index: usize,
+    auto: usize,
     log_x: bool,
     log_y: bool,
 ) -> Result<Prepared, ReportError> {
@@ -287,7 +292,7 @@ fn prepare(
     }
     Ok(Prepared {
         name: s.name.clone(),
-        colour: palette(s.colour.unwrap_or(index + 1)),
+        colour: palette(s.colour.unwrap_or(auto + 1)),
         style: s.style,
         segments,
     })
@@ -306,10 +311,17 @@ struct Geometry {
     left: u32,
     bottom: u32,
     plot_w: u32,
+    plot_h: u32,
+    /// Legend corner: 0 upper right, 1 upper left, 2 lower right, 3 lower left.
+    legend: usize,
 }
 
 impl Painter for StackPainter<'_> {
-    fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String> {
+    fn paint<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        bitmap: bool,
+    ) -> Result<(), String> {
         let (width, _) = root.dim_in_pixel();
         let single = self.panels.len() == 1 && self.title.is_empty();
         let title_size = if single { TITLE_SIZE } else { PANEL_TITLE_SIZE };
@@ -329,9 +341,22 @@ impl Painter for StackPainter<'_> {
         }
         let areas = body.split_by_breakpoints::<u32, u32, _, _>(Vec::<u32>::new(), breaks);
         // Vertical layout and y axes per panel; one left margin for all (aligned plots).
+        let (x_min, x_max) = self
+            .panels
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.bounds.0), b.max(p.bounds.1))
+            });
+        let log_x = self.panels[0].spec.log_x;
+        // Markers at the very edge would be cut in half: pad x when there are any.
+        let markers = self
+            .panels
+            .iter()
+            .flat_map(|p| &p.series)
+            .any(|s| s.style != SeriesStyle::Line);
+        let x_pad = if markers { 0.03 } else { 0.0 };
         let mut ys = Vec::with_capacity(n);
         let mut geoms = Vec::with_capacity(n);
-        let mut left = 0;
         for (i, (p, area)) in self.panels.iter().zip(&areas).enumerate() {
             let (_, h) = area.dim_in_pixel();
             let show_x = i == n - 1;
@@ -347,38 +372,66 @@ impl Painter for StackPainter<'_> {
             };
             let plot_h = h.saturating_sub(top + bottom).max(20);
             let max_ticks = (plot_h / 55).clamp(2, 9) as usize;
-            let ya = Axis::new(p.bounds.2, p.bounds.3, p.spec.log_y, 0.05, max_ticks);
-            let tick_w = ya
-                .labels()
-                .iter()
-                .map(|l| text_size(l, TICK_SIZE).0)
-                .max()
-                .unwrap_or(0);
-            left = left.max(desc_height(&p.spec.y_label) + 10 + tick_w + TICK_GAP);
-            ys.push(ya);
+            ys.push(Axis::new(
+                p.bounds.2,
+                p.bounds.3,
+                p.spec.log_y,
+                0.05,
+                max_ticks,
+            ));
             geoms.push(Geometry {
                 top,
                 left: 0,
                 bottom,
                 plot_w: 0,
+                plot_h,
+                legend: 0,
             });
         }
-        let plot_w = width
-            .saturating_sub(left + MARGIN_LEFT + MARGIN_RIGHT)
-            .max(20);
+        let left_for = |ys: &[Axis]| {
+            self.panels
+                .iter()
+                .zip(ys)
+                .map(|(p, ya)| desc_height(&p.spec.y_label) + 10 + widest_label(ya) + TICK_GAP)
+                .max()
+                .unwrap_or(0)
+        };
+        let plot_w_for = |left: u32| {
+            width
+                .saturating_sub(left + MARGIN_LEFT + MARGIN_RIGHT)
+                .max(20)
+        };
+        // Legend corner: the one hiding the fewest points; if every corner hides some,
+        // raise the top of the y range so that the legend sits above the data.
+        let plot_w = plot_w_for(left_for(&ys));
+        let xa = fit_x_axis(x_min, x_max, log_x, x_pad, plot_w);
+        for ((p, g), ya) in self.panels.iter().zip(&mut geoms).zip(&mut ys) {
+            let Some(size) = legend_size(&p.series) else {
+                continue;
+            };
+            let frame = (plot_w as i32, g.plot_h as i32);
+            let hits = corner_hits(&p.series, &xa, ya, frame, size);
+            let best = (0..4).min_by_key(|&k| (hits[k], k)).unwrap_or(0);
+            g.legend = best;
+            if hits[best] > 0 {
+                let f = f64::from(size.1 + 2 * LEGEND_INSET) / f64::from(g.plot_h);
+                if f < 0.6 {
+                    let (lo, top) = (ya.lo, p.bounds.3);
+                    let hi = (top - f * lo) / (1.0 - f);
+                    let max_ticks = (g.plot_h / 55).clamp(2, 9) as usize;
+                    *ya = Axis::new(lo, hi, p.spec.log_y, 0.0, max_ticks);
+                    g.legend = 0;
+                }
+            }
+        }
+        let left = left_for(&ys);
+        let plot_w = plot_w_for(left);
         for g in &mut geoms {
             g.left = left;
             g.plot_w = plot_w;
         }
         // Shared x axis: the union of the panels' x ranges, as many ticks as fit.
-        let (x_min, x_max) = self
-            .panels
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
-                (a.min(p.bounds.0), b.max(p.bounds.1))
-            });
-        let log_x = self.panels[0].spec.log_x;
-        let xa = fit_x_axis(x_min, x_max, log_x, plot_w);
+        let xa = fit_x_axis(x_min, x_max, log_x, x_pad, plot_w);
         if let Some(t) = title_area {
             let x = (MARGIN_LEFT + left + plot_w / 2) as i32;
             centred_text(
@@ -397,10 +450,19 @@ impl Painter for StackPainter<'_> {
             .enumerate()
         {
             let show_x = i == n - 1;
-            draw_panel(area, p, g, &xa, ya, show_x, title_size, single)?;
+            draw_panel(area, p, g, &xa, ya, show_x, title_size, single, bitmap)?;
         }
         Ok(())
     }
+}
+
+/// Width of the widest tick label of `a` \[px\].
+pub(crate) fn widest_label(a: &Axis) -> u32 {
+    a.labels()
+        .iter()
+        .map(|l| text_size(l, TICK_SIZE).0)
+        .max()
+        .unwrap_or(0)
 }
 
 pub(crate) fn desc_height(text: &str) -> u32 {
@@ -412,16 +474,11 @@ pub(crate) fn desc_height(text: &str) -> u32 {
 }
 
 /// The x axis with as many ticks as fit `plot_w` pixels without labels crowding.
-pub(crate) fn fit_x_axis(x_min: f64, x_max: f64, log: bool, plot_w: u32) -> Axis {
+pub(crate) fn fit_x_axis(x_min: f64, x_max: f64, log: bool, pad: f64, plot_w: u32) -> Axis {
     let mut max_ticks = (plot_w / 90).clamp(2, 11) as usize;
     loop {
-        let a = Axis::new(x_min, x_max, log, 0.0, max_ticks);
-        let widest = a
-            .labels()
-            .iter()
-            .map(|l| text_size(l, TICK_SIZE).0)
-            .max()
-            .unwrap_or(0);
+        let a = Axis::new(x_min, x_max, log, pad, max_ticks);
+        let widest = widest_label(&a);
         let needed = (widest + 24) as usize * a.major.len();
         if needed <= plot_w as usize || max_ticks <= 2 {
             return a;
@@ -440,6 +497,7 @@ fn draw_panel<DB: DrawingBackend>(
     show_x: bool,
     title_size: u32,
     bold_title: bool,
+    bitmap: bool,
 ) -> Result<(), String> {
     let s = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
     let mut chart = ChartBuilder::on(area)
@@ -473,14 +531,12 @@ fn draw_panel<DB: DrawingBackend>(
         .set_tick_mark_size(LabelAreaPosition::Bottom, if show_x { 5 } else { 0 })
         .draw()
         .map_err(s)?;
+    let plot = chart.plotting_area().strip_coord_spec();
     for ser in &p.series {
-        let line = ser.colour.stroke_width(2);
         for seg in &ser.segments {
             let lined = ser.style != SeriesStyle::Markers;
             if lined && seg.len() >= 2 {
-                chart
-                    .draw_series(LineSeries::new(seg.iter().copied(), line))
-                    .map_err(s)?;
+                draw_polyline(&chart, &plot, seg, ser.colour, bitmap).map_err(s)?;
             }
             if !lined || ser.style == SeriesStyle::LineMarkers || seg.len() == 1 {
                 let r = if lined && ser.style == SeriesStyle::Line {
@@ -495,14 +551,13 @@ fn draw_panel<DB: DrawingBackend>(
         }
     }
     // Frame round the plot area.
-    let plot = chart.plotting_area().strip_coord_spec();
     let (w, h) = plot.dim_in_pixel();
     plot.draw(&Rectangle::new(
         [(0, 0), (w as i32 - 1, h as i32 - 1)],
         BLACK.stroke_width(1),
     ))
     .map_err(s)?;
-    draw_legend(&chart, &plot, &p.series).map_err(s)?;
+    draw_legend(&plot, &p.series, g.legend).map_err(s)?;
     // Title centred over the plot area.
     let x = (MARGIN_LEFT + g.left + g.plot_w / 2) as i32;
     centred_text(
@@ -515,54 +570,131 @@ fn draw_panel<DB: DrawingBackend>(
     Ok(())
 }
 
-type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<Axis, Axis>>;
-
-/// Draws the legend in the corner of the plot area covering the fewest points.
-fn draw_legend<DB: DrawingBackend>(
+/// Draws a 2 px wide line through `seg`.
+///
+/// On bitmaps plotters' wide lines leave holes and stray fragments where many short
+/// segments zigzag (a long time series), so the line is drawn as four 1 px lines, offset
+/// by one pixel, through the points mapped to pixels with repeated pixels dropped.
+fn draw_polyline<DB: DrawingBackend>(
     chart: &Chart<'_, DB>,
     plot: &DrawingArea<DB, Shift>,
-    series: &[Prepared],
+    seg: &[(f64, f64)],
+    colour: RGBColor,
+    bitmap: bool,
 ) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
-    let entries: Vec<&Prepared> = series.iter().filter(|s| !s.name.is_empty()).collect();
-    if entries.is_empty() {
-        return Ok(());
+    let base = chart.plotting_area().get_base_pixel();
+    let mut px: Vec<(i32, i32)> = Vec::with_capacity(seg.len().min(8192));
+    for q in seg {
+        let (x, y) = chart.backend_coord(q);
+        let p = (x - base.0, y - base.1);
+        if px.last() != Some(&p) {
+            px.push(p);
+        }
     }
-    const ROW: i32 = 22;
-    const SAMPLE: i32 = 28;
-    const PAD: i32 = 8;
-    const INSET: i32 = 10;
-    let text_w = entries
+    if bitmap {
+        for (dx, dy) in [(0, 0), (1, 0), (0, 1), (1, 1)] {
+            let shifted: Vec<(i32, i32)> = px.iter().map(|&(x, y)| (x + dx, y + dy)).collect();
+            plot.draw(&PathElement::new(shifted, colour.stroke_width(1)))?;
+        }
+    } else {
+        plot.draw(&PathElement::new(px, colour.stroke_width(2)))?;
+    }
+    Ok(())
+}
+
+type Chart<'a, DB> = ChartContext<'a, DB, Cartesian2d<Axis, Axis>>;
+
+const LEGEND_ROW: i32 = 22;
+const LEGEND_SAMPLE: i32 = 28;
+const LEGEND_PAD: i32 = 8;
+const LEGEND_INSET: i32 = 10;
+
+/// Legend box size \[px\], or `None` if no series is named.
+fn legend_size(series: &[Prepared]) -> Option<(i32, i32)> {
+    let named: Vec<&Prepared> = series.iter().filter(|s| !s.name.is_empty()).collect();
+    let text_w = named
         .iter()
         .map(|e| text_size(&e.name, TICK_SIZE).0 as i32)
-        .max()
-        .unwrap_or(0);
-    let box_w = PAD + SAMPLE + 8 + text_w + PAD;
-    let box_h = PAD + ROW * entries.len() as i32 + PAD / 2;
-    let (w, h) = plot.dim_in_pixel();
-    let (w, h) = (w as i32, h as i32);
-    let base = chart.plotting_area().get_base_pixel();
-    // Candidate corners, preferred first: upper right, upper left, lower right, lower left.
-    let corners = [
-        (w - INSET - box_w, INSET),
-        (INSET, INSET),
-        (w - INSET - box_w, h - INSET - box_h),
-        (INSET, h - INSET - box_h),
-    ];
+        .max()?;
+    Some((
+        LEGEND_PAD + LEGEND_SAMPLE + 8 + text_w + LEGEND_PAD,
+        LEGEND_PAD + LEGEND_ROW * named.len() as i32 + LEGEND_PAD / 2,
+    ))
+}
+
+/// Top-left corners of the legend box in the four candidate places, in plot-area pixels:
+/// upper right, upper left, lower right, lower left.
+fn legend_corners((w, h): (i32, i32), (bw, bh): (i32, i32)) -> [(i32, i32); 4] {
+    [
+        (w - LEGEND_INSET - bw, LEGEND_INSET),
+        (LEGEND_INSET, LEGEND_INSET),
+        (w - LEGEND_INSET - bw, h - LEGEND_INSET - bh),
+        (LEGEND_INSET, h - LEGEND_INSET - bh),
+    ]
+}
+
+/// How many points (and line crossings, sampled) each legend place would hide.
+fn corner_hits(
+    series: &[Prepared],
+    xa: &Axis,
+    ya: &Axis,
+    frame: (i32, i32),
+    size: (i32, i32),
+) -> [usize; 4] {
+    let corners = legend_corners(frame, size);
+    let (w, h) = (f64::from(frame.0), f64::from(frame.1));
+    let to_px = |&(x, y): &(f64, f64)| {
+        (
+            (x - xa.lo) / (xa.hi - xa.lo) * w,
+            (ya.hi - y) / (ya.hi - ya.lo) * h,
+        )
+    };
     let mut hits = [0usize; 4];
     for s in series {
-        let stride = (s.points().count() / 4000).max(1);
-        for q in s.points().step_by(stride) {
-            let (px, py) = chart.backend_coord(q);
-            let (px, py) = (px - base.0, py - base.1);
-            for (k, &(cx, cy)) in corners.iter().enumerate() {
-                if px >= cx && px <= cx + box_w && py >= cy && py <= cy + box_h {
-                    hits[k] += 1;
+        for seg in &s.segments {
+            // Points, plus midpoints of long segments so that lines count too.
+            let mut prev: Option<(f64, f64)> = None;
+            for q in seg {
+                let p = to_px(q);
+                let mut probes = vec![p];
+                if let (Some(a), true) = (prev, s.style != SeriesStyle::Markers) {
+                    let n = ((p.0 - a.0).hypot(p.1 - a.1) / 6.0) as usize;
+                    probes.extend((1..n.min(200)).map(|k| {
+                        let t = k as f64 / n as f64;
+                        (a.0 + t * (p.0 - a.0), a.1 + t * (p.1 - a.1))
+                    }));
                 }
+                for (px, py) in probes {
+                    for (k, &(cx, cy)) in corners.iter().enumerate() {
+                        let (cx, cy) = (f64::from(cx), f64::from(cy));
+                        if px >= cx - 3.0
+                            && px <= cx + f64::from(size.0) + 3.0
+                            && py >= cy - 3.0
+                            && py <= cy + f64::from(size.1) + 3.0
+                        {
+                            hits[k] += 1;
+                        }
+                    }
+                }
+                prev = Some(p);
             }
         }
     }
-    let best = (0..4).min_by_key(|&k| (hits[k], k)).unwrap_or(0);
-    let (x0, y0) = corners[best];
+    hits
+}
+
+/// Draws the legend in corner `corner` (see [`legend_corners`]) of the plot area.
+fn draw_legend<DB: DrawingBackend>(
+    plot: &DrawingArea<DB, Shift>,
+    series: &[Prepared],
+    corner: usize,
+) -> Result<(), DrawingAreaErrorKind<DB::ErrorType>> {
+    let Some(size) = legend_size(series) else {
+        return Ok(());
+    };
+    let (w, h) = plot.dim_in_pixel();
+    let (x0, y0) = legend_corners((w as i32, h as i32), size)[corner.min(3)];
+    let (box_w, box_h) = size;
     plot.draw(&Rectangle::new(
         [(x0, y0), (x0 + box_w, y0 + box_h)],
         WHITE.mix(0.9).filled(),
@@ -575,19 +707,26 @@ fn draw_legend<DB: DrawingBackend>(
         .into_font()
         .color(&BLACK)
         .pos(Pos::new(HPos::Left, VPos::Center));
-    for (i, e) in entries.iter().enumerate() {
-        let cy = y0 + PAD + ROW * i as i32 + ROW / 2 - 2;
-        let sx = x0 + PAD;
+    let named = series.iter().filter(|s| !s.name.is_empty());
+    for (i, e) in named.enumerate() {
+        let cy = y0 + LEGEND_PAD + LEGEND_ROW * i as i32 + LEGEND_ROW / 2 - 2;
+        let sx = x0 + LEGEND_PAD;
         if e.style != SeriesStyle::Markers {
-            plot.draw(&PathElement::new(
-                vec![(sx, cy), (sx + SAMPLE, cy)],
-                e.colour.stroke_width(2),
-            ))?;
+            for dy in [0, 1] {
+                plot.draw(&PathElement::new(
+                    vec![(sx, cy + dy), (sx + LEGEND_SAMPLE, cy + dy)],
+                    e.colour.stroke_width(1),
+                ))?;
+            }
         }
         if e.style != SeriesStyle::Line {
-            plot.draw(&Circle::new((sx + SAMPLE / 2, cy), 4, e.colour.filled()))?;
+            plot.draw(&Circle::new(
+                (sx + LEGEND_SAMPLE / 2, cy),
+                4,
+                e.colour.filled(),
+            ))?;
         }
-        plot.draw_text(&e.name, &font, (sx + SAMPLE + 8, cy))?;
+        plot.draw_text(&e.name, &font, (sx + LEGEND_SAMPLE + 8, cy))?;
     }
     Ok(())
 }
@@ -624,9 +763,26 @@ mod tests {
         assert_eq!(png.img.dimensions(), (1000, 600));
         // Anti-aliased text gives many grey levels; an empty canvas would have 1 colour.
         assert!(png.distinct_colours() > 50, "{}", png.distinct_colours());
-        let blue = PALETTE[1];
-        assert!(png.count(blue) > 500, "estimate line drawn in palette 1");
+        assert!(
+            png.count(PALETTE[1]) > 500,
+            "estimate line drawn in palette 1"
+        );
         assert!(png.ink() > 0.02 && png.ink() < 0.5, "ink {}", png.ink());
+    }
+
+    #[test]
+    fn legend_avoids_the_data() {
+        // Data only in the upper right quarter: the legend goes upper left (corner 1).
+        let x: Vec<f64> = (0..100).map(|k| 50.0 + 0.5 * f64::from(k)).collect();
+        let y: Vec<f64> = x.iter().map(|_| 9.0).collect();
+        let s =
+            vec![prepare(Path::new("a.png"), &Series::new("a", x, y), 0, false, false).unwrap()];
+        let xa = Axis::new(0.0, 100.0, false, 0.0, 5);
+        let ya = Axis::new(0.0, 10.0, false, 0.0, 5);
+        let size = legend_size(&s).unwrap();
+        let hits = corner_hits(&s, &xa, &ya, (800, 400), size);
+        assert!(hits[0] > 0, "{hits:?}");
+        assert_eq!(hits[1..], [0, 0, 0]);
     }
 
     #[test]
@@ -663,6 +819,23 @@ mod tests {
         .unwrap_err();
         assert!(matches!(e, ReportError::NoPlottablePoint { .. }), "{e}");
         assert!(e.to_string().contains("\"all zero\""), "{e}");
+    }
+
+    #[test]
+    fn skipped_points_break_the_line() {
+        let s = Series::new(
+            "g",
+            vec![1.0, 2.0, 3.0, 4.0, 5.0],
+            vec![1.0, 2.0, -1.0, 4.0, 5.0],
+        );
+        let p = prepare(Path::new("a.png"), &s, 0, false, true).unwrap();
+        assert_eq!(p.segments.len(), 2);
+        assert_eq!(
+            p.segments[1],
+            vec![(4.0, 4f64.log10()), (5.0, 5f64.log10())]
+        );
+        let lin = prepare(Path::new("a.png"), &s, 0, false, false).unwrap();
+        assert_eq!(lin.segments.len(), 1);
     }
 
     #[test]
@@ -746,10 +919,7 @@ mod tests {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("stack.png");
         let (t, wind) = sine(3000, 0.2, 1.5);
-        let thrust: Vec<f64> = wind
-            .iter()
-            .map(|v| 0.5 * 1.225 * 0.8 * 11309.0 * v * v / 1e3)
-            .collect();
+        let thrust: Vec<f64> = wind.iter().map(|v| 0.3 * v * v).collect();
         let mut top = PlotSpec::new("Thrust", "Time [s]", "Thrust [kN]");
         top.height = 320;
         let mut bottom = PlotSpec::new("Wind", "Time [s]", "Wind speed [m/s]");
@@ -772,7 +942,7 @@ mod tests {
         let png = Png::read(&path);
         assert_eq!(png.img.dimensions(), (1000, 640 + TITLE_BAND));
         assert!(png.count(PALETTE[3]) > 500 && png.count(PALETTE[4]) > 500);
-        // The thrust panel's line stays in the top half, the wind's in the bottom half.
+        // The thrust panel's line stays in the top panel, the wind's in the bottom one.
         let rows_with = |c: (u8, u8, u8)| -> (u32, u32) {
             let ys: Vec<u32> = png
                 .img

@@ -11,8 +11,12 @@ use super::font::{self, FAMILY};
 
 /// Drawing code that works on any plotters backend. Errors are the backend's message.
 pub(crate) trait Painter {
-    /// Draws the whole figure on `root` (already filled white).
-    fn paint<DB: DrawingBackend>(&self, root: &DrawingArea<DB, Shift>) -> Result<(), String>;
+    /// Draws the whole figure on `root` (already filled white); `bitmap` is true for PNG.
+    fn paint<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        bitmap: bool,
+    ) -> Result<(), String>;
 }
 
 /// Output formats, chosen by the path's extension.
@@ -69,29 +73,29 @@ pub(crate) fn render(
         Format::Png => {
             let root = BitMapBackend::new(path, size).into_drawing_area();
             root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
-            painter.paint(&root).map_err(fail)?;
+            painter.paint(&root, true).map_err(fail)?;
             root.present().map_err(|e| fail(e.to_string()))?;
         }
         Format::Svg => {
             let root = SVGBackend::new(path, size).into_drawing_area();
             root.fill(&WHITE).map_err(|e| fail(e.to_string()))?;
-            painter.paint(&root).map_err(fail)?;
+            painter.paint(&root, false).map_err(fail)?;
             root.present().map_err(|e| fail(e.to_string()))?;
         }
     }
     Ok(())
 }
 
-/// Font sizes [px].
+/// Font sizes \[px\].
 pub(crate) const TITLE_SIZE: u32 = 24;
-/// Panel title size in a stacked figure [px].
+/// Panel title size in a stacked figure \[px\].
 pub(crate) const PANEL_TITLE_SIZE: u32 = 19;
-/// Axis description size [px].
+/// Axis description size \[px\].
 pub(crate) const DESC_SIZE: u32 = 18;
-/// Tick label and legend size [px].
+/// Tick label and legend size \[px\].
 pub(crate) const TICK_SIZE: u32 = 15;
 
-/// Width and height of `text` at `size` px [px].
+/// Width and height of `text` at `size` px \[px\].
 pub(crate) fn text_size(text: &str, size: u32) -> (u32, u32) {
     if text.is_empty() {
         return (0, 0);
@@ -113,11 +117,13 @@ pub(crate) fn centred_text<DB: DrawingBackend>(
     if text.is_empty() {
         return Ok(());
     }
-    let font = if bold {
-        (FAMILY, size).into_font().style(FontStyle::Bold)
+    // `FontDesc::style` keeps the regular glyphs in plotters 0.3.7: build the face anew.
+    let style = if bold {
+        FontStyle::Bold
     } else {
-        (FAMILY, size).into_font()
+        FontStyle::Normal
     };
+    let font = FontDesc::new(FontFamily::Name(FAMILY), f64::from(size), style);
     let style = font.color(&BLACK).pos(Pos::new(HPos::Center, VPos::Center));
     area.draw_text(text, &style, (x, y))
         .map_err(|e| e.to_string())

@@ -41,3 +41,57 @@ impl WindField {
         self.nt().saturating_sub(1) as f64 * self.dt_s
     }
 }
+
+impl WindField {
+    /// Checks the field is well formed: positive time step, non-empty increasing axes, u, v, w
+    /// of the same length, a whole number of samples, finite values. Call it once on a field
+    /// from a file before sampling it through [`super::WindSource`].
+    pub fn validate(&self) -> Result<(), super::WindError> {
+        use super::WindError;
+        super::error::positive("dt_s", self.dt_s)?;
+        super::error::positive("hub_height_m", self.hub_height_m)?;
+        for (name, axis) in [("y_m", &self.y_m), ("z_m", &self.z_m)] {
+            if axis.is_empty() {
+                return Err(WindError::InvalidCount {
+                    name,
+                    value: 0,
+                    expected: "at least 1 grid coordinate",
+                });
+            }
+            if let Some(i) = (1..axis.len())
+                .find(|&i| axis[i].partial_cmp(&axis[i - 1]) != Some(std::cmp::Ordering::Greater))
+            {
+                return Err(WindError::InvalidSeries {
+                    name,
+                    index: i,
+                    message: "grid coordinates must increase".into(),
+                });
+            }
+        }
+        let per = self.y_m.len() * self.z_m.len();
+        if self.u.is_empty() || !self.u.len().is_multiple_of(per) {
+            return Err(WindError::InvalidCount {
+                name: "u",
+                value: self.u.len(),
+                expected: "a positive multiple of ny * nz values",
+            });
+        }
+        for (name, c) in [("u", &self.u), ("v", &self.v), ("w", &self.w)] {
+            if c.len() != self.u.len() {
+                return Err(WindError::InvalidCount {
+                    name,
+                    value: c.len(),
+                    expected: "as many values as u",
+                });
+            }
+            if let Some(i) = c.iter().position(|x| !x.is_finite()) {
+                return Err(WindError::InvalidSeries {
+                    name,
+                    index: i,
+                    message: "non-finite velocity".into(),
+                });
+            }
+        }
+        Ok(())
+    }
+}

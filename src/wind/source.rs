@@ -57,10 +57,11 @@ impl WindField {
         inside(&self.y_m, y_m) && inside(&self.z_m, z_m)
     }
 
-    fn interpolate(&self, data: &[f32], t_s: f64, y_m: f64, z_m: f64) -> f64 {
+    /// Trilinear stencil at (t, y, z): the 8 flat indices and their weights.
+    fn stencil(&self, t_s: f64, y_m: f64, z_m: f64) -> Option<([usize; 8], [f64; 8])> {
         let (ny, nz, nt) = (self.y_m.len(), self.z_m.len(), self.nt());
-        if nt == 0 || data.len() < nt * ny * nz {
-            return 0.0;
+        if nt == 0 || self.v.len() < self.u.len() || self.w.len() < self.u.len() {
+            return None;
         }
         let (iy, wy) = locate(&self.y_m, y_m);
         let (iz, wz) = locate(&self.z_m, z_m);
@@ -76,26 +77,39 @@ impl WindField {
         } else {
             (tau.floor() as usize, tau - tau.floor())
         };
-        let iy1 = (iy + 1).min(ny - 1);
-        let iz1 = (iz + 1).min(nz - 1);
-        let it1 = (it + 1).min(nt - 1);
-        let plane = |it: usize| {
-            let g = |iz: usize, iy: usize| f64::from(data[self.index(it, iz, iy)]);
-            let lo = g(iz, iy) * (1.0 - wy) + g(iz, iy1) * wy;
-            let hi = g(iz1, iy) * (1.0 - wy) + g(iz1, iy1) * wy;
-            lo * (1.0 - wz) + hi * wz
-        };
-        plane(it) * (1.0 - wt) + plane(it1) * wt
+        let (iy1, iz1, it1) = (
+            (iy + 1).min(ny - 1),
+            (iz + 1).min(nz - 1),
+            (it + 1).min(nt - 1),
+        );
+        let mut idx = [0; 8];
+        let mut w = [0.0; 8];
+        let mut n = 0;
+        for (t, a) in [(it, 1.0 - wt), (it1, wt)] {
+            for (z, b) in [(iz, 1.0 - wz), (iz1, wz)] {
+                for (y, c) in [(iy, 1.0 - wy), (iy1, wy)] {
+                    idx[n] = self.index(t, z, y);
+                    w[n] = a * b * c;
+                    n += 1;
+                }
+            }
+        }
+        Some((idx, w))
     }
 }
 
 impl WindSource for WindField {
     fn velocity(&self, t_s: f64, y_m: f64, z_m: f64) -> [f64; 3] {
-        [
-            self.interpolate(&self.u, t_s, y_m, z_m),
-            self.interpolate(&self.v, t_s, y_m, z_m),
-            self.interpolate(&self.w, t_s, y_m, z_m),
-        ]
+        let Some((idx, w)) = self.stencil(t_s, y_m, z_m) else {
+            return [0.0; 3];
+        };
+        let mut out = [0.0; 3];
+        for (&i, &wi) in idx.iter().zip(&w) {
+            out[0] += wi * f64::from(self.u[i]);
+            out[1] += wi * f64::from(self.v[i]);
+            out[2] += wi * f64::from(self.w[i]);
+        }
+        out
     }
 
     fn velocity_at(&self, t_s: f64, x_m: f64, y_m: f64, z_m: f64) -> [f64; 3] {
@@ -108,7 +122,7 @@ impl WindSource for WindField {
     }
 
     fn hub_speed(&self, t_s: f64) -> f64 {
-        self.interpolate(&self.u, t_s, 0.0, self.hub_height_m)
+        self.velocity(t_s, 0.0, self.hub_height_m)[0]
     }
 }
 
@@ -155,6 +169,20 @@ mod tests {
             assert_eq!(w, 0.0);
         }
         assert!((f.hub_speed(1.5) - (1.0 + 6.0)).abs() < 1e-4);
+        assert!(f.validate().is_ok());
+    }
+
+    #[test]
+    fn malformed_fields_are_refused() {
+        let mut f = linear_field();
+        f.w.pop();
+        assert!(f.validate().unwrap_err().to_string().contains("`w`"));
+        let mut f = linear_field();
+        f.z_m[2] = 55.0;
+        assert!(f.validate().unwrap_err().to_string().contains("index 2"));
+        let mut f = linear_field();
+        f.v[3] = f32::NAN;
+        assert!(f.validate().is_err());
     }
 
     #[test]

@@ -30,20 +30,25 @@
 //!   factor at the bin's geometric centre `b*`. For a ratio `k = b / b*` (or `b* / b`) the largest
 //!   error over all separations is `max_r |e^{−b r} − e^{−b* r}| = (k − 1) k^{−k/(k−1)}`, so
 //!   choosing `q` with `(q − 1) q^{−q/(q−1)} = ε` bounds the coherence error by `ε`
-//!   (`ε = 0.005` gives `q² ≈ 1.027`, about 37 factorisations per decade of `b`);
+//!   (`ε = 0.005` gives `q² ≈ 1.0276`, 85 factorisations per decade of `b`; `ε = 0.001`
+//!   gives `q² ≈ 1.0055`, 424 per decade);
 //! * where `exp(−b r_min) ≤ ε` (`r_min` the smallest grid spacing) the factor is the identity:
 //!   the points are generated uncorrelated, again with coherence error at most `ε`.
 //!
 //! The auto-spectra stay exact, since every row of a Cholesky factor of a coherence matrix has
-//! unit norm. For 15 × 15 points 6.4 m apart at 12 m/s this leaves about 200 factorisations and
-//! about 550 correlated frequencies out of 6600. `ε = 0` factorises at every frequency.
+//! unit norm. Measured for 15 × 15 points 6 m apart (84 m square), 12 m/s, class B, 13 200
+//! samples at 0.05 s (`cargo bench --bench wind`, 2 shared cores under load): `ε = 0.005`,
+//! 138 factorisations, 582 of 6599 frequencies correlated, 0.79 s; `ε = 0.001`, 444 and 759,
+//! 1.25 s; exact (`ε = 0`), 6599 factorisations, about 43 s (4.3 s for a tenth of the record).
+//! The default is `ε = 0.005`, below the sampling error of any coherence estimate from a 10-min
+//! record. `ε = 0` factorises at every frequency.
 //!
 //! # Ordering and scaling
 //!
 //! The grid point nearest the hub comes first in the Cholesky order, so its Fourier amplitudes
 //! are exactly `sqrt(S Δf / 2)`: its spectrum is the target at every bin, with no random
 //! amplitude. A periodic record cannot hold the variance below `Δf` (for u at 12 m/s and
-//! `Λ1 = 42 m`, `∫_0^{Δf/2} S` is 8 % of σ² for 660 s, 21 % for 205 s); with
+//! `Λ1 = 42 m`, `∫_0^{Δf/2} S` is about 8 % of σ² for 660 s, 21 % for 205 s); with
 //! [`VarianceScaling::Hub`] all amplitudes of a component are scaled by one factor so that the
 //! hub point's standard deviation is exactly `σ_k` (TurbSim's `ScaleIEC = 1`), with
 //! [`VarianceScaling::None`] the spectrum is the unscaled Kaimal one (TurbSim's `ScaleIEC = 0`).
@@ -54,7 +59,8 @@
 //!
 //! Each component draws its phases from its own ChaCha20 stream (`seed`, stream 0, 1, 2), by
 //! frequency and then by point in Cholesky order, so a seed gives the same field on every
-//! platform.
+//! platform. A phase `e^{iθ}` is a point drawn uniformly in the unit disc (rejection from the
+//! square) and normalised, which is exactly uniform in θ and avoids a `sin_cos` per draw.
 
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha20Rng;
@@ -640,28 +646,21 @@ mod tests {
         x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / x.len() as f64
     }
 
-    type Mutation = Box<dyn Fn(&mut TurbulenceConfig)>;
-
     #[test]
     fn bad_parameters_are_named() {
-        let cases: Vec<(Mutation, &str)> = vec![
+        type Edit = fn(&mut TurbulenceConfig);
+        let cases: Vec<(Edit, &str)> = vec![
+            (|c| c.mean_hub_speed_m_s = -1.0, "mean_hub_speed_m_s"),
             (
-                Box::new(|c| c.mean_hub_speed_m_s = -1.0),
-                "mean_hub_speed_m_s",
-            ),
-            (
-                Box::new(|c| c.turbulence = TurbulenceLevel::Intensity(1.5)),
+                |c| c.turbulence = TurbulenceLevel::Intensity(1.5),
                 "turbulence_intensity",
             ),
-            (Box::new(|c| c.grid.ny = 0), "grid.ny"),
-            (Box::new(|c| c.grid.height_m = 130.0), "grid.height_m"),
-            (Box::new(|c| c.nt = 2), "nt"),
-            (Box::new(|c| c.dt_s = 0.0), "dt_s"),
-            (Box::new(|c| c.shear_exponent = f64::NAN), "shear_exponent"),
-            (
-                Box::new(|c| c.coherence_tolerance = 0.5),
-                "coherence_tolerance",
-            ),
+            (|c| c.grid.ny = 0, "grid.ny"),
+            (|c| c.grid.height_m = 130.0, "grid.height_m"),
+            (|c| c.nt = 2, "nt"),
+            (|c| c.dt_s = 0.0, "dt_s"),
+            (|c| c.shear_exponent = f64::NAN, "shear_exponent"),
+            (|c| c.coherence_tolerance = 0.5, "coherence_tolerance"),
         ];
         for (edit, name) in cases {
             let mut c = small(0);
