@@ -125,7 +125,7 @@ impl Plant {
     pub fn new(turbine: &Turbine) -> Self {
         let tower = turbine
             .tower
-            .fore_aft_mode(0, turbine.environment.gravity_m_s2);
+            .fore_aft_mode(1, turbine.environment.gravity_m_s2);
         let n = turbine.drivetrain.gearbox_ratio;
         Plant {
             elements: blade_elements(turbine),

@@ -80,7 +80,7 @@ pub fn operating_point(turbine: &Turbine, v: f64) -> Result<OperatingPoint, Aero
     let thrust = 0.5 * rho * PI * r * r * c.ct * v * v;
     let k = turbine
         .tower
-        .fore_aft_mode(0, turbine.environment.gravity_m_s2)
+        .fore_aft_mode(1, turbine.environment.gravity_m_s2)
         .stiffness_n_m();
     Ok(OperatingPoint {
         wind_m_s: v,
