@@ -292,6 +292,26 @@ def test_corrupt_calibration_fails_instantiation(fmu, calibration, tmp_path, wha
         assert int(m.group(1)) == _line_of(text, '"initial_thrust_n"')
 
 
+@pytest.mark.xfail(
+    strict=True,
+    reason="serde_json type errors give the line and column but not the field path "
+    "(src/calibration parses without serde_path_to_error)",
+)
+@pytest.mark.parametrize("what, field", [("string for a number", "turbine.rotor_radius_m"),
+                                         ("huge number", "thrust_estimator.initial_thrust_n")])
+def test_type_errors_name_the_field(fmu, calibration, tmp_path, what, field):
+    edit, _ = CORRUPTIONS[what]
+    cal = copy.deepcopy(calibration)
+    edit(cal)
+    text = json.dumps(cal, indent=2).replace("Infinity", "1e400")
+    unzipped = helpers.extract_to(helpers.repackage(fmu, tmp_path / "bad.fmu", text), tmp_path / "bad")
+    name = helpers.unique("typeerr")
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        helpers.Slave(unzipped, name=name)
+    (msg,) = helpers.messages(name, ERROR)
+    assert field in msg or field.split(".")[-1] in msg, msg
+
+
 def test_missing_calibration_fails_instantiation(fmu, tmp_path):
     bad = helpers.repackage(fmu, tmp_path / "nocal.fmu", None)
     unzipped = helpers.extract_to(bad, tmp_path / "nocal")

@@ -355,10 +355,11 @@ pub unsafe extern "C" fn fmi2GetBoolean(
         }) else {
             return Status::Error;
         };
-        let mut b = vec![false; vr.len()];
+        // The only Boolean is `valid`: fetch it once, without allocating.
+        let mut b = [false];
         let s = inst.get_boolean(vr, &mut b);
-        for (v, x) in value.iter_mut().zip(b) {
-            *v = fmi2Boolean::from(x);
+        if s == Status::Ok {
+            value.iter_mut().for_each(|v| *v = fmi2Boolean::from(b[0]));
         }
         s
     })

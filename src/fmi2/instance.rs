@@ -90,6 +90,11 @@ fn load(resources: Option<&Path>, name: &str) -> Result<Calibration, String> {
     Ok(cal)
 }
 
+/// The variables of checked value references (see `Instance::lookup`).
+fn resolve(vrs: &[u32], kind: Kind) -> impl Iterator<Item = &'static variables::Variable> + '_ {
+    vrs.iter().filter_map(move |&r| variables::by_vr(r, kind))
+}
+
 impl Instance {
     /// Create an instance: load and check the default calibration from `resources`.
     pub fn new(
@@ -332,24 +337,16 @@ impl Instance {
         })
     }
 
-    /// Resolve value references of one kind, or log which one is bad.
-    fn lookup(
-        &mut self,
-        f: &str,
-        vrs: &[u32],
-        kind: Kind,
-    ) -> Option<Vec<&'static variables::Variable>> {
-        let mut out = Vec::with_capacity(vrs.len());
-        for &r in vrs {
-            match variables::by_vr(r, kind) {
-                Some(v) => out.push(v),
-                None => {
-                    self.error(f, &format!("no {kind:?} variable has value reference {r}"));
-                    return None;
-                }
+    /// Check that every value reference names a variable of `kind`, or log the bad one.
+    /// Allocates nothing (the per-step `fmi2SetReal` goes through here).
+    fn lookup(&mut self, f: &str, vrs: &[u32], kind: Kind) -> bool {
+        match vrs.iter().find(|&&r| variables::by_vr(r, kind).is_none()) {
+            Some(r) => {
+                self.error(f, &format!("no {kind:?} variable has value reference {r}"));
+                false
             }
+            None => true,
         }
-        Some(out)
     }
 
     /// `fmi2GetReal`.
@@ -370,7 +367,7 @@ impl Instance {
     /// `fmi2GetInteger` (the `thrust_estimator` enumeration).
     pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Status {
         const F: &str = "fmi2GetInteger";
-        if !self.allowed(F, fsm::GET) || self.lookup(F, vrs, Kind::Integer).is_none() {
+        if !self.allowed(F, fsm::GET) || !self.lookup(F, vrs, Kind::Integer) {
             return Status::Error;
         }
         let m = match self.method() {
@@ -384,7 +381,7 @@ impl Instance {
     /// `fmi2GetBoolean` (`valid`).
     pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Status {
         const F: &str = "fmi2GetBoolean";
-        if !self.allowed(F, fsm::GET) || self.lookup(F, vrs, Kind::Boolean).is_none() {
+        if !self.allowed(F, fsm::GET) || !self.lookup(F, vrs, Kind::Boolean) {
             return Status::Error;
         }
         let valid = self.estimator.last().valid;
@@ -396,7 +393,7 @@ impl Instance {
     /// parameter changes.
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<&CString, Status> {
         const F: &str = "fmi2GetString";
-        if !self.allowed(F, fsm::GET) || self.lookup(F, vrs, Kind::String).is_none() {
+        if !self.allowed(F, fsm::GET) || !self.lookup(F, vrs, Kind::String) {
             return Err(Status::Error);
         }
         Ok(&self.calibration_name)
@@ -427,10 +424,11 @@ impl Instance {
         if !self.allowed(F, fsm::SET_REAL) {
             return Status::Error;
         }
-        let Some(vars) = self.lookup(F, vrs, Kind::Real) else {
+        if !self.lookup(F, vrs, Kind::Real) {
             return Status::Error;
-        };
-        for (v, &x) in vars.iter().zip(values) {
+        }
+        let vars = || resolve(vrs, Kind::Real);
+        for (v, &x) in vars().zip(values) {
             if !self.check_settable(F, v) {
                 return Status::Error;
             }
@@ -452,7 +450,7 @@ impl Instance {
                 return self.error(F, &format!("`{}` = {x}: {range}", v.name));
             }
         }
-        for (v, &x) in vars.iter().zip(values) {
+        for (v, &x) in vars().zip(values) {
             match v.vr {
                 vr::TOWER_TOP_DEFLECTION => self.inputs.tower_top_deflection_m = x,
                 vr::ROTOR_SPEED => self.inputs.rotor_speed_rad_s = x,
@@ -473,10 +471,10 @@ impl Instance {
         if !self.allowed(F, fsm::SET_OTHER) {
             return Status::Error;
         }
-        let Some(vars) = self.lookup(F, vrs, Kind::Integer) else {
+        if !self.lookup(F, vrs, Kind::Integer) {
             return Status::Error;
-        };
-        for (v, &x) in vars.iter().zip(values) {
+        }
+        for (v, &x) in resolve(vrs, Kind::Integer).zip(values) {
             if !self.check_settable(F, v) {
                 return Status::Error;
             }
@@ -500,10 +498,10 @@ impl Instance {
         if !self.allowed(F, fsm::SET_OTHER) {
             return Status::Error;
         }
-        let Some(vars) = self.lookup(F, vrs, Kind::Boolean) else {
+        if !self.lookup(F, vrs, Kind::Boolean) {
             return Status::Error;
-        };
-        for v in vars {
+        }
+        for v in resolve(vrs, Kind::Boolean) {
             if !self.check_settable(F, v) {
                 return Status::Error;
             }
@@ -517,10 +515,10 @@ impl Instance {
         if !self.allowed(F, fsm::SET_OTHER) {
             return Status::Error;
         }
-        let Some(vars) = self.lookup(F, vrs, Kind::String) else {
+        if !self.lookup(F, vrs, Kind::String) {
             return Status::Error;
-        };
-        for (v, &s) in vars.iter().zip(values) {
+        }
+        for (v, &s) in resolve(vrs, Kind::String).zip(values) {
             if !self.check_settable(F, v) {
                 return Status::Error;
             }
