@@ -110,6 +110,9 @@ pub fn run_calibrate(a: CalibrateArgs) -> Result<(), super::CliError> {
         min_rotor_speed_rad_s: None,
     };
     let outcome = calibrate::calibrate(&turbine, &records, &opts, &step)?;
+    if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir)?;
+    }
     outcome.calibration.save(&a.out)?;
     let dir = a.report_dir.unwrap_or_else(|| default_report_dir(&a.out));
     crate::calibrate::report::write(&outcome, &dir)?;
