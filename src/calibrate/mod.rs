@@ -293,13 +293,8 @@ pub fn calibrate(
 
     // 1. Tower model.
     progress("identifying the tower model (N4SID)");
-    let to_id = |parts: &[Signals]| IdData {
-        u: parts.iter().map(|s| s.thrust_n.clone()).collect(),
-        y: parts.iter().map(|s| vec![s.deflection_m.clone()]).collect(),
-        ts: dt,
-        output_channels: vec!["TTDspFA".into()],
-    };
-    let (id_data, val_data) = (to_id(&id_parts), to_id(&val_parts));
+
+    let (id_data, val_data) = (id_data(&id_parts), id_data(&val_parts));
     let identification = match sysid::identify_with_validation(&id_data, &val_data, &opts.sysid) {
         // An automatic order that comes out unstable (a spurious slow mode): fall back
         // to the tower's first fore-aft mode alone, order 2, and say so.
@@ -439,6 +434,16 @@ pub fn calibrate(
         rbf,
         exact,
     })
+}
+
+/// Identification data (thrust to tower-top deflection) from signal records.
+pub fn id_data(parts: &[Signals]) -> IdData {
+    IdData {
+        u: parts.iter().map(|s| s.thrust_n.clone()).collect(),
+        y: parts.iter().map(|s| vec![s.deflection_m.clone()]).collect(),
+        ts: parts.first().map_or(0.0, |s| s.dt_s),
+        output_channels: vec!["TTDspFA".into()],
+    }
 }
 
 fn signal_mean(x: &[f64]) -> f64 {

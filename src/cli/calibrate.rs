@@ -4,7 +4,7 @@ use crate::aero::turbine::Turbine;
 use crate::calibrate::{self, CalibrateOptions, InverterData, Outcome, Signals};
 use crate::calibration::ThrustMethod;
 use crate::io::ChannelMap;
-use crate::sysid::{self, IdData, N4sidOptions};
+use crate::sysid::{self, N4sidOptions};
 use std::path::{Path, PathBuf};
 
 /// Options shared by the commands that read records.
@@ -187,14 +187,13 @@ pub fn run_identify(a: IdentifyArgs) -> Result<(), super::CliError> {
         .iter()
         .map(|s| s.split_tail(a.data.validation_fraction))
         .unzip();
-    let to_id = |parts: &[Signals]| IdData {
-        u: parts.iter().map(|s| s.thrust_n.clone()).collect(),
-        y: parts.iter().map(|s| vec![s.deflection_m.clone()]).collect(),
-        ts: parts[0].dt_s,
-        output_channels: vec!["TTDspFA".into()],
-    };
+
     step("identifying the tower model (N4SID)");
-    let ident = sysid::identify_with_validation(&to_id(&id), &to_id(&val), &a.data.sysid())?;
+    let ident = sysid::identify_with_validation(
+        &calibrate::id_data(&id),
+        &calibrate::id_data(&val),
+        &a.data.sysid(),
+    )?;
     std::fs::write(&a.out, serde_json::to_string_pretty(&ident.model)?)?;
     let report = a.out.with_extension("report.txt");
     std::fs::write(&report, ident.report.to_string())?;

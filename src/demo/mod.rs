@@ -10,7 +10,7 @@
 //!    alone) and RMSE, correlation and lag against the rotor-averaged wind;
 //! 4. draw the paper's figures and write a report.
 
-mod cases;
+pub mod cases;
 mod figures;
 
 pub use cases::{Case, CaseResult, TestCase};
