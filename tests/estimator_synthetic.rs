@@ -5,31 +5,17 @@ use towerwse::calibration::ThrustMethod;
 use towerwse::synthetic;
 use towerwse::wse::{Measurements, Overrides, WindSpeedEstimator};
 
-fn mean(x: &[f64]) -> f64 {
-    x.iter().sum::<f64>() / x.len() as f64
-}
+use towerwse::signal;
+
 fn rmse(a: &[f64], b: &[f64]) -> f64 {
-    (a.iter().zip(b).map(|(x, y)| (x - y).powi(2)).sum::<f64>() / a.len() as f64).sqrt()
+    signal::rmse(a, b).unwrap()
 }
 fn corr(a: &[f64], b: &[f64]) -> f64 {
-    let (ma, mb) = (mean(a), mean(b));
-    let (mut sab, mut saa, mut sbb) = (0.0, 0.0, 0.0);
-    for (x, y) in a.iter().zip(b) {
-        sab += (x - ma) * (y - mb);
-        saa += (x - ma).powi(2);
-        sbb += (y - mb).powi(2);
-    }
-    sab / (saa * sbb).sqrt()
+    signal::correlation(a, b).unwrap()
 }
-/// Lag [samples] maximising the correlation of est[k] with truth[k - lag].
-fn lag(est: &[f64], truth: &[f64], max: usize) -> usize {
-    (0..=max)
-        .max_by(|&a, &b| {
-            let ca = corr(&est[a..], &truth[..truth.len() - a]);
-            let cb = corr(&est[b..], &truth[..truth.len() - b]);
-            ca.total_cmp(&cb)
-        })
-        .unwrap()
+/// Lag [s] of the estimate behind the truth at the cross-correlation peak.
+fn lag_s(est: &[f64], truth: &[f64], dt: f64) -> f64 {
+    signal::lag_s(est, truth, dt, 5.0).unwrap()
 }
 
 struct Run {
@@ -71,10 +57,10 @@ fn both_estimators_track_thrust_and_wind() {
         let (w, wt) = (&r.wind[skip..], &case.wind_m_s[skip..]);
         let c = corr(t, tt);
         let e = rmse(t, tt);
-        let l = lag(t, tt, 400) as f64 * case.dt_s;
+        let l = lag_s(t, tt, case.dt_s);
         let cw = corr(w, wt);
         let ew = rmse(w, wt);
-        let lw = lag(w, wt, 400) as f64 * case.dt_s;
+        let lw = lag_s(w, wt, case.dt_s);
         eprintln!(
             "{}: thrust corr {c:.4} rmse {:.2} kN lag {l:.3} s | wind corr {cw:.4} rmse {ew:.3} m/s lag {lw:.3} s",
             method.name(),
