@@ -101,3 +101,21 @@ def test_akf_beats_kf_rls(runs):
     akf, kf = runs["akf (default)"], runs["kf-rls (thrust_estimator = 1)"]
     assert akf["rmse"] < kf["rmse"]
     assert akf["lag"] < kf["lag"]
+
+
+def test_declared_sensor_noise_widens_the_thrust_uncertainty_and_smooths(unzipped, case):
+    """A larger `deflection_noise_std` makes the filter trust the deflection less: the
+    reported thrust standard deviation grows and the estimate's sample-to-sample jitter
+    shrinks."""
+    n = len(case["thrust"])
+    skip = int(SKIP_S / case["ts"])
+    res = {}
+    for sigma in (0.0, 0.03):
+        with helpers.slave(unzipped) as s:
+            s.initialise(reals={"air_density": helpers.RHO, "deflection_noise_std": sigma})
+            assert s.fmu.getReal([s.vr["deflection_noise_std"]])[0] == sigma
+            out = s.run(case, 0, n, outputs=("thrust", "thrust_std"))
+        res[sigma] = (out[-1, 1], np.std(np.diff(out[skip:, 0])))
+    (std0, jitter0), (std1, jitter1) = res[0.0], res[0.03]
+    assert std1 > 1.2 * std0, res  # measured 20.6 kN against 14.2 kN
+    assert jitter1 < 0.3 * jitter0, res  # measured 0.46 kN against 3.45 kN per step

@@ -135,7 +135,8 @@ def test_fixed_parameter_after_initialisation(unzipped, setter, name, value):
     "name, value, words",
     [("forgetting_factor", 1.5, ["`forgetting_factor` = 1.5", "(0, 1]"]),
      ("air_density", -1.0, ["`air_density` = -1", "> 0"]),
-     ("thrust_process_noise", float("nan"), ["`thrust_process_noise` = NaN"])],
+     ("thrust_process_noise", float("nan"), ["`thrust_process_noise` = NaN"]),
+     ("deflection_noise_std", -0.001, ["`deflection_noise_std` = -0.001", ">= 0"])],
 )
 def test_out_of_range_real(unzipped, name, value, words):
     with helpers.slave(unzipped) as s:

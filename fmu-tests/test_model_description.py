@@ -44,6 +44,7 @@ def test_start_values_come_from_the_calibration(fmu, kf_rls_fmu, calibration):
         te = helpers.read_calibration(f)["thrust_estimator"]
         assert float(v["forgetting_factor"].start) == te["forgetting_factor"]
         assert float(v["thrust_process_noise"].start) == te["thrust_process_noise_n2_per_s"]
+        assert float(v["deflection_noise_std"].start) == te.get("deflection_noise_std_m", 0.0)
         assert float(v["min_rotor_speed"].start) == calibration["limits"]["min_rotor_speed_rad_s"]
 
 

@@ -74,6 +74,7 @@ pub fn model_description(cal: &Calibration) -> String {
         ("thrust_estimator", method),
         ("forgetting_factor", t.forgetting_factor),
         ("thrust_process_noise", t.thrust_process_noise_n2_per_s),
+        ("deflection_noise_std", t.deflection_noise_std_m),
         ("min_rotor_speed", cal.limits.min_rotor_speed_rad_s),
     ] {
         xml = xml.replace(&format!("@start:{name}@"), &fmt(value));

@@ -168,6 +168,7 @@ pub fn calibration(method: ThrustMethod) -> Calibration {
             method,
             forgetting_factor: 0.97,
             thrust_process_noise_n2_per_s: 1.0e9,
+            deflection_noise_std_m: 0.0,
             initial_thrust_n: mean_thrust,
             initial_thrust_std_n: 1.0e5,
         },

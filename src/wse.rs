@@ -79,6 +79,8 @@ pub struct Overrides {
     pub forgetting_factor: Option<f64>,
     /// Thrust random-walk intensity [N²/s].
     pub thrust_process_noise_n2_per_s: Option<f64>,
+    /// Deflection sensor noise standard deviation [m].
+    pub deflection_noise_std_m: Option<f64>,
     /// Minimum rotor speed [rad/s].
     pub min_rotor_speed_rad_s: Option<f64>,
 }
@@ -93,6 +95,7 @@ impl WindSpeedEstimator {
             thrust_process_noise_n2_per_s: o
                 .thrust_process_noise_n2_per_s
                 .unwrap_or(t.thrust_process_noise_n2_per_s),
+            deflection_noise_std_m: o.deflection_noise_std_m.unwrap_or(t.deflection_noise_std_m),
             initial_thrust_n: t.initial_thrust_n,
             initial_thrust_std_n: t.initial_thrust_std_n,
         };

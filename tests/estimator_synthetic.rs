@@ -93,3 +93,56 @@ fn both_estimators_track_thrust_and_wind() {
     assert!(akf.2 < kf.2, "the augmented filter's thrust RMSE is lower");
     assert!(akf.3 < kf.3, "the augmented filter lags less");
 }
+
+/// A model identified on noise-free records trusts the deflection completely (tiny Re);
+/// fed a noisy sensor it passes the noise into the thrust. Declaring the sensor noise
+/// (`deflection_noise_std_m`) restores the estimate to within 15 % of the RMSE of the
+/// model whose Re includes that noise.
+#[test]
+fn declared_sensor_noise_repairs_a_model_identified_without_noise() {
+    let case = synthetic::case(120.0, 7); // 3 mm deflection noise
+    let skip = (20.0 / case.dt_s) as usize;
+    let thrust_rmse = |cal: &towerwse::calibration::Calibration| {
+        let mut est = WindSpeedEstimator::new(cal, &Overrides::default()).unwrap();
+        let t: Vec<f64> = (0..case.thrust_n.len())
+            .map(|k| {
+                est.step(&Measurements {
+                    tower_top_deflection_m: case.deflection_m[k],
+                    rotor_speed_rad_s: case.rotor_speed_rad_s[k],
+                    blade_pitch_rad: case.pitch_rad[k],
+                    air_density_kg_m3: 1.225,
+                })
+                .thrust_n
+            })
+            .collect();
+        rmse(&t[skip..], &case.thrust_n[skip..])
+    };
+    let noisy_model = synthetic::calibration(ThrustMethod::Akf);
+    let mut noise_free = noisy_model.clone();
+    noise_free.tower_model =
+        synthetic::SyntheticTower::default().tower_model(2.0e5, 1.0e5, 2.0e3, 1e-6);
+    let mut declared = noise_free.clone();
+    declared.thrust_estimator.deflection_noise_std_m = 0.003;
+    declared.validate().unwrap();
+    let (e_ref, e_bad, e_fixed) = (
+        thrust_rmse(&noisy_model),
+        thrust_rmse(&noise_free),
+        thrust_rmse(&declared),
+    );
+    eprintln!(
+        "thrust RMSE: identified with noise {:.2} kN, without {:.2} kN, declared {:.2} kN",
+        e_ref / 1e3,
+        e_bad / 1e3,
+        e_fixed / 1e3
+    );
+    assert!(e_bad > 2.0 * e_ref, "the noise-free model should suffer");
+    assert!(
+        e_fixed < 1.15 * e_ref,
+        "declared noise: {e_fixed} vs {e_ref}"
+    );
+    // A negative noise is refused with the field's name.
+    let mut bad = declared.clone();
+    bad.thrust_estimator.deflection_noise_std_m = -1.0;
+    let err = bad.validate().unwrap_err().to_string();
+    assert!(err.contains("deflection_noise_std_m"), "{err}");
+}

@@ -201,3 +201,50 @@ fn innovation_covariance_matches_the_predictor_residuals() {
         assert!(v > 99.0, "{gain:?}: one-step VAF {v}");
     }
 }
+
+/// Noise-free records whose deflections carry different offsets (as records from
+/// different operating points can): the largest singular-value gap then includes a pole
+/// at z ≈ 1 that only absorbs the offsets. The automatic order refuses it (it would make
+/// the augmented Kalman filter's thrust drift) and keeps the tower mode.
+#[test]
+fn automatic_order_refuses_a_drift_mode() {
+    let quiet = Noise {
+        process: 0.0,
+        measurement: 0.0,
+    };
+    let mut data = IdData {
+        u: Vec::new(),
+        y: Vec::new(),
+        ts: TS,
+        output_channels: vec!["TTDspFA".into()],
+    };
+    for (seed, offset_m) in [(21, 0.0), (22, 0.004), (23, -0.003)] {
+        let (u, y) = simulate_record(&one_mode(), quiet, 6000, 3.0, seed);
+        data.u.push(u);
+        data.y.push(vec![y.iter().map(|v| v + offset_m).collect()]);
+    }
+    let opts = N4sidOptions {
+        validation_fraction: 0.0,
+        ..N4sidOptions::default()
+    };
+    let id = identify(&data, &opts).unwrap();
+    eprintln!("{}", id.report);
+    assert_eq!(id.report.order, 2, "{}", id.report);
+    check_one_mode(&id, "offset records");
+    let refused = &id.report.rejected_orders;
+    assert!(
+        refused.iter().any(|r| r.reason.contains("slower than")),
+        "{refused:?}"
+    );
+    // Without the check (slowest accepted mode 0 Hz) the drift mode is kept.
+    let unchecked = identify(
+        &data,
+        &N4sidOptions {
+            slowest_mode_hz: 0.0,
+            ..opts
+        },
+    );
+    if let Ok(id) = unchecked {
+        assert!(id.report.order > 2, "{}", id.report);
+    }
+}

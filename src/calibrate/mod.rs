@@ -86,6 +86,12 @@ pub struct CalibrateOptions {
     pub thrust_process_noise_n2_per_s: Option<f64>,
     /// RLS forgetting factor [1]; `None` tunes it (kf-rls).
     pub forgetting_factor: Option<f64>,
+    /// Noise of the deflection sensor the FMU will see [m] (standard deviation). Stored in
+    /// the calibration (the estimator adds it to the identified innovation covariance),
+    /// and added, seeded, to the deflection of the records the tuning and the validation
+    /// run on, so both see what the FMU will see. The identification uses the records as
+    /// given. Default 0: the records' own noise only.
+    pub deflection_noise_std_m: f64,
     /// What the inverter learns from.
     pub inverter_data: InverterData,
     /// Hidden neurons of the inverter network.
@@ -109,6 +115,7 @@ impl Default for CalibrateOptions {
             method: ThrustMethod::Akf,
             thrust_process_noise_n2_per_s: None,
             forgetting_factor: None,
+            deflection_noise_std_m: 0.0,
             inverter_data: InverterData::Both,
             hidden: 10,
             seed: 1,
@@ -271,6 +278,12 @@ pub fn calibrate(
     opts: &CalibrateOptions,
     progress: &dyn Fn(&str),
 ) -> Result<Outcome, CalibrateError> {
+    let sigma = opts.deflection_noise_std_m;
+    if !(sigma.is_finite() && sigma >= 0.0) {
+        return Err(CalibrateError::Invalid(format!(
+            "deflection noise {sigma} m: must be finite and >= 0 [m]"
+        )));
+    }
     let first = records
         .first()
         .ok_or_else(|| CalibrateError::Invalid("no data records given".into()))?;
@@ -382,6 +395,7 @@ pub fn calibrate(
             method: opts.method,
             forgetting_factor: opts.forgetting_factor.unwrap_or(0.97),
             thrust_process_noise_n2_per_s: opts.thrust_process_noise_n2_per_s.unwrap_or(1e9),
+            deflection_noise_std_m: opts.deflection_noise_std_m,
             initial_thrust_n: mean_t,
             initial_thrust_std_n: mean_t.abs().max(1.0),
         },
@@ -392,11 +406,20 @@ pub fn calibrate(
         provenance: serde_json::Value::Null,
     };
     cal.validate()?;
-    let tuning = tune(&mut cal, &id_parts, opts, rho)?;
+    // What the FMU will measure: the records' deflection plus the sensor noise.
+    let noisy = |parts: &[Signals], seed: u64| -> Vec<Signals> {
+        parts
+            .iter()
+            .enumerate()
+            .map(|(k, s)| s.with_deflection_noise(opts.deflection_noise_std_m, seed + k as u64))
+            .collect()
+    };
+    let tuning = tune(&mut cal, &noisy(&id_parts, opts.seed), opts, rho)?;
 
     // 5. Validation.
     progress("validating on the held-out data");
     let mut validation = Vec::new();
+    let val_parts = noisy(&val_parts, opts.seed + 1000);
     for s in &val_parts {
         validation.push(evaluate(&cal, &Overrides::default(), s, rho)?);
     }
@@ -415,6 +438,7 @@ pub fn calibrate(
         "data": records.iter().map(|s| s.path.display().to_string()).collect::<Vec<_>>(),
         "skip_start_s": opts.skip_start_s,
         "validation_fraction": opts.validation_fraction,
+        "deflection_noise_std_m": opts.deflection_noise_std_m,
         "sysid": serde_json::to_value(&opts.sysid).unwrap_or_default(),
         "inverter_data": opts.inverter_data,
         "hidden_neurons": opts.hidden,

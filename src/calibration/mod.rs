@@ -62,6 +62,10 @@ pub struct ThrustEstimatorSettings {
     pub forgetting_factor: f64,
     /// Random-walk intensity of the thrust state, per-sample variance `q · Ts` (`akf`) [N²/s].
     pub thrust_process_noise_n2_per_s: f64,
+    /// Standard deviation of the deflection sensor's noise [m], added to the identified
+    /// innovation covariance (0, the default when absent: the identified noise only).
+    #[serde(default)]
+    pub deflection_noise_std_m: f64,
     /// Thrust the estimate starts from [N].
     pub initial_thrust_n: f64,
     /// Standard deviation of the starting thrust [N].
@@ -181,6 +185,10 @@ impl Calibration {
         non_negative(
             "thrust_estimator.thrust_process_noise_n2_per_s",
             t.thrust_process_noise_n2_per_s,
+        )?;
+        non_negative(
+            "thrust_estimator.deflection_noise_std_m",
+            t.deflection_noise_std_m,
         )?;
         finite("thrust_estimator.initial_thrust_n", t.initial_thrust_n)?;
         positive(

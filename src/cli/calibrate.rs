@@ -77,6 +77,10 @@ pub struct CalibrateArgs {
     /// RLS forgetting factor (tuned on the data when absent; kf-rls).
     #[arg(long)]
     forgetting_factor: Option<f64>,
+    /// Standard deviation of the deflection sensor's noise [m]: stored in the calibration
+    /// and added to the deflection when tuning and validating (0: the data's own noise).
+    #[arg(long, default_value_t = 0.0)]
+    deflection_noise: f64,
     /// What the inverter is trained on.
     #[arg(long, value_enum, default_value = "both")]
     inverter_data: InverterData,
@@ -104,6 +108,7 @@ pub fn run_calibrate(a: CalibrateArgs) -> Result<(), super::CliError> {
         method: a.thrust_estimator.parse::<ThrustMethod>()?,
         thrust_process_noise_n2_per_s: a.thrust_process_noise,
         forgetting_factor: a.forgetting_factor,
+        deflection_noise_std_m: a.deflection_noise,
         inverter_data: a.inverter_data,
         hidden: a.hidden,
         seed: a.seed,
@@ -138,10 +143,11 @@ pub fn print_summary(o: &Outcome) {
     println!("{}", o.identification.report);
     let t = &o.calibration.thrust_estimator;
     println!(
-        "thrust estimator {} (q = {:.3e} N²/s, γ = {})",
+        "thrust estimator {} (q = {:.3e} N²/s, γ = {}, deflection sensor noise {} m)",
         t.method.name(),
         t.thrust_process_noise_n2_per_s,
-        t.forgetting_factor
+        t.forgetting_factor,
+        t.deflection_noise_std_m
     );
     if let crate::inverter::Inverter::Mlp { network, .. } = &o.calibration.inverter {
         let t = &o.training;

@@ -14,6 +14,10 @@ pub struct Args {
     /// Shorter records: a quick look in well under a minute.
     #[arg(long)]
     quick: bool,
+    /// Standard deviation of the deflection sensor noise added to the FMU's input [m]
+    /// (0: the exact simulated deflection).
+    #[arg(long, default_value_t = crate::demo::DEFLECTION_NOISE_M)]
+    deflection_noise: f64,
 }
 
 /// Run the demo.
@@ -22,5 +26,6 @@ pub fn run(a: Args) -> Result<(), super::CliError> {
         out_dir: a.out_dir,
         turbine: a.turbine,
         quick: a.quick,
+        deflection_noise_std_m: a.deflection_noise,
     })
 }

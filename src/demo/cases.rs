@@ -134,6 +134,8 @@ pub struct TestCase {
     pub title: &'static str,
     /// The wind.
     pub case: Case,
+    /// Seed of the deflection sensor noise added to the FMU's input.
+    pub noise_seed: u64,
 }
 
 /// What one test case gave.
@@ -176,12 +178,14 @@ pub struct CaseResult {
     pub rotor: (f64, f64),
 }
 
-/// Simulate a test case, run the FMU on it, and compute the figures.
+/// Simulate a test case, run the FMU on it (the deflection with white sensor noise of
+/// standard deviation `noise_std_m` [m] added), and compute the figures.
 pub fn run_case(
     turbine: &Turbine,
     outcome: &Outcome,
     fmu: &Path,
     t: &TestCase,
+    noise_std_m: f64,
     dir: &Path,
 ) -> Result<CaseResult, super::DemoError> {
     println!("   {}: simulating", t.title);
@@ -194,7 +198,10 @@ pub fn run_case(
         fmu,
         &Inputs {
             step_s: s.dt_s,
-            deflection_m: s.deflection_m.clone(),
+            // What a sensor would measure: the simulated deflection plus its noise.
+            deflection_m: s
+                .with_deflection_noise(noise_std_m, t.noise_seed)
+                .deflection_m,
             rotor_speed_rad_s: s.rotor_speed_rad_s.clone(),
             pitch_rad: s.pitch_rad.clone(),
             air_density_kg_m3: rho,

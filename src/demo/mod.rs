@@ -30,6 +30,10 @@ pub struct DemoOptions {
     pub turbine: String,
     /// Shorter records (for tests and a quick look).
     pub quick: bool,
+    /// Standard deviation of the deflection sensor noise [m]: added (seeded) to the
+    /// FMU's input in the test cases, and given to the calibration. Default
+    /// [`DEFLECTION_NOISE_M`] on the command line.
+    pub deflection_noise_std_m: f64,
 }
 
 /// Why the demo failed.
@@ -38,19 +42,30 @@ pub type DemoError = Box<dyn std::error::Error>;
 /// Mean hub winds of the calibration records [m/s].
 pub const CALIBRATION_WINDS_M_S: [f64; 8] = [5.0, 7.0, 9.0, 11.0, 13.0, 15.0, 17.0, 20.0];
 
+/// Default standard deviation of the deflection sensor noise added to the FMU's input in
+/// the test cases, and given to the calibration [m]: a tower-top position sensor of
+/// millimetre class (the simulated deflection itself is noise-free).
+pub const DEFLECTION_NOISE_M: f64 = 0.001;
+
 /// Run the demo; prints its progress and results, writes files under `out_dir`.
 pub fn run(opts: &DemoOptions) -> Result<(), DemoError> {
     let dir = &opts.out_dir;
     std::fs::create_dir_all(dir.join("records"))?;
     let turbine = Turbine::load(&opts.turbine)?;
+    let sigma = opts.deflection_noise_std_m;
+    if !(sigma.is_finite() && sigma >= 0.0) {
+        return Err(format!("--deflection-noise {sigma} m: must be finite and >= 0").into());
+    }
     let (cal_len, test_len): (f64, f64) = if opts.quick {
         (150.0, 150.0)
     } else {
         (330.0, 630.0)
     };
     println!(
-        "towerwse demo: {} ({} m rotor radius)",
-        turbine.name, turbine.rotor.rotor_radius_m
+        "towerwse demo: {} ({} m rotor radius), deflection sensor noise {} mm",
+        turbine.name,
+        turbine.rotor.rotor_radius_m,
+        1e3 * sigma
     );
 
     // 1. Calibration records.
@@ -74,6 +89,7 @@ pub fn run(opts: &DemoOptions) -> Result<(), DemoError> {
     println!("2. calibrating");
     let copts = CalibrateOptions {
         skip_start_s: 30.0,
+        deflection_noise_std_m: opts.deflection_noise_std_m,
         ..CalibrateOptions::default()
     };
     let outcome = calibrate::calibrate(&turbine, &signals, &copts, &crate::cli::calibrate::step)?;
@@ -92,21 +108,31 @@ pub fn run(opts: &DemoOptions) -> Result<(), DemoError> {
             name: "uniform",
             title: "Uniform wind varying in time",
             case: Case::uniform_steps(test_len.min(450.0)),
+            noise_seed: 7000,
         },
         TestCase {
             name: "test1",
             title: "Turbulent test 1 (higher TI)",
             case: Case::turbulent(15.0, Some(0.16), 7001, test_len),
+            noise_seed: 7001,
         },
         TestCase {
             name: "test2",
             title: "Turbulent test 2 (lower TI)",
             case: Case::turbulent(11.0, Some(0.08), 7002, test_len),
+            noise_seed: 7002,
         },
     ];
     let mut results = Vec::new();
     for t in &tests {
-        let r = cases::run_case(&turbine, &outcome, &fmu, t, dir)?;
+        let r = cases::run_case(
+            &turbine,
+            &outcome,
+            &fmu,
+            t,
+            opts.deflection_noise_std_m,
+            dir,
+        )?;
         results.push(r);
     }
     cases::print_tables(&results);

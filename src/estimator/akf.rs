@@ -6,13 +6,16 @@
 //! E[e e'] = Re,  E[η²] = q Ts / scale²,  so Qa = [K Re K' 0; 0 q̃], Sa = [K Re; 0]
 //! ```
 //!
+//! With a sensor noise σ [m] on the deflection, the measurement covariance is
+//! `R = Re + diag(σ², 0, ...)` (scaled) in place of Re.
+//!
 //! The steady-state predicted covariance Pa solves the Riccati equation
 //! ([`crate::linalg::dare`]); the predictor gain is `Kp = (Aa Pa Ca' + Sa) S⁻¹` and the
 //! filter gain `L = Pa Ca' S⁻¹` with `S = Ca Pa Ca' + Re`. Each step reports the
 //! filtered thrust `u(k|k) = u(k|k-1) + L_u z(k)` and its standard deviation from
 //! `P(k|k) = Pa - L Ca Pa`.
 
-use super::{scale_outputs, EstimatorError, EstimatorSettings, ThrustEstimate};
+use super::{scale_outputs, EstimatorError, EstimatorSettings, NoiseCovariances, ThrustEstimate};
 use crate::linalg::dare;
 use crate::model::TowerModel;
 use nalgebra::{DMatrix, DVector};
@@ -57,13 +60,13 @@ impl Akf {
         let mut ca = DMatrix::zeros(p, na);
         ca.view_mut((0, 0), (p, n)).copy_from(&model.c);
         ca.view_mut((0, n), (p, 1)).copy_from(&model.d);
-        let re = &model.innovation_covariance;
+        let noise = NoiseCovariances::new(model, s)?;
+        let re = &noise.r;
         let mut qa = DMatrix::zeros(na, na);
-        qa.view_mut((0, 0), (n, n))
-            .copy_from(&(&model.k * re * model.k.transpose()));
+        qa.view_mut((0, 0), (n, n)).copy_from(&noise.q);
         qa[(n, n)] = q * model.sample_time_s / model.input_scale_n.powi(2);
         let mut sa = DMatrix::zeros(na, p);
-        sa.view_mut((0, 0), (n, p)).copy_from(&(&model.k * re));
+        sa.view_mut((0, 0), (n, p)).copy_from(&noise.s);
         let pa = dare(&aa, &ca, &qa, re, &sa)?;
         let s_mat = &ca * &pa * ca.transpose() + re;
         let s_inv = s_mat

@@ -9,9 +9,10 @@
 //! ```
 //!
 //! The unknown input's variation is process noise to this filter: Kf solves the
-//! Riccati equation with `Q = K Re K' + B B' q Ts / scale²`, `S = K Re`, `R = Re`
-//! (q: the thrust process noise [N²/s], the same setting as the augmented filter's).
-//! With q = 0 the gain is the identified K; a larger q makes `A - Kf C` faster, so the
+//! Riccati equation with `Q = K Re K' + B B' q Ts / scale²`, `S = K Re`,
+//! `R = Re + diag(σ², 0, ...)` (q: the thrust process noise [N²/s], the same setting as
+//! the augmented filter's; σ: the deflection sensor noise [m], scaled). With q = 0 and
+//! σ = 0 the gain is the identified K; a larger q makes `A - Kf C` faster, so the
 //! innovation answers a thrust change sooner, and the estimate lags less.
 //!
 //! A constant input T from k = 0 on biases this filter's prediction by `M(k) T` and
@@ -22,7 +23,8 @@
 //! ```
 //!
 //! and recursive least squares with forgetting factor γ estimates T from
-//! `z̄(k) = Bs(k) T + e(k)`, `E[e e'] = Re`:
+//! `z̄(k) = Bs(k) T + e(k)`, `E[e e'] = Re` (the Riccati solution's innovation covariance
+//! `C P C' + R` when Kf comes from it):
 //!
 //! ```text
 //! Kb(k) = γ⁻¹ Pb Bs' (Bs γ⁻¹ Pb Bs' + Re)⁻¹ = γ⁻¹ Pb w' / (1 + γ⁻¹ Pb Bs' w),  w = Re⁻¹ Bs
@@ -35,7 +37,7 @@
 //! METHOD.md writes the same recursions in filter form; with the identified
 //! steady-state gain the predictor form needs one product fewer.
 
-use super::{scale_outputs, EstimatorError, EstimatorSettings, ThrustEstimate};
+use super::{scale_outputs, EstimatorError, EstimatorSettings, NoiseCovariances, ThrustEstimate};
 use crate::linalg::dare;
 use crate::model::TowerModel;
 use nalgebra::{DMatrix, DVector};
@@ -81,11 +83,6 @@ impl KfRls {
                 why: "must be in (0, 1]",
             });
         }
-        let re_inv = model
-            .innovation_covariance
-            .clone()
-            .try_inverse()
-            .ok_or(EstimatorError::SingularInnovation)?;
         let q = s.thrust_process_noise_n2_per_s;
         if !(q.is_finite() && q >= 0.0) {
             return Err(EstimatorError::Setting {
@@ -95,19 +92,29 @@ impl KfRls {
             });
         }
         let (n, p) = (model.order(), model.outputs());
-        let re = &model.innovation_covariance;
-        let kf = if q > 0.0 {
+        let noise = NoiseCovariances::new(model, s)?;
+        // The filter gain and the innovation covariance the RLS weights with: the
+        // identified ones, or those of the Riccati equation with the thrust's random walk
+        // entering through B and the sensor noise added to R.
+        let (kf, innovation_cov) = if q > 0.0 || NoiseCovariances::has_sensor_noise(s) {
             let q_u = q * model.sample_time_s / model.input_scale_n.powi(2);
-            let qx = &model.k * re * model.k.transpose() + &model.b * model.b.transpose() * q_u;
-            let sx = &model.k * re;
-            let pp = dare(&model.a, &model.c, &qx, re, &sx)?;
-            let s_inv = (&model.c * &pp * model.c.transpose() + re)
+            let qx = &noise.q + &model.b * model.b.transpose() * q_u;
+            let pp = dare(&model.a, &model.c, &qx, &noise.r, &noise.s)?;
+            let s_mat = &model.c * &pp * model.c.transpose() + &noise.r;
+            let s_inv = s_mat
+                .clone()
                 .try_inverse()
                 .ok_or(EstimatorError::SingularInnovation)?;
-            (&model.a * &pp * model.c.transpose() + &sx) * s_inv
+            (
+                (&model.a * &pp * model.c.transpose() + &noise.s) * s_inv,
+                s_mat,
+            )
         } else {
-            model.k.clone()
+            (model.k.clone(), model.innovation_covariance.clone())
         };
+        let re_inv = innovation_cov
+            .try_inverse()
+            .ok_or(EstimatorError::SingularInnovation)?;
         let p0 = (s.initial_thrust_std_n / model.input_scale_n).powi(2);
         let mut e = KfRls {
             f: &model.a - &kf * &model.c,

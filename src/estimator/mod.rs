@@ -18,6 +18,7 @@ pub use kf_rls::KfRls;
 use crate::calibration::ThrustMethod;
 use crate::linalg::RiccatiError;
 use crate::model::TowerModel;
+use nalgebra::DMatrix;
 
 /// Settings the estimators take beyond the model (all may be changed without
 /// recalibrating).
@@ -29,6 +30,11 @@ pub struct EstimatorSettings {
     pub forgetting_factor: f64,
     /// Thrust random-walk intensity (`akf`) [N²/s].
     pub thrust_process_noise_n2_per_s: f64,
+    /// Standard deviation of the deflection sensor's noise [m], added to the identified
+    /// innovation covariance of the first output: models identified on noise-free
+    /// simulation records otherwise trust the measurement completely. 0 = the identified
+    /// noise only.
+    pub deflection_noise_std_m: f64,
     /// Starting thrust [N].
     pub initial_thrust_n: f64,
     /// Starting thrust standard deviation [N].
@@ -54,6 +60,45 @@ pub enum EstimatorError {
     /// The innovation covariance is singular.
     #[error("the innovation covariance of the tower model is singular")]
     SingularInnovation,
+}
+
+/// Noise covariances of the innovation model `x+ = A x + B u + K e`, `y = C x + e + v`
+/// with sensor noise `v` (variance σ² on the first output, none on the others), in scaled
+/// units: `Q = K Re K'`, `S = K Re`, `R = Re + diag(σ² / scale², 0, ...)`.
+pub(crate) struct NoiseCovariances {
+    /// Process noise covariance Q (n×n).
+    pub q: DMatrix<f64>,
+    /// Process-measurement cross covariance S (n×p).
+    pub s: DMatrix<f64>,
+    /// Measurement noise covariance R (p×p).
+    pub r: DMatrix<f64>,
+}
+
+impl NoiseCovariances {
+    /// The covariances for `model` with the sensor noise of `settings`.
+    pub fn new(model: &TowerModel, settings: &EstimatorSettings) -> Result<Self, EstimatorError> {
+        let sigma = settings.deflection_noise_std_m;
+        if !(sigma.is_finite() && sigma >= 0.0) {
+            return Err(EstimatorError::Setting {
+                name: "deflection_noise_std",
+                value: sigma,
+                why: "must be finite and >= 0 [m]",
+            });
+        }
+        let re = &model.innovation_covariance;
+        let mut r = re.clone();
+        r[(0, 0)] += (sigma / model.output_scale[0]).powi(2);
+        Ok(Self {
+            q: &model.k * re * model.k.transpose(),
+            s: &model.k * re,
+            r,
+        })
+    }
+
+    /// True if sensor noise was added (the identified K is then no longer optimal).
+    pub fn has_sensor_noise(settings: &EstimatorSettings) -> bool {
+        settings.deflection_noise_std_m > 0.0
+    }
 }
 
 /// One step's thrust estimate, in physical units.

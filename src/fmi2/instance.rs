@@ -327,6 +327,10 @@ impl Instance {
                 .overrides
                 .thrust_process_noise_n2_per_s
                 .unwrap_or(c.thrust_estimator.thrust_process_noise_n2_per_s),
+            vr::DEFLECTION_NOISE_STD => self
+                .overrides
+                .deflection_noise_std_m
+                .unwrap_or(c.thrust_estimator.deflection_noise_std_m),
             vr::MIN_ROTOR_SPEED => self
                 .overrides
                 .min_rotor_speed_rad_s
@@ -437,14 +441,14 @@ impl Instance {
                     vr::AIR_DENSITY => x > 0.0,
                     vr::FORGETTING_FACTOR => x > 0.0 && x <= 1.0,
                     vr::THRUST_PROCESS_NOISE => x > 0.0,
-                    vr::MIN_ROTOR_SPEED => x >= 0.0,
+                    vr::MIN_ROTOR_SPEED | vr::DEFLECTION_NOISE_STD => x >= 0.0,
                     _ => true,
                 };
             if !ok {
                 let range = match v.vr {
                     vr::AIR_DENSITY | vr::THRUST_PROCESS_NOISE => "must be finite and > 0",
                     vr::FORGETTING_FACTOR => "must be in (0, 1]",
-                    vr::MIN_ROTOR_SPEED => "must be finite and >= 0",
+                    vr::MIN_ROTOR_SPEED | vr::DEFLECTION_NOISE_STD => "must be finite and >= 0",
                     _ => "must be finite",
                 };
                 return self.error(F, &format!("`{}` = {x}: {range}", v.name));
@@ -458,6 +462,7 @@ impl Instance {
                 vr::AIR_DENSITY => self.inputs.air_density_kg_m3 = x,
                 vr::FORGETTING_FACTOR => self.overrides.forgetting_factor = Some(x),
                 vr::THRUST_PROCESS_NOISE => self.overrides.thrust_process_noise_n2_per_s = Some(x),
+                vr::DEFLECTION_NOISE_STD => self.overrides.deflection_noise_std_m = Some(x),
                 vr::MIN_ROTOR_SPEED => self.overrides.min_rotor_speed_rad_s = Some(x),
                 _ => unreachable!("every settable Real is handled"),
             }

@@ -12,7 +12,7 @@ use crate::calibration::ThrustMethod;
 use crate::wse::{Measurements, Overrides, WindSpeedEstimator};
 
 const MAGIC: &[u8; 4] = b"TWSE";
-const VERSION: u32 = 1;
+const VERSION: u32 = 2;
 
 /// A saved instance state.
 #[derive(Debug, Clone)]
@@ -73,6 +73,7 @@ pub fn encode(s: &Snapshot) -> Vec<u8> {
     for v in [
         o.forgetting_factor,
         o.thrust_process_noise_n2_per_s,
+        o.deflection_noise_std_m,
         o.min_rotor_speed_rad_s,
     ] {
         b.push(u8::from(v.is_some()));
@@ -164,6 +165,7 @@ pub fn decode(bytes: &[u8]) -> Result<RawSnapshot, String> {
         method,
         forgetting_factor: r.opt()?,
         thrust_process_noise_n2_per_s: r.opt()?,
+        deflection_noise_std_m: r.opt()?,
         min_rotor_speed_rad_s: r.opt()?,
     };
     let n = r.u32()? as usize;

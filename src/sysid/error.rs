@@ -111,6 +111,17 @@ pub enum SysIdError {
         /// Spectral radius of A [1].
         spectral_radius: f64,
     },
+    /// No order up to the automatic limit gave a stable model without drift modes.
+    #[error(
+        "no model order up to {max_order} is acceptable ({rejected}); \
+         set the order by hand, a different horizon, or `stability = Reflect`"
+    )]
+    NoAcceptableOrder {
+        /// Largest order tried [1].
+        max_order: usize,
+        /// Each tried order and why it was refused.
+        rejected: String,
+    },
     /// The Kalman gain could not be computed from the Riccati equation.
     #[error("Kalman gain: {0}")]
     Riccati(#[from] RiccatiError),

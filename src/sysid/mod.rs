@@ -43,7 +43,7 @@ pub use predict::{
     estimate_initial_state, predict_one_step, predict_one_step_from, simulate, simulate_from, vaf,
 };
 pub use report::{IdReport, Identification, ValidationSource};
-pub use subspace::{n4sid, StateSpace, SubspaceFit};
+pub use subspace::{n4sid, RejectedOrder, StateSpace, SubspaceFit};
 
 use crate::model::TowerModel;
 
@@ -119,7 +119,7 @@ fn identify_decimated(
     }
     let scaling = Scaling::from_data(id)?;
     let records = scaling.apply(id);
-    let fit = n4sid(&records, opts)?;
+    let fit = n4sid(&records, id.ts, opts)?;
     let sm = fit.model;
     let model = TowerModel {
         sample_time_s: id.ts,
@@ -150,6 +150,7 @@ fn identify_decimated(
         singular_values: fit.singular_values,
         order: model.order(),
         order_automatic: fit.order_automatic,
+        rejected_orders: fit.rejected_orders,
         horizon: opts.horizon,
         weighting: opts.weighting,
         algorithm: opts.algorithm,

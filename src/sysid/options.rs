@@ -70,6 +70,13 @@ pub struct N4sidOptions {
     pub order: Option<usize>,
     /// Largest order the automatic choice considers (capped at p (i - 1)) [1]. Default 10.
     pub max_order: usize,
+    /// Slowest mode the automatic order accepts [Hz] (undamped natural frequency of the
+    /// continuous-time pole `ln(z) / Ts`). On noise-free records the largest singular-value
+    /// gap can include a pole at z ≈ 1 that only absorbs per-record offsets; with it the
+    /// augmented Kalman filter cannot tell that state from the thrust (A − I singular),
+    /// and its estimate drifts. Orders with such a mode are skipped. Default 0.02 Hz, far
+    /// below any tower mode; a manual `order` is not checked.
+    pub slowest_mode_hz: f64,
     /// Weighting of the projection. Default [`Weighting::N4sid`].
     pub weighting: Weighting,
     /// How A, B, C, D follow from the subspace. Default [`Algorithm::ShiftOutputError`].
@@ -99,6 +106,7 @@ impl Default for N4sidOptions {
             horizon: 40,
             order: None,
             max_order: 10,
+            slowest_mode_hz: 0.02,
             weighting: Weighting::N4sid,
             algorithm: Algorithm::ShiftOutputError,
             decimation: 1,
@@ -140,6 +148,13 @@ impl N4sidOptions {
                 name: "max_order",
                 value: "0".into(),
                 reason: "must be >= 1",
+            });
+        }
+        if !(self.slowest_mode_hz.is_finite() && self.slowest_mode_hz >= 0.0) {
+            return Err(SysIdError::InvalidOption {
+                name: "slowest_mode_hz",
+                value: self.slowest_mode_hz.to_string(),
+                reason: "must be finite and >= 0 [Hz]",
             });
         }
         if !(0.0..=0.9).contains(&self.validation_fraction) {

@@ -39,6 +39,9 @@ pub struct IdReport {
     pub order: usize,
     /// True if the order was chosen automatically (largest log gap).
     pub order_automatic: bool,
+    /// Orders the automatic choice refused before this one, and why.
+    #[serde(default)]
+    pub rejected_orders: Vec<super::RejectedOrder>,
     /// Horizon i (block rows) [samples at the model rate].
     pub horizon: usize,
     /// Weighting used.
@@ -115,6 +118,9 @@ impl fmt::Display for IdReport {
                 "manual"
             }
         )?;
+        for r in &self.rejected_orders {
+            writeln!(f, "    refused n = {}: {}", r.order, r.reason)?;
+        }
         writeln!(
             f,
             "  D {}, K from {:?}, spectral radius {:.6}{}",

@@ -50,6 +50,15 @@ pub struct StateSpace {
     pub re: DMatrix<f64>,
 }
 
+/// An order the automatic choice refused, and why.
+#[derive(Debug, Clone, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct RejectedOrder {
+    /// The refused model order [1].
+    pub order: usize,
+    /// Why (unstable, or a drift mode slower than the slowest accepted).
+    pub reason: String,
+}
+
 /// Result of [`n4sid`]: the model and the diagnostics of its identification.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SubspaceFit {
@@ -59,6 +68,9 @@ pub struct SubspaceFit {
     pub singular_values: Vec<f64>,
     /// True if the order was chosen automatically.
     pub order_automatic: bool,
+    /// Orders the automatic choice tried and refused before the chosen one, in the order
+    /// tried (empty for a manual order).
+    pub rejected_orders: Vec<RejectedOrder>,
     /// Total number of Hankel columns J over all records.
     pub columns: usize,
     /// Diagonal regularisation added to G before its Cholesky factorisation, relative to
@@ -252,8 +264,13 @@ fn check_records(records: &[MimoRecord], horizon: usize) -> Result<(usize, usize
 /// Identify an innovation model of order n from scaled MIMO records (N4SID family,
 /// combined deterministic-stochastic). Decimation and scaling are the caller's business
 /// ([`super::identify`] does both); `opts.decimation` and `opts.validation_fraction` are
-/// ignored here.
-pub fn n4sid(records: &[MimoRecord], opts: &N4sidOptions) -> Result<SubspaceFit, SysIdError> {
+/// ignored here. `ts` is the sample time [s], used only to judge the modes of candidate
+/// orders against `opts.slowest_mode_hz` in the automatic order choice.
+pub fn n4sid(
+    records: &[MimoRecord],
+    ts: f64,
+    opts: &N4sidOptions,
+) -> Result<SubspaceFit, SysIdError> {
     opts.validate()?;
     let i = opts.horizon;
     let (m, p) = check_records(records, i)?;
@@ -284,11 +301,6 @@ pub fn n4sid(records: &[MimoRecord], opts: &N4sidOptions) -> Result<SubspaceFit,
     let yf = range(2 * mi + li, 2 * mi + 2 * li);
     let past = [range(0, mi), range(2 * mi, 2 * mi + li)].concat();
     let uf = range(mi, 2 * mi);
-    let yf_minus = range(2 * mi + li + p, 2 * mi + 2 * li);
-    let past_plus = [range(0, mi + m), range(2 * mi, 2 * mi + li + p)].concat();
-    let uf_minus = range(mi + m, 2 * mi);
-    let ui = range(mi, mi + m);
-    let yi = range(2 * mi + li, 2 * mi + li + p);
 
     let oi = oblique(&l, &yf, &past, &uf)?;
 
@@ -315,13 +327,112 @@ pub fn n4sid(records: &[MimoRecord], opts: &N4sidOptions) -> Result<SubspaceFit,
     ))?;
     let singular_values: Vec<f64> = s.singular_values.iter().copied().collect();
 
-    let (n, order_automatic) = match opts.order {
-        Some(n) => (n, false),
-        None => (
-            order_by_largest_gap(&singular_values, opts.max_order.min(max_order)),
-            true,
-        ),
+    let max_gap_order = opts.max_order.min(max_order).min(singular_values.len());
+    let fit_order = |n: usize| -> Result<SubspaceFit, SysIdError> {
+        fit_of_order(
+            records,
+            opts,
+            &l,
+            &oi,
+            &u_svd,
+            &singular_values,
+            w1_inv.as_ref(),
+            n,
+            columns,
+            regularisation,
+        )
     };
+    let Some(n) = opts.order else {
+        // Automatic: orders by decreasing log gap; the first whose model is stable and has
+        // no drift mode (slower than `opts.slowest_mode_hz`) wins.
+        let mut rejected = Vec::new();
+        for n in orders_by_gap(&singular_values, max_gap_order) {
+            let why = match fit_order(n) {
+                Ok(fit) => match slowest_mode(&fit.model.a, ts) {
+                    Some(f) if f < opts.slowest_mode_hz => format!(
+                        "a mode at {f:.2e} Hz, slower than the slowest accepted {} Hz (drift, not tower dynamics)",
+                        opts.slowest_mode_hz
+                    ),
+                    _ => {
+                        return Ok(SubspaceFit {
+                            order_automatic: true,
+                            rejected_orders: rejected,
+                            ..fit
+                        })
+                    }
+                },
+                Err(SysIdError::Unstable { spectral_radius }) => {
+                    format!("unstable, spectral radius {spectral_radius:.6}")
+                }
+                Err(e) => return Err(e),
+            };
+            rejected.push(RejectedOrder {
+                order: n,
+                reason: why,
+            });
+        }
+        return Err(SysIdError::NoAcceptableOrder {
+            max_order: max_gap_order,
+            rejected: rejected
+                .iter()
+                .map(|r| format!("n = {}: {}", r.order, r.reason))
+                .collect::<Vec<_>>()
+                .join("; "),
+        });
+    };
+    fit_order(n)
+}
+
+/// Orders `1..=max_order` sorted by decreasing drop `ln σ_n - ln σ_{n+1}` (the first is
+/// [`order_by_largest_gap`]'s choice).
+fn orders_by_gap(sv: &[f64], max_order: usize) -> Vec<usize> {
+    let n_max = max_order.min(sv.len().saturating_sub(1)).max(1);
+    let ln = |v: f64| v.max(1e-300).ln();
+    let gap = |n: usize| {
+        if n < sv.len() {
+            ln(sv[n - 1]) - ln(sv[n])
+        } else {
+            f64::NEG_INFINITY
+        }
+    };
+    let mut orders: Vec<usize> = (1..=n_max).collect();
+    orders.sort_by(|&a, &b| gap(b).total_cmp(&gap(a)).then(a.cmp(&b)));
+    debug_assert_eq!(orders.first(), Some(&order_by_largest_gap(sv, n_max)));
+    orders
+}
+
+/// Natural frequency of the slowest continuous-time mode of `a` sampled at `ts` [Hz].
+fn slowest_mode(a: &DMatrix<f64>, ts: f64) -> Option<f64> {
+    crate::linalg::modes(a, ts)
+        .iter()
+        .map(|m| m.frequency_hz)
+        .min_by(f64::total_cmp)
+}
+
+/// The model of order n from the weighted projection's SVD (steps after the order choice).
+#[allow(clippy::too_many_arguments)]
+fn fit_of_order(
+    records: &[MimoRecord],
+    opts: &N4sidOptions,
+    l: &DMatrix<f64>,
+    oi: &Oblique,
+    u_svd: &DMatrix<f64>,
+    singular_values: &[f64],
+    w1_inv: Option<&DMatrix<f64>>,
+    n: usize,
+    columns: usize,
+    regularisation: f64,
+) -> Result<SubspaceFit, SysIdError> {
+    let i = opts.horizon;
+    let (m, p) = (records[0].u.len(), records[0].y.len());
+    let nr = 2 * i * (m + p);
+    let (mi, li) = (m * i, p * i);
+    let range = |a: usize, b: usize| (a..b).collect::<Vec<usize>>();
+    let yf_minus = range(2 * mi + li + p, 2 * mi + 2 * li);
+    let past_plus = [range(0, mi + m), range(2 * mi, 2 * mi + li + p)].concat();
+    let uf_minus = range(mi + m, 2 * mi);
+    let ui = range(mi, mi + m);
+    let yi = range(2 * mi + li, 2 * mi + li + p);
     if n > singular_values.len() {
         return Err(SysIdError::OrderTooLarge {
             order: n,
@@ -336,12 +447,12 @@ pub fn n4sid(records: &[MimoRecord], opts: &N4sidOptions) -> Result<SubspaceFit,
     for (c, &sv) in singular_values.iter().take(n).enumerate() {
         gamma.column_mut(c).scale_mut(sv.sqrt());
     }
-    if let Some(lf) = &w1_inv {
+    if let Some(lf) = w1_inv {
         gamma = lf * gamma;
     }
     let gamma_minus = gamma.rows(0, p * (i - 1)).into_owned();
     let xi = left_pinv(&gamma, "pseudo-inverse of Γi")? * &oi.ob;
-    let oi_minus = oblique(&l, &yf_minus, &past_plus, &uf_minus)?;
+    let oi_minus = oblique(l, &yf_minus, &past_plus, &uf_minus)?;
     let xip = left_pinv(&gamma_minus, "pseudo-inverse of Γi-1")? * &oi_minus.ob;
 
     let u_i = l.select_rows(&ui);
@@ -403,8 +514,9 @@ pub fn n4sid(records: &[MimoRecord], opts: &N4sidOptions) -> Result<SubspaceFit,
     let (k, re) = kalman_gain(&a, &c, &cov, n, p, opts.gain)?;
     Ok(SubspaceFit {
         model: StateSpace { a, b, c, d, k, re },
-        singular_values,
-        order_automatic,
+        singular_values: singular_values.to_vec(),
+        order_automatic: false,
+        rejected_orders: Vec::new(),
         columns,
         regularisation,
         stabilised,
@@ -497,7 +609,7 @@ mod tests {
             horizon: 8,
             ..N4sidOptions::default()
         };
-        let fit = n4sid(&[rec], &opts).unwrap();
+        let fit = n4sid(&[rec], 1.0, &opts).unwrap();
         assert!(fit.order_automatic);
         let m = &fit.model;
         assert_eq!(m.a.nrows(), 3, "singular values {:?}", fit.singular_values);
