@@ -9,7 +9,7 @@ mod sysid_support;
 use sysid_support::*;
 use towerwse::sysid::{
     identify, identify_with_validation, predict_one_step, vaf, Algorithm, GainMethod, IdData,
-    Identification, N4sidOptions, ValidationSource, Weighting,
+    Identification, N4sidOptions, OrderSelection, ValidationSource, Weighting,
 };
 
 fn rel(a: f64, b: f64) -> f64 {
@@ -236,12 +236,20 @@ fn automatic_order_refuses_a_drift_mode() {
         refused.iter().any(|r| r.reason.contains("slower than")),
         "{refused:?}"
     );
-    // Without the check (slowest accepted mode 0 Hz) the drift mode is kept.
+    // The largest gap alone would take the drift mode: with the check it takes the
+    // next gap; without it (slowest accepted mode 0 Hz) it keeps order 3.
+    let gap = N4sidOptions {
+        order_selection: OrderSelection::LargestGap,
+        ..opts.clone()
+    };
+    let id = identify(&data, &gap).unwrap();
+    assert_eq!(id.report.order, 2, "{}", id.report);
+    assert_eq!(id.report.rejected_orders[0].order, 3, "{}", id.report);
     let unchecked = identify(
         &data,
         &N4sidOptions {
             slowest_mode_hz: 0.0,
-            ..opts
+            ..gap
         },
     );
     if let Ok(id) = unchecked {

@@ -135,6 +135,10 @@ pub struct Evaluation {
     pub wind: Metrics,
     /// Fraction of samples flagged valid [1].
     pub valid_fraction: f64,
+    /// The largest thrust correlation any linear time-invariant estimator fed this
+    /// record's deflection could reach ([`crate::signal::linear_correlation_bound`]):
+    /// what the tower model leaves unexplained caps every thrust estimator [1].
+    pub thrust_correlation_bound: Option<f64>,
 }
 
 /// The complete estimator's output over a record.
@@ -193,7 +197,18 @@ pub fn evaluate(
         thrust: Metrics::of(&e.thrust_n[k0..], &s.thrust_n[k0..], s.dt_s)?,
         wind: Metrics::of(&e.wind_m_s[k0..], &s.wind_m_s[k0..], s.dt_s)?,
         valid_fraction: e.valid[k0..].iter().filter(|&&v| v).count() as f64 / (s.len() - k0) as f64,
+        thrust_correlation_bound: correlation_bound(&s.thrust_n[k0..], &s.deflection_m[k0..], s.dt_s),
     })
+}
+
+/// [`crate::signal::linear_correlation_bound`] with Welch segments of at most 4096
+/// samples and at least eight segments; `None` for records too short (under 128 samples).
+fn correlation_bound(truth: &[f64], measured: &[f64], dt_s: f64) -> Option<f64> {
+    let mut seg = 4096;
+    while seg > 16 && seg * 8 > truth.len() {
+        seg /= 2;
+    }
+    crate::signal::linear_correlation_bound(truth, measured, dt_s, seg).ok()
 }
 
 /// One row of the inverter comparison (the paper's Table 4), on true thrust.
@@ -222,6 +237,9 @@ pub struct Outcome {
     pub training: tr::TrainReport,
     /// The complete estimator on each validation part.
     pub validation: Vec<Evaluation>,
+    /// The complete estimator on whole records not used for calibration (see
+    /// [`evaluate_unseen`]; empty unless some were given).
+    pub unseen: Vec<Evaluation>,
     /// Inverters fed the true thrust on the validation parts.
     pub inverters: Vec<InverterRow>,
     /// The tuning search: (setting, thrust RMSE on the identification part [N]).
@@ -452,12 +470,41 @@ pub fn calibrate(
         rotor_table,
         training,
         validation,
+        unseen: Vec::new(),
         inverters,
         tuning,
         validation_signals: val_parts,
         rbf,
         exact,
     })
+}
+
+/// Run the calibrated estimator on whole records not used for calibration (with the
+/// calibration's deflection sensor noise added, seeded from `seed`) and store the errors
+/// in `outcome.unseen`, in the order given.
+pub fn evaluate_unseen(
+    outcome: &mut Outcome,
+    records: &[Signals],
+    air_density_kg_m3: f64,
+    seed: u64,
+) -> Result<(), CalibrateError> {
+    let cal = &outcome.calibration;
+    let dt = cal.tower_model.sample_time_s;
+    let sigma = cal.thrust_estimator.deflection_noise_std_m;
+    for (k, s) in records.iter().enumerate() {
+        if (s.dt_s - dt).abs() > 1e-9 * dt {
+            return Err(CalibrateError::Invalid(format!(
+                "{} has sample time {} s but the calibration's model has {} s",
+                s.path.display(),
+                s.dt_s,
+                dt
+            )));
+        }
+        let noisy = s.with_deflection_noise(sigma, seed + 2000 + k as u64);
+        let e = evaluate(cal, &Overrides::default(), &noisy, air_density_kg_m3)?;
+        outcome.unseen.push(e);
+    }
+    Ok(())
 }
 
 /// Identification data (thrust to tower-top deflection) from signal records.
@@ -497,10 +544,9 @@ fn tune(
         .max(1.0);
     let qs: Vec<f64> = match opts.thrust_process_noise_n2_per_s {
         Some(q) => vec![q],
-        None => [1e-3, 1e-2, 3e-2, 1e-1, 3e-1, 1.0, 3.0, 10.0]
-            .iter()
-            .map(|f| f * q0)
-            .collect(),
+        // Half decades from 1e-3 to 1e4 times q0: noise-free simulation records favour
+        // the top of the range, noisy sensors the bottom.
+        None => (-6..=8).map(|k| q0 * 10f64.powf(k as f64 / 2.0)).collect(),
     };
     let gammas: Vec<f64> = match (opts.method, opts.forgetting_factor) {
         (_, Some(g)) => vec![g],

@@ -197,37 +197,13 @@ pub fn write(o: &Outcome, dir: &Path) -> Result<(), Box<dyn std::error::Error>> 
     });
     rep.sections.push(s);
     let mut s = Section::new("Validation: the complete estimator on held-out data");
-    s.tables.push(Table {
-        headers: vec![
-            "record".into(),
-            "thrust RMSE [kN]".into(),
-            "thrust corr".into(),
-            "thrust lag [s]".into(),
-            "wind RMSE [m/s]".into(),
-            "wind bias [m/s]".into(),
-            "wind corr".into(),
-            "wind lag [s]".into(),
-            "valid [%]".into(),
-        ],
-        rows: o
-            .validation
-            .iter()
-            .map(|v| {
-                vec![
-                    v.record.clone(),
-                    format!("{:.2}", v.thrust.rmse / 1e3),
-                    format!("{:.3}", v.thrust.correlation),
-                    format!("{:.2}", v.thrust.lag_s),
-                    format!("{:.3}", v.wind.rmse),
-                    format!("{:+.3}", v.wind.bias),
-                    format!("{:.3}", v.wind.correlation),
-                    format!("{:.2}", v.wind.lag_s),
-                    format!("{:.1}", 100.0 * v.valid_fraction),
-                ]
-            })
-            .collect(),
-    });
+    s.tables.push(evaluation_table(&o.validation));
     rep.sections.push(s);
+    if !o.unseen.is_empty() {
+        let mut s = Section::new("The complete estimator on records not used for calibration");
+        s.tables.push(evaluation_table(&o.unseen));
+        rep.sections.push(s);
+    }
     let mut s = Section::new("Inverters fed the true thrust (validation data)");
     s.tables.push(Table {
         headers: vec![
@@ -261,4 +237,41 @@ pub fn write(o: &Outcome, dir: &Path) -> Result<(), Box<dyn std::error::Error>> 
     rep.write_markdown(&dir.join("report.md"))?;
     rep.write_html(&dir.join("report.html"))?;
     Ok(())
+}
+
+/// One row per evaluated record: thrust and wind errors.
+fn evaluation_table(evaluations: &[crate::calibrate::Evaluation]) -> Table {
+    Table {
+        headers: vec![
+            "record".into(),
+            "thrust RMSE [kN]".into(),
+            "thrust corr".into(),
+            "linear bound".into(),
+            "thrust lag [s]".into(),
+            "wind RMSE [m/s]".into(),
+            "wind bias [m/s]".into(),
+            "wind corr".into(),
+            "wind lag [s]".into(),
+            "valid [%]".into(),
+        ],
+        rows: evaluations
+            .iter()
+            .map(|v| {
+                vec![
+                    v.record.clone(),
+                    format!("{:.2}", v.thrust.rmse / 1e3),
+                    format!("{:.3}", v.thrust.correlation),
+                    v.thrust_correlation_bound
+                        .map(|b| format!("{b:.3}"))
+                        .unwrap_or_else(|| "-".into()),
+                    format!("{:.2}", v.thrust.lag_s),
+                    format!("{:.3}", v.wind.rmse),
+                    format!("{:+.3}", v.wind.bias),
+                    format!("{:.3}", v.wind.correlation),
+                    format!("{:.2}", v.wind.lag_s),
+                    format!("{:.1}", 100.0 * v.valid_fraction),
+                ]
+            })
+            .collect(),
+    }
 }

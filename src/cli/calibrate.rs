@@ -35,9 +35,14 @@ pub struct DataArgs {
 
 impl DataArgs {
     fn read(&self) -> Result<Vec<Signals>, super::CliError> {
+        self.read_files(&self.data)
+    }
+
+    /// Read `files` with this command's channel map and start-up skip.
+    fn read_files(&self, files: &[PathBuf]) -> Result<Vec<Signals>, super::CliError> {
         let map = ChannelMap::with_overrides(&self.channel)?;
         let mut out = Vec::new();
-        for p in &self.data {
+        for p in files {
             out.push(Signals::read(p, &map, self.skip_start)?);
         }
         Ok(out)
@@ -90,6 +95,10 @@ pub struct CalibrateArgs {
     /// Training seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// A record not used for calibration, to estimate on whole (after `--skip-start`)
+    /// and report the errors of; repeat for several.
+    #[arg(long = "validate", value_name = "FILE")]
+    validate: Vec<PathBuf>,
 }
 
 /// Print a progress line.
@@ -114,7 +123,17 @@ pub fn run_calibrate(a: CalibrateArgs) -> Result<(), super::CliError> {
         seed: a.seed,
         min_rotor_speed_rad_s: None,
     };
-    let outcome = calibrate::calibrate(&turbine, &records, &opts, &step)?;
+    let mut outcome = calibrate::calibrate(&turbine, &records, &opts, &step)?;
+    if !a.validate.is_empty() {
+        step("estimating on the records not used for calibration");
+        let unseen = a.data.read_files(&a.validate)?;
+        calibrate::evaluate_unseen(
+            &mut outcome,
+            &unseen,
+            turbine.environment.air_density_kg_m3,
+            a.seed,
+        )?;
+    }
     if let Some(dir) = a.out.parent().filter(|d| !d.as_os_str().is_empty()) {
         std::fs::create_dir_all(dir)?;
     }
@@ -136,6 +155,15 @@ fn default_report_dir(out: &Path) -> PathBuf {
         .map(|s| s.to_string_lossy().into_owned())
         .unwrap_or_else(|| "calibration".into());
     out.with_file_name(format!("{stem}-report"))
+}
+
+fn print_evaluation(v: &crate::calibrate::Evaluation) {
+    println!("    thrust [kN]: {}", v.thrust.scaled(1e-3));
+    if let Some(b) = v.thrust_correlation_bound {
+        println!("    (no linear estimator from this deflection can pass thrust correlation {b:.3})");
+    }
+    println!("    wind [m/s]:  {}", v.wind);
+    println!("    valid {:.1} % of samples", 100.0 * v.valid_fraction);
 }
 
 /// Print what a calibration found.
@@ -163,9 +191,14 @@ pub fn print_summary(o: &Outcome) {
     println!("validation (held-out tail of each record):");
     for v in &o.validation {
         println!("  {}:", v.record);
-        println!("    thrust [kN]: {}", v.thrust.scaled(1e-3));
-        println!("    wind [m/s]:  {}", v.wind);
-        println!("    valid {:.1} % of samples", 100.0 * v.valid_fraction);
+        print_evaluation(v);
+    }
+    if !o.unseen.is_empty() {
+        println!("records not used for calibration (whole, after the start-up skip):");
+        for v in &o.unseen {
+            println!("  {}:", v.record);
+            print_evaluation(v);
+        }
     }
     println!("inverters fed the true thrust (validation parts):");
     for r in &o.inverters {

@@ -38,12 +38,12 @@ pub mod subspace;
 pub use data::{IdData, Scaling};
 pub use error::SysIdError;
 pub use gram::MimoRecord;
-pub use options::{Algorithm, GainMethod, N4sidOptions, Stability, Weighting};
+pub use options::{Algorithm, GainMethod, N4sidOptions, OrderSelection, Stability, Weighting};
 pub use predict::{
     estimate_initial_state, predict_one_step, predict_one_step_from, simulate, simulate_from, vaf,
 };
 pub use report::{IdReport, Identification, ValidationSource};
-pub use subspace::{n4sid, RejectedOrder, StateSpace, SubspaceFit};
+pub use subspace::{n4sid, OrderScore, RejectedOrder, StateSpace, SubspaceFit};
 
 use crate::model::TowerModel;
 
@@ -151,6 +151,8 @@ fn identify_decimated(
         order: model.order(),
         order_automatic: fit.order_automatic,
         rejected_orders: fit.rejected_orders,
+        order_scores: fit.order_scores,
+        order_selection: opts.order_selection,
         horizon: opts.horizon,
         weighting: opts.weighting,
         algorithm: opts.algorithm,

@@ -17,6 +17,24 @@ pub enum Weighting {
     Cva,
 }
 
+/// How the automatic order is chosen (when `order` is `None`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum OrderSelection {
+    /// The largest gap in the log singular values ([`super::order`]); the next largest
+    /// gaps if that order is refused.
+    LargestGap,
+    /// Every order from 1 to `max_order` is identified, and the smallest whose free-run
+    /// mean square output error (identification data, scaled outputs, so 1 − VAF) is
+    /// within `order_tolerance` of the best wins: the most parsimonious of the models
+    /// that reproduce the input-to-deflection map, which is what the thrust estimator
+    /// inverts. (An information criterion overfits here: the residuals of a free run are
+    /// strongly coloured, so the effective sample count is far below N.) Default. On the
+    /// WindPACT OpenFAST runs the largest gap picks order 1 (no tower mode, free-run VAF
+    /// 93 %) where this picks 2 (97.6 %).
+    FreeRunFit,
+}
+
 /// How A, B, C, D are obtained once Γi and the states are known.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
@@ -65,11 +83,17 @@ pub enum Stability {
 pub struct N4sidOptions {
     /// Number of block rows i (the horizon), at the decimated rate [samples]. Default 40.
     pub horizon: usize,
-    /// Model order n, at most p (i - 1); `None` chooses it automatically (largest gap in
-    /// the log singular values up to `max_order`, see [`super::order`]). Default `None`.
+    /// Model order n, at most p (i - 1); `None` chooses it automatically up to
+    /// `max_order` (see `order_selection`). Default `None`.
     pub order: Option<usize>,
     /// Largest order the automatic choice considers (capped at p (i - 1)) [1]. Default 10.
     pub max_order: usize,
+    /// How the automatic order is chosen. Default [`OrderSelection::FreeRunFit`].
+    pub order_selection: OrderSelection,
+    /// Free-run fit tolerance of [`OrderSelection::FreeRunFit`], in scaled mean square
+    /// error (a fraction of the output variance) [1]. Default 0.005 (half a percent of
+    /// VAF).
+    pub order_tolerance: f64,
     /// Slowest mode the automatic order accepts [Hz] (undamped natural frequency of the
     /// continuous-time pole `ln(z) / Ts`). On noise-free records the largest singular-value
     /// gap can include a pole at z ≈ 1 that only absorbs per-record offsets; with it the
@@ -106,6 +130,8 @@ impl Default for N4sidOptions {
             horizon: 40,
             order: None,
             max_order: 10,
+            order_selection: OrderSelection::FreeRunFit,
+            order_tolerance: 0.005,
             slowest_mode_hz: 0.02,
             weighting: Weighting::N4sid,
             algorithm: Algorithm::ShiftOutputError,
@@ -148,6 +174,13 @@ impl N4sidOptions {
                 name: "max_order",
                 value: "0".into(),
                 reason: "must be >= 1",
+            });
+        }
+        if !(self.order_tolerance.is_finite() && self.order_tolerance >= 0.0) {
+            return Err(SysIdError::InvalidOption {
+                name: "order_tolerance",
+                value: self.order_tolerance.to_string(),
+                reason: "must be finite and >= 0",
             });
         }
         if !(self.slowest_mode_hz.is_finite() && self.slowest_mode_hz >= 0.0) {

@@ -19,6 +19,18 @@ use super::error::SysIdError;
 use super::gram::MimoRecord;
 use nalgebra::{DMatrix, DVector};
 
+/// The output-error fit: B, D and how well the free run fits.
+#[derive(Debug, Clone, PartialEq)]
+pub struct OutputErrorFit {
+    /// Input matrix (n×m).
+    pub b: DMatrix<f64>,
+    /// Feed-through (p×m), zero if it was forced.
+    pub d: DMatrix<f64>,
+    /// Mean square free-run output error per output sample (each record from its fitted
+    /// initial state), in the units of the records' outputs.
+    pub mse: f64,
+}
+
 /// B (n×m) and D (p×m, zero if `zero_d`) minimising the free-run output error over all
 /// records, each with its own fitted initial state.
 pub fn fit_b_d(
@@ -26,7 +38,7 @@ pub fn fit_b_d(
     a: &DMatrix<f64>,
     c: &DMatrix<f64>,
     zero_d: bool,
-) -> Result<(DMatrix<f64>, DMatrix<f64>), SysIdError> {
+) -> Result<OutputErrorFit, SysIdError> {
     let n = a.nrows();
     let p = c.nrows();
     let m = records.first().map(|r| r.u.len()).unwrap_or(0);
@@ -37,6 +49,7 @@ pub fn fit_b_d(
     let mut normal = DMatrix::<f64>::zeros(np, np);
     let mut rhs = DVector::<f64>::zeros(np);
     let mut phi = vec![0.0; np];
+    let (mut yty, mut count) = (0.0, 0usize);
     // z[a] is Z_a (n×n, column-major), zn the next value.
     let mut z = vec![DMatrix::<f64>::zeros(n, n); m];
     let mut zn = DMatrix::<f64>::zeros(n, n);
@@ -63,6 +76,8 @@ pub fn fit_b_d(
                     }
                 }
                 let y = rec.y[i][k];
+                yty += y * y;
+                count += 1;
                 // Rank-one update of the upper triangle.
                 for (row, &pr) in phi.iter().enumerate() {
                     if pr == 0.0 {
@@ -118,13 +133,19 @@ pub fn fit_b_d(
         .solve(&b_scaled, 0.0)
         .map_err(|_| SysIdError::Numerical("output-error least squares: SVD solve"))?;
     let theta = DVector::from_fn(np, |k, _| theta_scaled[k] / scale[k]);
+    // Residual sum of squares of the least-squares solution: y'y - θ' Φ'y.
+    let rss = (yty - theta.dot(&rhs)).max(0.0);
     let b = DMatrix::from_fn(n, m, |j, ia| theta[ia * n + j]);
     let d = if zero_d {
         DMatrix::zeros(p, m)
     } else {
         DMatrix::from_fn(p, m, |i, ia| theta[nb + ia * p + i])
     };
-    Ok((b, d))
+    Ok(OutputErrorFit {
+        b,
+        d,
+        mse: rss / count.max(1) as f64,
+    })
 }
 
 #[cfg(test)]
@@ -155,8 +176,12 @@ mod tests {
             }
             records.push(rec);
         }
-        let (b_hat, d_hat) = fit_b_d(&records, &a, &c, false).unwrap();
-        assert!((&b_hat - &b).amax() < 1e-9, "{b_hat}");
-        assert!((&d_hat - &d).amax() < 1e-9, "{d_hat}");
+        let fit = fit_b_d(&records, &a, &c, false).unwrap();
+        assert!((&fit.b - &b).amax() < 1e-9, "{}", fit.b);
+        assert!((&fit.d - &d).amax() < 1e-9, "{}", fit.d);
+        assert!(fit.mse < 1e-12, "noise-free records fit exactly: {}", fit.mse);
+        // With the wrong A the free run cannot fit: the error is reported.
+        let wrong = DMatrix::from_row_slice(2, 2, &[1.2, -0.5, 1.0, 0.0]);
+        assert!(fit_b_d(&records, &wrong, &c, false).unwrap().mse > 1e-3);
     }
 }

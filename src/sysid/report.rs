@@ -39,9 +39,14 @@ pub struct IdReport {
     pub order: usize,
     /// True if the order was chosen automatically (largest log gap).
     pub order_automatic: bool,
-    /// Orders the automatic choice refused before this one, and why.
+    /// How the automatic order was chosen.
+    pub order_selection: super::OrderSelection,
+    /// Orders the automatic choice refused, and why.
     #[serde(default)]
     pub rejected_orders: Vec<super::RejectedOrder>,
+    /// The criterion of every acceptable order compared (free-run fit selection).
+    #[serde(default)]
+    pub order_scores: Vec<super::OrderScore>,
     /// Horizon i (block rows) [samples at the model rate].
     pub horizon: usize,
     /// Weighting used.
@@ -112,12 +117,22 @@ impl fmt::Display for IdReport {
             f,
             "  order n = {} ({})",
             self.order,
-            if self.order_automatic {
-                "automatic: largest gap in log singular values"
-            } else {
-                "manual"
+            match (self.order_automatic, self.order_selection) {
+                (false, _) => "manual",
+                (true, super::OrderSelection::LargestGap) =>
+                    "automatic: largest gap in log singular values",
+                (true, super::OrderSelection::FreeRunFit) =>
+                    "automatic: smallest order within the tolerance of the best free-run fit",
             }
         )?;
+        for s in &self.order_scores {
+            writeln!(
+                f,
+                "    n = {:>2}: free-run VAF {:6.2} % (identification data)",
+                s.order,
+                100.0 * (1.0 - s.free_run_mse)
+            )?;
+        }
         for r in &self.rejected_orders {
             writeln!(f, "    refused n = {}: {}", r.order, r.reason)?;
         }

@@ -25,7 +25,7 @@
 
 use super::error::SysIdError;
 use super::gram::{hankel_gram, MimoRecord};
-use super::options::{Algorithm, GainMethod, N4sidOptions, Stability, Weighting};
+use super::options::{OrderSelection, Algorithm, GainMethod, N4sidOptions, Stability, Weighting};
 use super::order::order_by_largest_gap;
 use super::output_error::fit_b_d;
 use super::stabilise::reflect_unstable;
@@ -59,6 +59,15 @@ pub struct RejectedOrder {
     pub reason: String,
 }
 
+/// An acceptable order's score in the automatic choice by free-run fit.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
+pub struct OrderScore {
+    /// Model order [1].
+    pub order: usize,
+    /// Free-run mean square output error on the identification data (scaled) [1].
+    pub free_run_mse: f64,
+}
+
 /// Result of [`n4sid`]: the model and the diagnostics of its identification.
 #[derive(Debug, Clone, PartialEq)]
 pub struct SubspaceFit {
@@ -68,9 +77,16 @@ pub struct SubspaceFit {
     pub singular_values: Vec<f64>,
     /// True if the order was chosen automatically.
     pub order_automatic: bool,
-    /// Orders the automatic choice tried and refused before the chosen one, in the order
-    /// tried (empty for a manual order).
+    /// Orders the automatic choice tried and refused, in the order tried (empty for a
+    /// manual order).
     pub rejected_orders: Vec<RejectedOrder>,
+    /// Criterion of every acceptable order the automatic choice compared
+    /// ([`OrderSelection::FreeRunFit`]; empty otherwise).
+    pub order_scores: Vec<OrderScore>,
+    /// Mean square free-run output error on the identification records, each from its
+    /// fitted initial state, in scaled output units (1 − VAF for one unit-variance
+    /// output) [1].
+    pub free_run_mse: f64,
     /// Total number of Hankel columns J over all records.
     pub columns: usize,
     /// Diagonal regularisation added to G before its Cholesky factorisation, relative to
@@ -343,44 +359,96 @@ pub fn n4sid(
         )
     };
     let Some(n) = opts.order else {
-        // Automatic: orders by decreasing log gap; the first whose model is stable and has
-        // no drift mode (slower than `opts.slowest_mode_hz`) wins.
-        let mut rejected = Vec::new();
-        for n in orders_by_gap(&singular_values, max_gap_order) {
-            let why = match fit_order(n) {
-                Ok(fit) => match slowest_mode(&fit.model.a, ts) {
-                    Some(f) if f < opts.slowest_mode_hz => format!(
-                        "a mode at {f:.2e} Hz, slower than the slowest accepted {} Hz (drift, not tower dynamics)",
-                        opts.slowest_mode_hz
-                    ),
-                    _ => {
-                        return Ok(SubspaceFit {
-                            order_automatic: true,
-                            rejected_orders: rejected,
-                            ..fit
-                        })
-                    }
-                },
-                Err(SysIdError::Unstable { spectral_radius }) => {
-                    format!("unstable, spectral radius {spectral_radius:.6}")
-                }
-                Err(e) => return Err(e),
-            };
-            rejected.push(RejectedOrder {
-                order: n,
-                reason: why,
-            });
+        return choose_order(ts, opts, &singular_values, max_gap_order, &fit_order);
+    };
+    fit_order(n)
+}
+
+/// The automatic order: candidates by [`OrderSelection`]; a candidate is refused if its
+/// model is unstable, has a drift mode (slower than `opts.slowest_mode_hz`), or cannot
+/// be computed.
+fn choose_order(
+    ts: f64,
+    opts: &N4sidOptions,
+    singular_values: &[f64],
+    max_order: usize,
+    fit_order: &dyn Fn(usize) -> Result<SubspaceFit, SysIdError>,
+) -> Result<SubspaceFit, SysIdError> {
+    let mut rejected = Vec::new();
+    // Ok(fit) if acceptable, Err(reason) if refused; other errors propagate.
+    let try_order = |n: usize| -> Result<Result<SubspaceFit, String>, SysIdError> {
+        match fit_order(n) {
+            Ok(fit) => Ok(match slowest_mode(&fit.model.a, ts) {
+                Some(f) if f < opts.slowest_mode_hz => Err(format!(
+                    "a mode at {f:.2e} Hz, slower than the slowest accepted {} Hz (drift, not tower dynamics)",
+                    opts.slowest_mode_hz
+                )),
+                _ => Ok(fit),
+            }),
+            Err(SysIdError::Unstable { spectral_radius }) => Ok(Err(format!(
+                "unstable, spectral radius {spectral_radius:.6}"
+            ))),
+            Err(e @ (SysIdError::SingularLeastSquares { .. } | SysIdError::Riccati(_))) => {
+                Ok(Err(e.to_string()))
+            }
+            Err(e) => Err(e),
         }
-        return Err(SysIdError::NoAcceptableOrder {
-            max_order: max_gap_order,
+    };
+    let chosen = match opts.order_selection {
+        OrderSelection::LargestGap => {
+            let mut chosen = None;
+            for n in orders_by_gap(singular_values, max_order) {
+                match try_order(n)? {
+                    Ok(fit) => {
+                        chosen = Some((fit, Vec::new()));
+                        break;
+                    }
+                    Err(reason) => rejected.push(RejectedOrder { order: n, reason }),
+                }
+            }
+            chosen
+        }
+        OrderSelection::FreeRunFit => {
+            let mut scores: Vec<(OrderScore, SubspaceFit)> = Vec::new();
+            for n in 1..=max_order {
+                match try_order(n)? {
+                    Ok(fit) => scores.push((
+                        OrderScore {
+                            order: n,
+                            free_run_mse: fit.free_run_mse,
+                        },
+                        fit,
+                    )),
+                    Err(reason) => rejected.push(RejectedOrder { order: n, reason }),
+                }
+            }
+            let best = scores
+                .iter()
+                .map(|(s, _)| s.free_run_mse)
+                .fold(f64::INFINITY, f64::min);
+            let order_scores: Vec<OrderScore> = scores.iter().map(|(s, _)| *s).collect();
+            scores
+                .into_iter()
+                .find(|(s, _)| s.free_run_mse <= best + opts.order_tolerance)
+                .map(|(_, fit)| (fit, order_scores))
+        }
+    };
+    match chosen {
+        Some((fit, order_scores)) => Ok(SubspaceFit {
+            order_automatic: true,
+            rejected_orders: rejected,
+            order_scores,
+            ..fit
+        }),
+        None => Err(SysIdError::NoAcceptableOrder {
+            max_order,
             rejected: rejected
                 .iter()
                 .map(|r| format!("n = {}: {}", r.order, r.reason))
                 .collect::<Vec<_>>()
                 .join("; "),
-        });
-    };
-    fit_order(n)
+        }),
+    }
 }
 
 /// Orders `1..=max_order` sorted by decreasing drop `ln σ_n - ln σ_{n+1}` (the first is
@@ -472,7 +540,7 @@ fn fit_of_order(
     let mut rhs = DMatrix::<f64>::zeros(n + m, nr);
     rhs.rows_mut(0, n).copy_from(&xi);
     rhs.rows_mut(n, m).copy_from(&u_i);
-    let (a, b, c, d, stabilised) = match opts.algorithm {
+    let (a, b, c, d, stabilised, free_run_mse) = match opts.algorithm {
         Algorithm::StateRegression => {
             // [Xi+1; Y_i|i] = [A B; C D] [Xi; U_i|i] by least squares.
             let ab = least_squares(&xip, &rhs, "least squares for [A B]")?;
@@ -486,7 +554,9 @@ fn fit_of_order(
                 (cd.columns(0, n).into_owned(), cd.columns(n, m).into_owned())
             };
             let (a, stabilised) = stabilise(ab.columns(0, n).into_owned())?;
-            (a, ab.columns(n, m).into_owned(), c, d, stabilised)
+            // The free-run fit of this (A, C) pair, for the order choice.
+            let mse = fit_b_d(records, &a, &c, opts.force_zero_d)?.mse;
+            (a, ab.columns(n, m).into_owned(), c, d, stabilised, mse)
         }
         Algorithm::ShiftOutputError => {
             // C = first block row of Γi, A from Γi's shift invariance, then B, D by
@@ -500,8 +570,8 @@ fn fit_of_order(
             )?
             .transpose();
             let (a, stabilised) = stabilise(a)?;
-            let (b, d) = fit_b_d(records, &a, &c, opts.force_zero_d)?;
-            (a, b, c, d, stabilised)
+            let oe = fit_b_d(records, &a, &c, opts.force_zero_d)?;
+            (a, oe.b, c, oe.d, stabilised, oe.mse)
         }
     };
     // Residuals of the state equations: [ρw; ρv] = [Xi+1; Y_i|i] - [A B; C D] [Xi; U_i|i].
@@ -517,6 +587,8 @@ fn fit_of_order(
         singular_values: singular_values.to_vec(),
         order_automatic: false,
         rejected_orders: Vec::new(),
+        order_scores: Vec::new(),
+        free_run_mse,
         columns,
         regularisation,
         stabilised,
