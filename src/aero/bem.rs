@@ -34,6 +34,29 @@
 use std::f64::consts::{FRAC_PI_2, FRAC_PI_4, PI};
 
 use super::polar::Polar;
+use super::turbine::Turbine;
+
+/// How the rotor model ([`super::rotor::RotorModel`]) reads the airfoil polars. The element
+/// solve ([`element`]) uses whatever polar it is handed, linearly.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum PolarInterpolation {
+    /// Linear in α between the table rows (AeroDyn's `InterpOrd = 1`; the simulator's way).
+    Linear,
+    /// Dierckx smoothing splines of Cl and Cd ([`Polar::smoothed`]), CCBlade's `CCAirfoil`.
+    SmoothingSpline {
+        /// Residual budget for Cl: sum of squared residuals over the table rows [1].
+        cl_smoothing: f64,
+        /// Residual budget for Cd [1].
+        cd_smoothing: f64,
+    },
+}
+
+/// CCBlade's Cl smoothing as ROSCO's published tables used it (WISDEM 3.x `CCAirfoil`:
+/// `RectBivariateSpline(..., s=0.1)` over the one-Reynolds-number table duplicated into two
+/// identical columns, which is the univariate budget 0.1 / 2) [1].
+pub const CCBLADE_CL_SMOOTHING: f64 = 0.05;
+/// CCBlade's Cd smoothing (`s=0.001` over the two duplicated columns) [1].
+pub const CCBLADE_CD_SMOOTHING: f64 = 0.0005;
 
 /// BEM switches (AeroDyn's `TipLoss`, `HubLoss`, `TanInd`, `AIDrag`, `TIDrag`) and solver
 /// settings.
@@ -61,6 +84,13 @@ pub struct BemOptions {
     pub azimuth_sectors: usize,
     /// Rotor level: power-law wind shear exponent about hub height (0: uniform).
     pub shear_exponent: f64,
+    /// Rotor level: reference height of the shear law [m]; `None`: the turbine's hub height.
+    pub shear_reference_height_m: Option<f64>,
+    /// Rotor level: normalise Cp, Ct, Cq with the coned radius `R cos(precone)` (CCBlade's
+    /// `rotorR`) instead of `R`; λ = ωR/V keeps the blade-tip radius either way.
+    pub coned_reference_radius: bool,
+    /// Rotor level: how the polars are read.
+    pub polar_interpolation: PolarInterpolation,
     /// Root-finder tolerance on φ [rad].
     pub tolerance_rad: f64,
     /// Root-finder iteration limit.
@@ -82,8 +112,38 @@ impl Default for BemOptions {
             include_tilt: true,
             azimuth_sectors: 1,
             shear_exponent: 0.0,
+            shear_reference_height_m: None,
+            coned_reference_radius: false,
+            polar_interpolation: PolarInterpolation::Linear,
             tolerance_rad: 1e-10,
             max_iterations: 100,
+        }
+    }
+}
+
+impl BemOptions {
+    /// The settings with which the ROSCO toolbox makes its published `Cp_Ct_Cq` tables
+    /// (`turbine.py`, `load_blade_info` and `load_from_ccblade`, running WISDEM's CCBlade):
+    /// all losses, wake rotation and drag on; precone and tilt from ElastoDyn; 8 azimuth
+    /// sectors; shear exponent 0.2 (hard-coded there) about `TowerHt + Twr2Shft` (not the
+    /// true hub height); coefficients normalised with `R cos(precone)`; polars smoothed as
+    /// CCBlade's `CCAirfoil` does ([`CCBLADE_CL_SMOOTHING`], [`CCBLADE_CD_SMOOTHING`]).
+    ///
+    /// Use it to compare with ROSCO's tables; the simulator and the default rotor table use
+    /// [`BemOptions::default`] (uniform inflow, linear polars, as AeroDyn reads them).
+    pub fn rosco_ccblade(turbine: &Turbine) -> Self {
+        BemOptions {
+            azimuth_sectors: 8,
+            shear_exponent: 0.2,
+            shear_reference_height_m: Some(
+                turbine.tower.tower_height_m + turbine.tower.tower_top_to_shaft_m,
+            ),
+            coned_reference_radius: true,
+            polar_interpolation: PolarInterpolation::SmoothingSpline {
+                cl_smoothing: CCBLADE_CL_SMOOTHING,
+                cd_smoothing: CCBLADE_CD_SMOOTHING,
+            },
+            ..BemOptions::default()
         }
     }
 }

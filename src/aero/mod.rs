@@ -4,7 +4,8 @@
 //!   turbines `nrel-5mw` and `windpact-1.5mw` embedded in the binary;
 //! - [`openfast`]: importer from an OpenFAST deck;
 //! - [`tower_modes`]: tower fore-aft modal mass, stiffness and frequency (ElastoDyn's way);
-//! - [`polar`]: airfoil polars and their interpolation;
+//! - [`polar`]: airfoil polars and their interpolation; [`smoothing_spline`]: Dierckx's
+//!   smoothing spline (CCBlade's polar smoothing);
 //! - [`bem`]: the element-level BEM solve (Ning's residual, bracketed root);
 //! - [`rotor`]: rotor-level coefficients and tables;
 //! - [`rotor_table`]: the [`RotorTable`] type; [`rosco_format`]: ROSCO's `Cp_Ct_Cq` files
@@ -16,10 +17,11 @@ pub mod polar;
 pub mod rosco_format;
 pub mod rotor;
 pub mod rotor_table;
+pub mod smoothing_spline;
 pub mod tower_modes;
 pub mod turbine;
 
-pub use bem::{element, BemOptions, BladeElement, ElementLoads, RotorGeometry};
+pub use bem::{element, BemOptions, BladeElement, ElementLoads, PolarInterpolation, RotorGeometry};
 pub use error::AeroError;
 pub use polar::Polar;
 pub use rotor::{rotor_coefficients, rotor_table, RotorCoefficients, RotorModel};

@@ -4,6 +4,11 @@
 //! search, with no allocation. α is first wrapped into [−π, π); outside the table's range
 //! the end values are held (the shipped polars span the full circle, so this does not occur
 //! for them).
+//!
+//! [`Polar::smoothed`] gives the polar CCBlade would see: Cl and Cd each replaced by a
+//! Dierckx smoothing spline ([`super::smoothing_spline`]) of degree min(3, n − 1), sampled
+//! at the table angles and at least every 0.1° between them, so that linear interpolation
+//! of the result follows the spline to about 10⁻⁵.
 
 use serde::{Deserialize, Serialize};
 
@@ -68,6 +73,39 @@ impl Polar {
         }
         let j = x.partition_point(|&v| v <= a).clamp(1, n - 1) - 1;
         (j, (a - x[j]) / (x[j + 1] - x[j]))
+    }
+
+    /// This polar with Cl and Cd replaced by smoothing splines with residual budgets
+    /// `cl_smoothing` and `cd_smoothing` (sums of squared residuals over the table rows; 0
+    /// gives the interpolating cubic spline), resampled finely (see the module doc).
+    /// Cm is kept linear.
+    pub fn smoothed(&self, cl_smoothing: f64, cd_smoothing: f64) -> Result<Polar, String> {
+        use super::smoothing_spline::SmoothingSpline;
+        self.validate()?;
+        let x = &self.alpha_rad;
+        let k = (x.len() - 1).min(3);
+        let cl =
+            SmoothingSpline::fit(x, &self.cl, k, cl_smoothing).map_err(|e| format!("cl: {e}"))?;
+        let cd =
+            SmoothingSpline::fit(x, &self.cd, k, cd_smoothing).map_err(|e| format!("cd: {e}"))?;
+        let step = 0.1f64.to_radians();
+        let mut alpha = Vec::with_capacity(x.len() * 4);
+        for w in x.windows(2) {
+            let pieces = ((w[1] - w[0]) / step).ceil().max(1.0) as usize;
+            alpha.extend((0..pieces).map(|i| w[0] + (w[1] - w[0]) * i as f64 / pieces as f64));
+        }
+        alpha.push(x[x.len() - 1]);
+        let cm = self
+            .cm
+            .as_ref()
+            .map(|_| alpha.iter().map(|&a| self.cm_at(a)).collect());
+        Ok(Polar {
+            name: self.name.clone(),
+            cl: alpha.iter().map(|&a| cl.eval(a)).collect(),
+            cd: alpha.iter().map(|&a| cd.eval(a)).collect(),
+            alpha_rad: alpha,
+            cm,
+        })
     }
 
     /// Check lengths, ordering and finiteness; the error text names the column.
@@ -147,6 +185,74 @@ mod tests {
         assert_eq!(p.coefficients(-3.0).cl, -1.0);
         assert_eq!(p.coefficients(2.0).cl, 0.5);
         assert_eq!(p.cm_at(0.3), 0.0);
+    }
+
+    /// CCBlade's smoothing of the shipped 5 MW polars against SciPy's FITPACK
+    /// (`UnivariateSpline(alpha_rad, cl, k=3, s=0.05)`, `s=0.0005` for Cd; SciPy 1.x),
+    /// at α = −4°, 2°, 6°, 12°, 40°: the same knots and curve to 10⁻⁵.
+    #[test]
+    fn smoothing_matches_fitpack() {
+        let t = crate::aero::Turbine::builtin("nrel-5mw").expect("builtin");
+        // (airfoil, Cl interior knots, Cd interior knots, Cl values, Cd values)
+        type Case = (usize, usize, usize, [f64; 5], [f64; 5]);
+        let cases: [Case; 3] = [
+            (
+                2,
+                10,
+                22,
+                [-0.06283773, 0.42941219, 0.9638551, 1.47213081, 1.88584069],
+                [0.04154997, 0.01092321, 0.0127538, 0.08275424, 1.28828963],
+            ),
+            (
+                4,
+                21,
+                25,
+                [-0.25378485, 0.55255467, 1.06992203, 1.51496818, 1.22955613],
+                [0.00951551, 0.00918159, 0.01009607, 0.04051099, 0.89636625],
+            ),
+            (
+                7,
+                21,
+                25,
+                [-0.02920511, 0.7042399, 1.09975318, 1.41983772, 0.80111232],
+                [0.00750937, 0.00503691, 0.00897161, 0.0591752, 0.64473247],
+            ),
+        ];
+        let at = [-4.0f64, 2.0, 6.0, 12.0, 40.0];
+        for (i, nk_cl, nk_cd, cl, cd) in cases {
+            let p = &t.airfoils[i];
+            let k = 3;
+            let scl =
+                crate::aero::smoothing_spline::SmoothingSpline::fit(&p.alpha_rad, &p.cl, k, 0.05)
+                    .expect("cl");
+            let scd =
+                crate::aero::smoothing_spline::SmoothingSpline::fit(&p.alpha_rad, &p.cd, k, 0.0005)
+                    .expect("cd");
+            assert_eq!(scl.interior_knots().len(), nk_cl, "{} cl knots", p.name);
+            assert_eq!(scd.interior_knots().len(), nk_cd, "{} cd knots", p.name);
+            let sm = p.smoothed(0.05, 0.0005).expect("smoothed");
+            for (j, a) in at.iter().enumerate() {
+                let a = a.to_radians();
+                assert!(
+                    (scl.eval(a) - cl[j]).abs() < 1e-5,
+                    "{} cl at {a}: {}",
+                    p.name,
+                    scl.eval(a)
+                );
+                assert!(
+                    (scd.eval(a) - cd[j]).abs() < 1e-5,
+                    "{} cd at {a}: {}",
+                    p.name,
+                    scd.eval(a)
+                );
+                // The resampled table follows the spline.
+                let c = sm.coefficients(a);
+                assert!((c.cl - cl[j]).abs() < 1e-4 && (c.cd - cd[j]).abs() < 1e-4);
+            }
+        }
+        let mut bad = polar();
+        bad.alpha_rad[1] = -2.0;
+        assert!(bad.smoothed(0.05, 0.0005).is_err());
     }
 
     #[test]

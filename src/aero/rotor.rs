@@ -25,12 +25,23 @@
 //! Ct = T / (½ρπR²V²),  Cp = P / (½ρπR²V³),  Cq = Q / (½ρπR³V²) = Cp / λ
 //! ```
 //!
-//! The coefficients are normalised with the blade-tip radius `R` (not `R cos γ`), the same
-//! `R` that defines λ, so `T = ½ρπR²Ct v²` holds with λ = ωR/v as the inverter uses it.
-//! They do not depend on V (no Reynolds-number effects in the polars).
+//! By default the coefficients are normalised with the blade-tip radius `R` (not `R cos γ`),
+//! the same `R` that defines λ, so `T = ½ρπR²Ct v²` holds with λ = ωR/v as the inverter uses
+//! it. With `coned_reference_radius` the area and the torque arm are `R cos γ` instead
+//! (CCBlade's convention, so `Cq λ cos γ = Cp`), λ still being ωR/v (ROSCO's tables).
+//! The shear law's reference height H is `shear_reference_height_m` or the hub height. With
+//! `PolarInterpolation::SmoothingSpline` the polars are smoothed once, when the model is made
+//! ([`Polar::smoothed`]). The coefficients do not depend on V (no Reynolds-number effects in
+//! the polars).
+//!
+//! [`BemOptions::rosco_ccblade`] collects the settings with which ROSCO's toolbox makes its
+//! published tables; with them this model reproduces ROSCO's NREL 5 MW table (see the tests).
 
-use super::bem::{element, BemOptions, BladeElement, RotorGeometry};
+use std::borrow::Cow;
+
+use super::bem::{element, BemOptions, BladeElement, PolarInterpolation, RotorGeometry};
 use super::error::AeroError;
+use super::polar::Polar;
 use super::rotor_table::RotorTable;
 use super::turbine::Turbine;
 
@@ -94,16 +105,94 @@ pub struct RotorModel<'a> {
     elements: Vec<BladeElement>,
     geometry: RotorGeometry,
     options: BemOptions,
+    polars: Cow<'a, [Polar]>,
+    /// Why the polars or options cannot be used: (field, reason).
+    problem: Option<(String, String)>,
+}
+
+/// The polars the model reads, or the field and reason they cannot be made.
+fn prepare_polars<'a>(
+    turbine: &'a Turbine,
+    options: &BemOptions,
+) -> Result<Cow<'a, [Polar]>, (String, String)> {
+    match options.polar_interpolation {
+        PolarInterpolation::Linear => Ok(Cow::Borrowed(&turbine.airfoils)),
+        PolarInterpolation::SmoothingSpline {
+            cl_smoothing,
+            cd_smoothing,
+        } => {
+            for (f, v) in [
+                ("cl_smoothing", cl_smoothing),
+                ("cd_smoothing", cd_smoothing),
+            ] {
+                if !(v.is_finite() && v >= 0.0) {
+                    return Err((
+                        format!("options.polar_interpolation.{f}"),
+                        format!("must be finite and >= 0, is {v}"),
+                    ));
+                }
+            }
+            turbine
+                .airfoils
+                .iter()
+                .enumerate()
+                .map(|(i, p)| {
+                    p.smoothed(cl_smoothing, cd_smoothing)
+                        .map_err(|e| (format!("airfoils[{i}] ({})", p.name), e))
+                })
+                .collect::<Result<Vec<_>, _>>()
+                .map(Cow::Owned)
+        }
+    }
 }
 
 impl<'a> RotorModel<'a> {
-    /// Prepare `turbine` with `options`.
+    /// Prepare `turbine` with `options`. Options that cannot be used (a negative smoothing
+    /// budget, a non-positive shear reference height) make every
+    /// [`RotorModel::coefficients`] call return the error; [`RotorModel::try_new`] reports
+    /// it at once.
     pub fn new(turbine: &'a Turbine, options: BemOptions) -> Self {
+        let mut problem = None;
+        let polars = match prepare_polars(turbine, &options) {
+            Ok(p) => p,
+            Err(e) => {
+                problem = Some(e);
+                Cow::Borrowed(&turbine.airfoils[..])
+            }
+        };
+        if let Some(h) = options.shear_reference_height_m {
+            if !(h.is_finite() && h > 0.0) && problem.is_none() {
+                problem = Some((
+                    "options.shear_reference_height_m".into(),
+                    format!("must be finite and > 0, is {h}"),
+                ));
+            }
+        }
         RotorModel {
             turbine,
             elements: blade_elements(turbine),
             geometry: rotor_geometry(turbine),
             options,
+            polars,
+            problem,
+        }
+    }
+
+    /// As [`RotorModel::new`], but options that cannot be used are an error here.
+    pub fn try_new(turbine: &'a Turbine, options: BemOptions) -> Result<Self, AeroError> {
+        let m = Self::new(turbine, options);
+        m.check()?;
+        Ok(m)
+    }
+
+    fn check(&self) -> Result<(), AeroError> {
+        match &self.problem {
+            Some((field, reason)) => Err(AeroError::InvalidTurbine {
+                turbine: self.turbine.name.clone(),
+                field: field.clone(),
+                reason: reason.clone(),
+            }),
+            None => Ok(()),
         }
     }
 
@@ -123,6 +212,7 @@ impl<'a> RotorModel<'a> {
                 reason: "pitch must be finite".into(),
             });
         }
+        self.check()?;
         let t = self.turbine;
         let o = &self.options;
         let rho = t.environment.air_density_kg_m3;
@@ -142,7 +232,7 @@ impl<'a> RotorModel<'a> {
         let (sc, cc) = cone.sin_cos();
         let (st, ct) = tilt.sin_cos();
         let n = o.azimuth_sectors.max(1);
-        let hub = t.rotor.hub_height_m;
+        let hub = o.shear_reference_height_m.unwrap_or(t.rotor.hub_height_m);
         let (mut thrust, mut torque) = (0.0, 0.0);
         for k in 0..n {
             let (sa, ca) = if n == 1 {
@@ -151,7 +241,7 @@ impl<'a> RotorModel<'a> {
                 (2.0 * std::f64::consts::PI * k as f64 / n as f64).sin_cos()
             };
             for el in &self.elements {
-                let polar = &t.airfoils[el.airfoil];
+                let polar = &self.polars[el.airfoil];
                 let r_plane = el.radius_m * cc;
                 let z = r_plane * ca * ct + el.radius_m * sc * st;
                 let vz = if o.shear_exponent == 0.0 {
@@ -168,12 +258,17 @@ impl<'a> RotorModel<'a> {
         }
         let b = t.rotor.number_of_blades as f64 / n as f64;
         let (thrust, torque) = (b * thrust, b * torque);
-        let q_area = 0.5 * rho * std::f64::consts::PI * r_tip * r_tip * v * v;
+        let r_ref = if o.coned_reference_radius {
+            r_tip * cc
+        } else {
+            r_tip
+        };
+        let q_area = 0.5 * rho * std::f64::consts::PI * r_ref * r_ref * v * v;
         let cp = omega * torque / (q_area * v);
         Ok(RotorCoefficients {
             cp,
             ct: thrust / q_area,
-            cq: torque / (q_area * r_tip),
+            cq: torque / (q_area * r_ref),
         })
     }
 
@@ -248,41 +343,10 @@ mod tests {
             .unwrap_or(0)
     }
 
-    /// BEM of the shipped NREL 5 MW against ROSCO's published CCBlade table, on its grid.
-    ///
-    /// Region compared: tsr 4..11, pitch 0..15 deg, where ROSCO's Cp > 0.2.
-    #[test]
-    fn nrel5mw_matches_rosco_table() {
-        let rosco = read_rosco(&crate::aero::shared_path(
-            "reference/rosco/Cp_Ct_Cq.NREL5MW.txt",
-        ))
-        .expect("rosco")
-        .table;
-        let t = Turbine::builtin("nrel-5mw").expect("builtin");
-        let ours = rotor_table(&t, &rosco.tsr, &rosco.pitch_rad).expect("table");
-        let (kr, ko) = (argmax(&rosco.cp), argmax(&ours.cp));
-        let nt = rosco.tsr.len();
-        eprintln!(
-            "peak Cp: ROSCO {:.4} (Ct {:.4}) at tsr {} pitch {:.1} deg; BEM {:.4} (Ct {:.4}) at tsr {} pitch {:.1} deg",
-            rosco.cp[kr],
-            rosco.ct[kr],
-            rosco.tsr[kr % nt],
-            rosco.pitch_rad[kr / nt].to_degrees(),
-            ours.cp[ko],
-            ours.ct[ko],
-            ours.tsr[ko % nt],
-            ours.pitch_rad[ko / nt].to_degrees()
-        );
-        // Same grid point (tsr 7.5, pitch 0).
-        assert_eq!(kr, ko, "peak at a different grid point");
-        // Jonkman et al. 2009 (NREL/TP-500-38060, section 7.1): peak Cp 0.482 at tsr 7.55,
-        // pitch 0, from AeroDyn BEM with the same polars interpolated linearly.
-        assert!((ours.cp[ko] / 0.482 - 1.0).abs() < 0.01, "{}", ours.cp[ko]);
-        // ROSCO's CCBlade table (smoothed cubic-spline polars) peaks 3 % lower.
-        assert!((ours.cp[ko] / rosco.cp[kr] - 1.0).abs() < 0.04);
-        assert!((ours.ct[ko] / rosco.ct[kr] - 1.0).abs() < 0.01);
-        let (mut n, mut sum_p, mut sum_t) = (0, 0.0, 0.0);
-        let (mut max_p, mut max_t) = ((0.0f64, 0usize), (0.0f64, 0usize));
+    /// Relative differences over ROSCO's operating region (tsr 4..11, pitch 0..15 deg, where
+    /// ROSCO's Cp > 0.2): (points, Cp mean, Cp max, Ct mean, Ct max).
+    fn region_stats(rosco: &RotorTable, ours: &RotorTable) -> (usize, f64, f64, f64, f64) {
+        let (mut n, mut sp, mut mp, mut st, mut mt) = (0, 0.0, 0.0f64, 0.0, 0.0f64);
         for (ip, p) in rosco.pitch_rad.iter().enumerate() {
             for (it, l) in rosco.tsr.iter().enumerate() {
                 let k = rosco.index(ip, it);
@@ -296,38 +360,130 @@ mod tests {
                 let dp = (ours.cp[k] / rosco.cp[k] - 1.0).abs();
                 let dt = (ours.ct[k] / rosco.ct[k] - 1.0).abs();
                 n += 1;
-                sum_p += dp;
-                sum_t += dt;
-                if dp > max_p.0 {
-                    max_p = (dp, k);
-                }
-                if dt > max_t.0 {
-                    max_t = (dt, k);
-                }
+                sp += dp;
+                st += dt;
+                mp = mp.max(dp);
+                mt = mt.max(dt);
             }
         }
-        let at = |k: usize| {
-            format!(
-                "tsr {} pitch {:.0}",
-                rosco.tsr[k % nt],
-                rosco.pitch_rad[k / nt].to_degrees()
-            )
-        };
+        (n, sp / n as f64, mp, st / n as f64, mt)
+    }
+
+    fn rosco_5mw() -> RotorTable {
+        read_rosco(&crate::aero::shared_path(
+            "reference/rosco/Cp_Ct_Cq.NREL5MW.txt",
+        ))
+        .expect("rosco")
+        .table
+    }
+
+    /// With ROSCO's own CCBlade settings ([`BemOptions::rosco_ccblade`]) the shipped NREL
+    /// 5 MW reproduces ROSCO's published table: the peak at the same (λ, β) within 1 %
+    /// (measured: 0.001 %), and the operating region within 0.1 % (measured: 0.007 %).
+    #[test]
+    fn nrel5mw_reproduces_rosco_table() {
+        let rosco = rosco_5mw();
+        let t = Turbine::builtin("nrel-5mw").expect("builtin");
+        let m = RotorModel::try_new(&t, BemOptions::rosco_ccblade(&t)).expect("model");
+        let ours = m.table(&rosco.tsr, &rosco.pitch_rad).expect("table");
+        let (kr, ko) = (argmax(&rosco.cp), argmax(&ours.cp));
+        let nt = rosco.tsr.len();
         eprintln!(
-            "operating region ({n} points): Cp rel. diff max {:.2} % ({}) mean {:.2} %; Ct max {:.2} % ({}) mean {:.2} %",
-            100.0 * max_p.0,
-            at(max_p.1),
-            100.0 * sum_p / n as f64,
-            100.0 * max_t.0,
-            at(max_t.1),
-            100.0 * sum_t / n as f64
+            "peak Cp: ROSCO {:.5} (Ct {:.5}); BEM (ROSCO settings) {:.5} (Ct {:.5}) at tsr {} pitch {:.1} deg",
+            rosco.cp[kr],
+            rosco.ct[kr],
+            ours.cp[kr],
+            ours.ct[kr],
+            rosco.tsr[kr % nt],
+            rosco.pitch_rad[kr / nt].to_degrees(),
+        );
+        assert_eq!(kr, ko, "peak at a different grid point");
+        assert!(
+            (ours.cp[kr] / rosco.cp[kr] - 1.0).abs() < 0.01,
+            "{}",
+            ours.cp[kr]
+        );
+        assert!(
+            (ours.ct[kr] / rosco.ct[kr] - 1.0).abs() < 0.01,
+            "{}",
+            ours.ct[kr]
+        );
+        let (n, mp, xp, mt, xt) = region_stats(&rosco, &ours);
+        eprintln!(
+            "operating region ({n} points): Cp mean {:.3} % max {:.3} %; Ct mean {:.3} % max {:.3} %",
+            100.0 * mp,
+            100.0 * xp,
+            100.0 * mt,
+            100.0 * xt
         );
         assert!(n > 50, "region too small: {n}");
-        assert!(
-            max_p.0 < 0.06 && max_t.0 < 0.06,
-            "max Cp {max_p:?}, Ct {max_t:?}"
+        assert!(xp < 0.001 && xt < 0.001, "max Cp {xp}, Ct {xt}");
+        // CCBlade's convention: Cq normalised with the coned radius, Cq λ cos γ = Cp.
+        let cone = t.rotor.precone_rad.cos();
+        let k = rosco.index(5, 11);
+        assert!((ours.cq[k] * rosco.tsr[11] * cone - ours.cp[k]).abs() < 1e-12);
+        assert!((rosco.cq[k] * rosco.tsr[11] * cone / rosco.cp[k] - 1.0).abs() < 2e-3);
+    }
+
+    /// The default (AeroDyn-like: uniform inflow, linear polars, tip-radius normalisation)
+    /// against the same table, and how each of ROSCO's settings moves the peak.
+    #[test]
+    fn nrel5mw_default_and_rosco_settings() {
+        let rosco = rosco_5mw();
+        let t = Turbine::builtin("nrel-5mw").expect("builtin");
+        let (l, b) = (7.5, 0.0);
+        let k = rosco.index(5, 11);
+        assert_eq!((rosco.tsr[11], rosco.pitch_rad[5]), (l, b));
+        let full = BemOptions::rosco_ccblade(&t);
+        let d = BemOptions::default();
+        let cp = |o: BemOptions| RotorModel::new(&t, o).coefficients(l, b).expect("c").cp;
+        let base = cp(d);
+        // Jonkman et al. 2009 (NREL/TP-500-38060, section 7.1): peak Cp 0.482 at tsr 7.55,
+        // pitch 0, from AeroDyn BEM with the same polars interpolated linearly.
+        assert!((base / 0.482 - 1.0).abs() < 0.01, "{base}");
+        let steps = [
+            (
+                "+ 8 sectors",
+                BemOptions {
+                    azimuth_sectors: 8,
+                    ..d
+                },
+            ),
+            (
+                "+ shear 0.2 about TowerHt+Twr2Shft",
+                BemOptions {
+                    azimuth_sectors: 8,
+                    shear_exponent: 0.2,
+                    shear_reference_height_m: full.shear_reference_height_m,
+                    ..d
+                },
+            ),
+            (
+                "+ R cos(precone) normalisation",
+                BemOptions {
+                    polar_interpolation: PolarInterpolation::Linear,
+                    ..full
+                },
+            ),
+            ("+ CCBlade polar smoothing", full),
+        ];
+        eprintln!(
+            "tsr 7.5 pitch 0: ROSCO {:.5}; default {base:.5}",
+            rosco.cp[k]
         );
-        assert!(sum_p / (n as f64) < 0.025 && sum_t / (n as f64) < 0.015);
+        let mut prev = base;
+        let mut deltas = Vec::new();
+        for (name, o) in steps {
+            let c = cp(o);
+            eprintln!("  {name:38} {c:.5} ({:+.2} %)", 100.0 * (c / prev - 1.0));
+            deltas.push(c / prev - 1.0);
+            prev = c;
+        }
+        // Shear and smoothing each lower the peak by more than 1 %; the coned area raises
+        // it by 1/cos²(2.5°) − 1 = 0.19 %; the end result is ROSCO's.
+        assert!(deltas[1] < -0.01 && deltas[3] < -0.01, "{deltas:?}");
+        assert!((deltas[2] - (1.0 / t.rotor.precone_rad.cos().powi(2) - 1.0)).abs() < 1e-9);
+        assert!((prev / rosco.cp[k] - 1.0).abs() < 0.001);
     }
 
     #[test]
@@ -382,5 +538,20 @@ mod tests {
         }
         assert!(m.coefficients(0.0, 0.0).is_err());
         assert!(m.table(&[5.0, 4.0], &[0.0]).is_err());
+        let bad = BemOptions {
+            polar_interpolation: PolarInterpolation::SmoothingSpline {
+                cl_smoothing: -1.0,
+                cd_smoothing: 0.0,
+            },
+            ..BemOptions::default()
+        };
+        let e = RotorModel::try_new(&t, bad).unwrap_err().to_string();
+        assert!(e.contains("cl_smoothing"), "{e}");
+        assert!(RotorModel::new(&t, bad).coefficients(7.0, 0.0).is_err());
+        let bad = BemOptions {
+            shear_reference_height_m: Some(0.0),
+            ..BemOptions::default()
+        };
+        assert!(RotorModel::try_new(&t, bad).is_err());
     }
 }

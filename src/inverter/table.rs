@@ -1,10 +1,23 @@
 //! The exact reference inverter: interpolate a Ct(λ, β) table and solve
-//! `Ct(λ, β)/λ² = ratio` for λ with bisection on the branch where the left side
-//! falls monotonically with λ.
+//! `Ct(λ, β)/λ² = ratio` for λ on the branch where the left side falls monotonically
+//! with λ.
 //!
 //! Ct is interpolated linearly in λ and in β. On each pitch row the *branch* is the
 //! run of grid points, starting at the row's largest `Ct/λ²`, over which `Ct/λ²`
 //! strictly decreases; between rows the branch is the intersection of the two rows'.
+//!
+//! The solve ([`TableInverter::invert`]) blends the two pitch rows, bisects over the
+//! branch's grid indices for the cell `[λ_a, λ_b]` where `f = Ct/λ² − ratio` changes sign,
+//! and solves in that cell, where `Ct = c_a + B u` (`u = λ − λ_a`, `B` the cell slope),
+//!
+//! ```text
+//! r u² + (2 r λ_a − B) u + (r λ_a² − c_a) = 0,     r = ratio,
+//! ```
+//!
+//! which has exactly one root in `[0, λ_b − λ_a]` because its left side is `≤ 0` at `u = 0`
+//! and `≥ 0` at the cell's end and is a parabola. That is the root the plain bisection in
+//! λ ([`TableInverter::invert_bisection`]) converges to whenever `f` has one sign change on
+//! the branch (always when `Ct/λ²` is monotonic inside the cells, as for smooth tables).
 
 use serde::{Deserialize, Serialize};
 
@@ -173,9 +186,91 @@ impl TableInverter {
         )
     }
 
-    /// Solve for λ [1]. Returns `(λ, inside)`: outside the table's branch the ratio is
+    /// Solve for λ [1]. Returns `(λ, ratio, inside)`: outside the table's branch the ratio is
     /// clamped to the branch's end and `inside` is false.
+    ///
+    /// Same root as [`TableInverter::invert_bisection`], found in three steps: the pitch
+    /// rows are blended once, the grid cell holding the root is found by bisection over the
+    /// branch's grid indices (where `Ct/λ² − ratio` falls monotonically), and inside that
+    /// cell, where Ct is linear in λ (`Ct = c_a + B u`, `u = λ − λ_a`), the root solves the
+    /// quadratic `r u² + (2 r λ_a − B) u + (r λ_a² − c_a) = 0`.
     pub fn invert(&self, ratio: f64, pitch_rad: f64) -> (f64, f64, bool) {
+        let p_lo = self.pitch_rad[0];
+        let p_hi = self.pitch_rad[self.pitch_rad.len() - 1];
+        let pitch_ok = pitch_rad >= p_lo && pitch_rad <= p_hi;
+        let (i0, i1, t) = self.rows(pitch_rad);
+        let (s0, e0) = self.branch[i0];
+        let (s1, e1) = self.branch[i1];
+        let (mut a, mut b) = (s0.max(s1), e0.min(e1));
+        if b <= a {
+            // The two rows' branches do not overlap: no cell to solve in.
+            return self.invert_bisection(ratio, pitch_rad);
+        }
+        let (r0, r1) = (&self.ct[i0], &self.ct[i1]);
+        let l = &self.tsr;
+        // Blended Ct at grid point k, as `ct_at` gives it there.
+        let c = |k: usize| (1.0 - t) * r0[k] + t * r1[k];
+        let f = |k: usize| c(k) / (l[k] * l[k]) - ratio;
+        if !ratio.is_finite() || self.ct_at(l[a], (i0, i1, t)) / (l[a] * l[a]) - ratio < 0.0 {
+            return (l[a], ratio, false);
+        }
+        if self.ct_at(l[b], (i0, i1, t)) / (l[b] * l[b]) - ratio > 0.0 {
+            return (l[b], ratio, false);
+        }
+        while b - a > 1 {
+            let m = (a + b) / 2;
+            if f(m) > 0.0 {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        let (la, lb) = (l[a], l[b]);
+        let (ca, cb) = (c(a), c(b));
+        let w = lb - la;
+        let slope = (cb - ca) / w;
+        let r = ratio;
+        // q(u) = r u² + qb u + qc, q(0) ≤ 0 ≤ q(w).
+        let qb = 2.0 * r * la - slope;
+        let qc = r * la * la - ca;
+        let in_cell = |u: f64| u.is_finite() && u >= -1e-12 * w && u <= w * (1.0 + 1e-12);
+        let u = if r == 0.0 {
+            -qc / qb
+        } else {
+            let disc = (qb * qb - 4.0 * r * qc).max(0.0);
+            let qq = -0.5 * (qb + disc.sqrt().copysign(qb));
+            let (u1, u2) = (qq / r, if qq != 0.0 { qc / qq } else { f64::NAN });
+            if in_cell(u2) && (!in_cell(u1) || (u2 - 0.5 * w).abs() <= (u1 - 0.5 * w).abs()) {
+                u2
+            } else {
+                u1
+            }
+        };
+        let u = if in_cell(u) {
+            u.clamp(0.0, w)
+        } else {
+            // Degenerate cell (rounding): bisect the cell-local function.
+            let q = |u: f64| (ca + slope * u) - r * (la + u) * (la + u);
+            let (mut lo, mut hi) = (0.0, w);
+            for _ in 0..200 {
+                let mid = 0.5 * (lo + hi);
+                if mid <= lo || mid >= hi {
+                    break;
+                }
+                if q(mid) > 0.0 {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            0.5 * (lo + hi)
+        };
+        (la + u, ratio, pitch_ok)
+    }
+
+    /// The straightforward solve, kept as the cross-check of [`TableInverter::invert`]:
+    /// bisection in λ over the whole branch, interpolating the table at every step.
+    pub fn invert_bisection(&self, ratio: f64, pitch_rad: f64) -> (f64, f64, bool) {
         let p_lo = self.pitch_rad[0];
         let p_hi = self.pitch_rad[self.pitch_rad.len() - 1];
         let pitch_ok = pitch_rad >= p_lo && pitch_rad <= p_hi;
@@ -230,6 +325,71 @@ mod tests {
             // Linear interpolation of Ct on a 0.05 grid: error well under 1e-3.
             assert_relative_eq!(l, lambda, max_relative = 1e-3);
         }
+    }
+
+    /// A table whose Ct/λ² branch starts inside the grid and differs between pitch rows.
+    fn bumpy_table() -> TableInverter {
+        let tsr: Vec<f64> = (0..=600).map(|i| 0.5 + 0.025 * i as f64).collect();
+        let pitch: Vec<f64> = (0..=50)
+            .map(|i| (-2.0 + 0.6 * i as f64).to_radians())
+            .collect();
+        let ct = pitch
+            .iter()
+            .map(|&b| {
+                let bd = b.to_degrees();
+                tsr.iter()
+                    .map(|&l| {
+                        let x = l - 1.5 - 0.05 * bd;
+                        (1.1 - 0.03 * bd) * (1.0 - (-0.8 * x.max(0.0)).exp())
+                            + 0.02 * (1.7 * l).sin()
+                            - 0.004 * l * l
+                    })
+                    .collect()
+            })
+            .collect();
+        TableInverter::new(tsr, pitch, ct).unwrap()
+    }
+
+    /// The cell-wise closed-form solve agrees with the plain bisection at random points,
+    /// inside and outside the branch and the pitch grid, on an analytic, a bumpy and
+    /// ROSCO's published table.
+    #[test]
+    fn fast_solve_matches_bisection() {
+        use rand::{Rng, SeedableRng};
+        let mut tables = vec![table(), bumpy_table()];
+        let rt = crate::aero::rosco_format::read_rosco(&crate::aero::shared_path(
+            "reference/rosco/Cp_Ct_Cq.NREL5MW.txt",
+        ))
+        .expect("rosco table")
+        .table;
+        tables.push(TableInverter::from_rotor_table(&rt).expect("rosco inverter"));
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        for (n, t) in tables.iter().enumerate() {
+            let (p0, p1) = (t.pitch_rad[0], t.pitch_rad[t.pitch_rad.len() - 1]);
+            let mut inside = 0;
+            for _ in 0..20_000 {
+                let pitch = p0 - 0.05 + (p1 - p0 + 0.1) * rng.gen::<f64>();
+                let (lo, hi) = t.ratio_range_at(pitch);
+                let ratio = lo - 0.1 * (hi - lo) + 1.2 * (hi - lo) * rng.gen::<f64>();
+                let fast = t.invert(ratio, pitch);
+                let slow = t.invert_bisection(ratio, pitch);
+                assert_eq!(fast.2, slow.2, "table {n}: ratio {ratio} pitch {pitch}");
+                assert!(
+                    (fast.0 - slow.0).abs() <= 1e-10 * slow.0,
+                    "table {n}: ratio {ratio} pitch {pitch}: {} vs {}",
+                    fast.0,
+                    slow.0
+                );
+                inside += usize::from(slow.2);
+            }
+            assert!(inside > 10_000, "table {n}: only {inside} points inside");
+        }
+        assert!(t_nan_is_outside(&tables[0]));
+    }
+
+    fn t_nan_is_outside(t: &TableInverter) -> bool {
+        let (a, b) = (t.invert(f64::NAN, 0.1), t.invert_bisection(f64::NAN, 0.1));
+        !a.2 && !b.2 && a.0 == b.0
     }
 
     #[test]
