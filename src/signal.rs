@@ -292,47 +292,6 @@ pub fn coherence(
     Ok((f, coh))
 }
 
-/// The largest correlation with `truth` that any linear time-invariant estimator fed
-/// `measured` can reach, causal or not [-]:
-///
-/// ```text
-/// ρ_max² = Σ_f P_tt(f) γ²(f) / Σ_f P_tt(f),   γ² = |P_tm|² / (P_tt P_mm)
-/// ```
-///
-/// (the best linear estimate is the Wiener filter `P_tm / P_mm`; its error spectrum is
-/// `P_tt (1 − γ²)`). Welch estimates with `segment_len` samples: few segments bias γ²
-/// upwards, so the bound is optimistic on short records. The means are removed first.
-pub fn linear_correlation_bound(
-    truth: &[f64],
-    measured: &[f64],
-    dt_s: f64,
-    segment_len: usize,
-) -> Result<f64, SignalError> {
-    let demean = |x: &[f64]| -> Vec<f64> {
-        let m = mean_unchecked(x);
-        x.iter().map(|v| v - m).collect()
-    };
-    check("truth", truth, 1)?;
-    check("measured", measured, 1)?;
-    let (_, [ptt, pmm, ptm]) = welch_all(&demean(truth), &demean(measured), dt_s, segment_len)?;
-    let (mut num, mut den) = (0.0, 0.0);
-    // Skip the zero-frequency bin: the means are removed.
-    for ((a, b), c) in ptt.iter().zip(&pmm).zip(&ptm).skip(1) {
-        den += a.re;
-        if a.re > 0.0 && b.re > 0.0 {
-            num += c.norm_sqr() / b.re;
-        }
-    }
-    if den <= 0.0 {
-        return Err(SignalError::InvalidParameter {
-            name: "truth",
-            value: den,
-            expected: "a signal that varies",
-        });
-    }
-    Ok((num / den).clamp(0.0, 1.0).sqrt())
-}
-
 /// `P_xx`, `P_yy`, `P_xy` on the Welch frequencies.
 #[allow(clippy::type_complexity)]
 fn welch_all(
@@ -532,26 +491,5 @@ mod tests {
         assert!((early + delay).abs() < 0.01, "{early}");
         // Correlation at zero lag is lower than at the peak.
         assert!(correlation(&late, &truth).unwrap() < p.correlation);
-    }
-
-    #[test]
-    fn linear_bound_of_a_noisy_filtered_copy() {
-        // measured = (delayed, scaled truth) + independent noise of equal variance: the
-        // best linear estimator undoes the delay and the gain, so the bound is the
-        // correlation 1/sqrt(2) whatever the filter, and 1 without the noise.
-        let n = 1 << 16;
-        let truth = noise(n, 11);
-        let e = noise(n, 12);
-        let delayed: Vec<f64> = (0..n)
-            .map(|k| if k >= 7 { -2.0 * truth[k - 7] } else { 0.0 })
-            .collect();
-        let noisy: Vec<f64> = delayed.iter().zip(&e).map(|(d, e)| d + 2.0 * e).collect();
-        let b = linear_correlation_bound(&truth, &noisy, 0.01, 256).unwrap();
-        assert!((b - 0.5f64.sqrt()).abs() < 0.02, "{b}");
-        let b = linear_correlation_bound(&truth, &delayed, 0.01, 256).unwrap();
-        assert!(b > 0.99, "{b}");
-        // The plain correlation misses the delay entirely.
-        assert!(correlation(&truth, &delayed).unwrap().abs() < 0.02);
-        assert!(linear_correlation_bound(&vec![1.0; 1024], &e[..1024], 0.01, 256).is_err());
     }
 }

@@ -77,9 +77,20 @@ fn nrel_5mw_tower_mode_and_compliance_from_an_openfast_run() {
     );
     let id = identify(&data, &N4sidOptions::default()).expect("identification");
     println!("{}", id.report);
-    // First fore-aft tower mode of the NREL 5 MW: 0.324 Hz (Jonkman et al. 2009).
-    assert_eq!(id.report.order, 2, "{}", id.report);
-    let m = id.report.modes[0];
+    // First fore-aft tower mode of the NREL 5 MW: 0.324 Hz (Jonkman et al. 2009). The
+    // automatic order may add modes for the blades and the drivetrain; the tower mode is
+    // the one nearest 0.324 Hz.
+    assert!(id.report.order >= 2, "{}", id.report);
+    let m = *id
+        .report
+        .modes
+        .iter()
+        .min_by(|a, b| {
+            (a.frequency_hz - 0.324)
+                .abs()
+                .total_cmp(&(b.frequency_hz - 0.324).abs())
+        })
+        .expect("at least one mode");
     assert!((m.frequency_hz - 0.324).abs() < 0.015, "{}", id.report);
     assert!(
         m.damping_ratio > 0.0 && m.damping_ratio < 0.05,

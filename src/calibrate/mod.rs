@@ -135,10 +135,6 @@ pub struct Evaluation {
     pub wind: Metrics,
     /// Fraction of samples flagged valid [1].
     pub valid_fraction: f64,
-    /// The largest thrust correlation any linear time-invariant estimator fed this
-    /// record's deflection could reach ([`crate::signal::linear_correlation_bound`]):
-    /// what the tower model leaves unexplained caps every thrust estimator [1].
-    pub thrust_correlation_bound: Option<f64>,
 }
 
 /// The complete estimator's output over a record.
@@ -197,18 +193,7 @@ pub fn evaluate(
         thrust: Metrics::of(&e.thrust_n[k0..], &s.thrust_n[k0..], s.dt_s)?,
         wind: Metrics::of(&e.wind_m_s[k0..], &s.wind_m_s[k0..], s.dt_s)?,
         valid_fraction: e.valid[k0..].iter().filter(|&&v| v).count() as f64 / (s.len() - k0) as f64,
-        thrust_correlation_bound: correlation_bound(&s.thrust_n[k0..], &s.deflection_m[k0..], s.dt_s),
     })
-}
-
-/// [`crate::signal::linear_correlation_bound`] with Welch segments of at most 4096
-/// samples and at least eight segments; `None` for records too short (under 128 samples).
-fn correlation_bound(truth: &[f64], measured: &[f64], dt_s: f64) -> Option<f64> {
-    let mut seg = 4096;
-    while seg > 16 && seg * 8 > truth.len() {
-        seg /= 2;
-    }
-    crate::signal::linear_correlation_bound(truth, measured, dt_s, seg).ok()
 }
 
 /// One row of the inverter comparison (the paper's Table 4), on true thrust.
@@ -326,19 +311,9 @@ pub fn calibrate(
     progress("identifying the tower model (N4SID)");
 
     let (id_data, val_data) = (id_data(&id_parts), id_data(&val_parts));
-    let identification = match sysid::identify_with_validation(&id_data, &val_data, &opts.sysid) {
-        // An automatic order that comes out unstable (a spurious slow mode): fall back
-        // to the tower's first fore-aft mode alone, order 2, and say so.
-        Err(crate::sysid::SysIdError::Unstable { .. }) if opts.sysid.order.is_none() => {
-            progress("the automatic order gave an unstable model; identifying order 2 (first fore-aft mode)");
-            let o = N4sidOptions {
-                order: Some(2),
-                ..opts.sysid.clone()
-            };
-            sysid::identify_with_validation(&id_data, &val_data, &o)?
-        }
-        r => r?,
-    };
+    // The automatic order already refuses unstable and drift-mode orders (see
+    // `N4sidOptions::order_selection`); what is left is an error for the user.
+    let identification = sysid::identify_with_validation(&id_data, &val_data, &opts.sysid)?;
     let model: TowerModel = identification.model.clone();
 
     // 2. Rotor table.

@@ -246,7 +246,6 @@ fn evaluation_table(evaluations: &[crate::calibrate::Evaluation]) -> Table {
             "record".into(),
             "thrust RMSE [kN]".into(),
             "thrust corr".into(),
-            "linear bound".into(),
             "thrust lag [s]".into(),
             "wind RMSE [m/s]".into(),
             "wind bias [m/s]".into(),
@@ -261,9 +260,6 @@ fn evaluation_table(evaluations: &[crate::calibrate::Evaluation]) -> Table {
                     v.record.clone(),
                     format!("{:.2}", v.thrust.rmse / 1e3),
                     format!("{:.3}", v.thrust.correlation),
-                    v.thrust_correlation_bound
-                        .map(|b| format!("{b:.3}"))
-                        .unwrap_or_else(|| "-".into()),
                     format!("{:.2}", v.thrust.lag_s),
                     format!("{:.3}", v.wind.rmse),
                     format!("{:+.3}", v.wind.bias),

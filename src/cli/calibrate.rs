@@ -159,9 +159,6 @@ fn default_report_dir(out: &Path) -> PathBuf {
 
 fn print_evaluation(v: &crate::calibrate::Evaluation) {
     println!("    thrust [kN]: {}", v.thrust.scaled(1e-3));
-    if let Some(b) = v.thrust_correlation_bound {
-        println!("    (no linear estimator from this deflection can pass thrust correlation {b:.3})");
-    }
     println!("    wind [m/s]:  {}", v.wind);
     println!("    valid {:.1} % of samples", 100.0 * v.valid_fraction);
 }

@@ -179,7 +179,11 @@ mod tests {
         let fit = fit_b_d(&records, &a, &c, false).unwrap();
         assert!((&fit.b - &b).amax() < 1e-9, "{}", fit.b);
         assert!((&fit.d - &d).amax() < 1e-9, "{}", fit.d);
-        assert!(fit.mse < 1e-12, "noise-free records fit exactly: {}", fit.mse);
+        assert!(
+            fit.mse < 1e-12,
+            "noise-free records fit exactly: {}",
+            fit.mse
+        );
         // With the wrong A the free run cannot fit: the error is reported.
         let wrong = DMatrix::from_row_slice(2, 2, &[1.2, -0.5, 1.0, 0.0]);
         assert!(fit_b_d(&records, &wrong, &c, false).unwrap().mse > 1e-3);

@@ -25,7 +25,7 @@
 
 use super::error::SysIdError;
 use super::gram::{hankel_gram, MimoRecord};
-use super::options::{OrderSelection, Algorithm, GainMethod, N4sidOptions, Stability, Weighting};
+use super::options::{Algorithm, GainMethod, N4sidOptions, OrderSelection, Stability, Weighting};
 use super::order::order_by_largest_gap;
 use super::output_error::fit_b_d;
 use super::stabilise::reflect_unstable;
