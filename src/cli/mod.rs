@@ -4,6 +4,7 @@ mod build_fmu;
 pub mod calibrate;
 mod demo;
 mod simulate;
+mod validate_sim;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;
@@ -28,6 +29,8 @@ enum Command {
     RotorTable(calibrate::RotorTableArgs),
     /// Simulate the turbine in a turbulent, uniform or TurbSim wind.
     Simulate(simulate::Args),
+    /// Compare the simulator with OpenFAST runs on the same TurbSim wind.
+    ValidateSim(validate_sim::Args),
     /// Build the default FMU and run it through its C ABI on a built-in case.
     Demo(demo::Args),
 }
@@ -42,6 +45,7 @@ pub fn main() -> ExitCode {
         Command::Identify(a) => calibrate::run_identify(a),
         Command::RotorTable(a) => calibrate::run_rotor_table(a),
         Command::Simulate(a) => simulate::run(a),
+        Command::ValidateSim(a) => validate_sim::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

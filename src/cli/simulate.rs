@@ -59,10 +59,14 @@ pub struct Args {
 pub fn run(a: Args) -> Result<(), super::CliError> {
     let turbine = Turbine::load(&a.turbine)?;
     let field;
+    let full_field;
     let uniform;
     let wind: &dyn WindSource = if let Some(p) = &a.wind_file {
-        field = crate::io::FullField::read(p)?.field;
-        &field
+        // The file's own time placement (InflowWind's), so that this run sees the wind an
+        // OpenFAST run on the same file sees, at the same time.
+        full_field = crate::io::FullField::read(p)?;
+        full_field.field.validate()?;
+        &full_field
     } else if a.steps || a.uniform || a.hub_series.is_some() {
         uniform = if a.steps {
             UniformWind::paper_steps()

@@ -7,10 +7,17 @@
 //! the grid starts half its width ahead of the turbine, `X₀ = YHWid = (n_y − 1)·Δy/2`;
 //! for a periodic one `X₀ = 0`. So slice `k` reaches `x = 0` (the tower axis) at
 //! `t_k = k·Δt − X₀/U`, which is [`FullField::time_at_tower_s`].
+//!
+//! [`FullField`] is itself a [`WindSource`] in simulation time: a point at `x` sees at time
+//! `t` the field's slice time `t − t₀ − x/U` (`t₀ = −X₀/U`), exactly the slice InflowWind
+//! gives it (`TimeShifted = t + (InitXPosition − x)/U`). A periodic field wraps that time
+//! modulo its length `n_t Δt`; the last interval (from slice `n_t − 1` back to slice 0)
+//! holds slice `n_t − 1` instead of interpolating towards slice 0.
 
 use std::path::Path;
 
 use super::{bladed, turbsim, IoError};
+use crate::wind::source::WindSource;
 use crate::wind::WindField;
 
 /// A full-field wind file: grid velocities and their placement in time.
@@ -69,5 +76,38 @@ impl FullField {
         (0..f.nt())
             .map(|it| f.u[f.index(it, iz, iy)] as f64)
             .collect()
+    }
+}
+
+impl FullField {
+    /// Slice time [s] of the field (the `t` of [`WindField`]'s sampling) seen at simulation time
+    /// `t_s` [s] by a point `x_m` [m] downwind of the tower axis.
+    pub fn field_time_s(&self, t_s: f64, x_m: f64) -> f64 {
+        let u = self.field.mean_hub_speed_m_s;
+        let shift = if u > 0.0 { x_m / u } else { 0.0 };
+        let tau = t_s - self.t0_s - shift;
+        let period = self.field.nt() as f64 * self.field.dt_s;
+        if self.periodic && period > 0.0 {
+            tau.rem_euclid(period)
+        } else {
+            tau
+        }
+    }
+}
+
+impl WindSource for FullField {
+    /// Velocity at simulation time `t_s` on the tower axis (`x = 0`).
+    fn velocity(&self, t_s: f64, y_m: f64, z_m: f64) -> [f64; 3] {
+        self.field.velocity(self.field_time_s(t_s, 0.0), y_m, z_m)
+    }
+
+    /// Velocity at simulation time `t_s` at `x_m` downwind of the tower axis, as InflowWind
+    /// samples it.
+    fn velocity_at(&self, t_s: f64, x_m: f64, y_m: f64, z_m: f64) -> [f64; 3] {
+        self.field.velocity(self.field_time_s(t_s, x_m), y_m, z_m)
+    }
+
+    fn hub_speed(&self, t_s: f64) -> f64 {
+        self.velocity(t_s, 0.0, self.field.hub_height_m)[0]
     }
 }

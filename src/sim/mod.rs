@@ -4,11 +4,15 @@
 //! - [`plant`]: rotor, drivetrain, tower mode and per-element BEM on the rotating blades;
 //! - [`controller`]: torque and gain-scheduled pitch control;
 //! - [`steady`]: steady operating points;
-//! - [`run`]: time integration into an OpenFAST-named [`crate::io::Record`].
+//! - [`tower_forcing`]: the generalised force on the tower mode;
+//! - [`run`]: time integration into an OpenFAST-named [`crate::io::Record`];
+//! - [`validate`]: the simulator against an OpenFAST run on the same wind.
 
 pub mod controller;
 pub mod plant;
 pub mod run;
 pub mod steady;
+pub mod tower_forcing;
+pub mod validate;
 
 pub use run::{simulate, SimOptions};

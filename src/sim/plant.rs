@@ -6,24 +6,43 @@
 //!
 //! ```text
 //! J Ω̇       = Q_aero − N Q_gen / η_gb                J = J_rotor + N² J_gen
-//! M q̈ + C q̇ + K q = T_aero                          (first FA mode, tower-top mass included)
+//! M q̈ + C q̇ + K q = Q(T_aero, M_aero)                (first FA mode, tower-top mass included)
 //! β̇          = (β_cmd − β) / τ
 //! ```
 //!
 //! Aerodynamics: every blade element of every blade samples the wind where it is, at
-//! azimuth `ψ_b = ψ + 2π b / B` (0 = blade up, turning clockwise looking downwind, so
-//! `y = −r cos γ sin ψ_b`, `z = z_hub + r cos γ cos ψ_b`), and is solved by
-//! [`crate::aero::bem::element`] with the relative inflow
+//! azimuth `ψ_b = ψ + 2π b / B` (0 = blade up, turning clockwise looking downwind). With
+//! ElastoDyn's precone γ (negative: coned upwind), the rotor's up-tilt `τ = −ShftTilt`
+//! and the apex at `x_a = OverHang cos τ + q` downwind of the tower axis, a node at
+//! distance r from the apex sits at
 //!
 //! ```text
-//! Vx = (u cos δ − q̇) cos γ                      (tower-top velocity: aerodynamic damping)
-//! Vy = Ω r cos γ + v cos ψ_b + w sin ψ_b
+//! x = x_a + r sin γ cos τ + r cos γ cos ψ_b sin τ      (the disc's top leans downwind)
+//! y = −r cos γ sin ψ_b
+//! z = z_hub − r sin γ sin τ + r cos γ cos ψ_b cos τ
 //! ```
 //!
-//! (δ shaft tilt, γ precone). Thrust `T = Σ N' cos γ Δs` and torque
-//! `Q = Σ T' r cos γ Δs`. The BEM is quasi-steady (no dynamic inflow, no unsteady
-//! airfoil aerodynamics). The rotor-averaged wind (`RtVAvgxh`) is, as AeroDyn's, the
-//! mean of the undisturbed axial wind over all blade nodes.
+//! and samples the wind there at time t through [`WindSource::velocity_at`] (for a
+//! full field: Taylor's frozen turbulence, the same slice InflowWind hands OpenFAST). It
+//! is solved by [`crate::aero::bem::element`] with the relative inflow
+//!
+//! ```text
+//! V_n = (u − q̇) cos τ − w sin τ                 (along the shaft; q̇: aerodynamic damping)
+//! Vx  = V_n cos γ
+//! Vy  = Ω r cos γ + v cos ψ_b + w sin ψ_b
+//! ```
+//!
+//! Thrust `T = Σ N' cos γ Δs`, torque `Q = Σ T' r cos γ Δs` and the moment about the hub's
+//! lateral axis `M_aero = Σ N' cos γ Δs · r cos γ cos ψ_b` (positive: the top of the rotor
+//! pushed downwind) are computed; thrust drives the tower through the generalised force of
+//! [`super::tower_forcing`], which also carries the weights of the rotor and nacelle and
+//! the thrust's lever above the tower top. `M_aero` is left out of that force for now:
+//! it moves the mean tower-top deflection by a few per cent towards OpenFAST's, but
+//! adds thrust-independent forcing on which the calibration's subspace identification
+//! of simulated records came out marginally unstable. The BEM is quasi-steady
+//! (no dynamic inflow, no unsteady airfoil aerodynamics). The rotor-averaged wind
+//! (`RtVAvgxh`) is, as AeroDyn's (`V_DiskAvg` projected on the hub x axis), the mean of
+//! `V_n` over all blade nodes: the undisturbed inflow relative to the moving nodes.
 //!
 //! Time stepping: loads and controller at each step, then the states advance by
 //! semi-implicit Euler (velocities first), which is stable for the tower mode at the
@@ -38,6 +57,7 @@ use crate::wind::source::WindSource;
 use std::f64::consts::PI;
 
 use super::controller::{Controller, PITCH_ACTUATOR_TIME_CONSTANT_S};
+use super::tower_forcing::TowerForcing;
 
 /// Plant parameters derived once from the turbine file.
 #[derive(Debug, Clone)]
@@ -50,11 +70,18 @@ pub struct Plant {
     options: BemOptions,
     /// The tower's first fore-aft mode.
     pub tower: TowerMode,
+    /// How rotor loads and tower-top weights force that mode.
+    pub forcing: TowerForcing,
     /// Drivetrain inertia on the low-speed shaft, `J_rotor + N² J_gen` [kg m²].
     pub inertia_kg_m2: f64,
     blades: usize,
     cos_precone: f64,
+    sin_precone: f64,
+    /// cos and sin of the up-tilt `τ = −ShftTilt`.
     cos_tilt: f64,
+    sin_tilt: f64,
+    /// Rotor apex downwind of the tower axis, undeflected tower [m].
+    apex_x_m: f64,
 }
 
 /// The plant's state.
@@ -83,7 +110,7 @@ pub struct Sample {
     pub time_s: f64,
     /// Hub-height wind, longitudinal [m/s].
     pub hub_wind_m_s: f64,
-    /// Rotor-averaged axial wind (AeroDyn `RtVAvgxh`) [m/s].
+    /// Rotor-averaged axial inflow relative to the moving blade nodes (AeroDyn `RtVAvgxh`) [m/s].
     pub rotor_avg_wind_m_s: f64,
     /// Aerodynamic thrust [N].
     pub thrust_n: f64,
@@ -116,7 +143,9 @@ pub struct Loads {
     pub thrust_n: f64,
     /// Torque [N m].
     pub torque_n_m: f64,
-    /// Node-averaged undisturbed axial wind [m/s].
+    /// Moment about the hub's lateral axis, positive pushing the rotor's top downwind [N m].
+    pub tilt_moment_n_m: f64,
+    /// Node-averaged axial inflow relative to the nodes, AeroDyn's `RtVAvgxh` [m/s].
     pub rotor_avg_wind_m_s: f64,
 }
 
@@ -133,11 +162,15 @@ impl Plant {
             geometry: rotor_geometry(turbine),
             options: BemOptions::default(),
             tower,
+            forcing: TowerForcing::new(turbine),
             inertia_kg_m2: turbine.drivetrain.rotor_inertia_kg_m2
                 + n * n * turbine.drivetrain.generator_inertia_hss_kg_m2,
             blades: turbine.rotor.number_of_blades,
             cos_precone: turbine.rotor.precone_rad.cos(),
+            sin_precone: turbine.rotor.precone_rad.sin(),
             cos_tilt: turbine.rotor.shaft_tilt_rad.cos(),
+            sin_tilt: -turbine.rotor.shaft_tilt_rad.sin(),
+            apex_x_m: turbine.rotor.overhang_m * turbine.rotor.shaft_tilt_rad.cos(),
             turbine: turbine.clone(),
         }
     }
@@ -146,6 +179,8 @@ impl Plant {
     pub fn loads(&self, wind: &dyn WindSource, t: f64, s: &PlantState) -> Loads {
         let rho = self.turbine.environment.air_density_kg_m3;
         let z_hub = self.turbine.rotor.hub_height_m;
+        let (ct, st) = (self.cos_tilt, self.sin_tilt);
+        let x_apex = self.apex_x_m + s.tower_top_m;
         let mut out = Loads::default();
         let mut nodes = 0usize;
         for b in 0..self.blades {
@@ -153,10 +188,15 @@ impl Plant {
             let (sp, cp) = psi.sin_cos();
             for el in &self.elements {
                 let r_plane = el.radius_m * self.cos_precone;
-                let [u, v, w] = wind.velocity(t, -r_plane * sp, z_hub + r_plane * cp);
-                out.rotor_avg_wind_m_s += u;
+                let r_axial = el.radius_m * self.sin_precone;
+                let z_disc = r_plane * cp;
+                let x = x_apex + r_axial * ct + z_disc * st;
+                let z = z_hub - r_axial * st + z_disc * ct;
+                let [u, v, w] = wind.velocity_at(t, x, -r_plane * sp, z);
+                let v_n = (u - s.tower_top_velocity_m_s) * ct - w * st;
+                out.rotor_avg_wind_m_s += v_n;
                 nodes += 1;
-                let vx = (u * self.cos_tilt - s.tower_top_velocity_m_s) * self.cos_precone;
+                let vx = v_n * self.cos_precone;
                 let vy = s.rotor_speed_rad_s * r_plane + v * cp + w * sp;
                 let polar = &self.polars[el.airfoil.min(self.polars.len() - 1)];
                 let l = element(
@@ -169,7 +209,9 @@ impl Plant {
                     rho,
                     &self.options,
                 );
-                out.thrust_n += l.normal_force_per_length_n_m * self.cos_precone * el.span_m;
+                let axial = l.normal_force_per_length_n_m * self.cos_precone * el.span_m;
+                out.thrust_n += axial;
+                out.tilt_moment_n_m += axial * z_disc;
                 out.torque_n_m += l.tangential_force_per_length_n_m * r_plane * el.span_m;
             }
         }
@@ -187,7 +229,10 @@ impl Plant {
         s.controller.step(dt, w_gen, s.pitch_rad);
         let q_gen = s.controller.torque_n_m;
         let m = &self.tower;
-        let acc = (loads.thrust_n
+        // The aerodynamic tilt moment is computed but not applied to the tower (see the
+        // module docs): with it the calibration's subspace identification on simulator
+        // records came out marginally unstable.
+        let acc = (self.forcing.generalised_force_n(loads.thrust_n, 0.0)
             - m.damping_n_s_m() * s.tower_top_velocity_m_s
             - m.stiffness_n_m() * s.tower_top_m)
             / m.generalised_mass_kg;

@@ -4,7 +4,9 @@
 //!
 //! Below rated, Ω balances `Q_aero(Ω) = N Q_gen(N Ω) / η_gb` at fine pitch; once that
 //! Ω exceeds rated, Ω is rated and the pitch balances the rated torque. The thrust is
-//! `½ρπR²Ct v²` and the deflection `T / K` of the tower mode.
+//! `½ρπR²Ct v²` and the deflection `Q / K` of the tower mode, with the generalised force
+//! `Q` of [`super::tower_forcing`] (thrust above the tower top and the rotor and nacelle
+//! weights; no aerodynamic tilt moment in uniform wind).
 
 use crate::aero::bem::BemOptions;
 use crate::aero::error::AeroError;
@@ -82,12 +84,13 @@ pub fn operating_point(turbine: &Turbine, v: f64) -> Result<OperatingPoint, Aero
         .tower
         .fore_aft_mode(1, turbine.environment.gravity_m_s2)
         .stiffness_n_m();
+    let q = super::tower_forcing::TowerForcing::new(turbine).generalised_force_n(thrust, 0.0);
     Ok(OperatingPoint {
         wind_m_s: v,
         rotor_speed_rad_s: w,
         pitch_rad: pitch,
         thrust_n: thrust,
         power_w: 0.5 * rho * PI * r * r * c.cp * v.powi(3),
-        tower_top_m: thrust / k,
+        tower_top_m: q / k,
     })
 }

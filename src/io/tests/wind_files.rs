@@ -115,4 +115,25 @@ fn bts_matches_summary_and_openfast_hub_wind() {
     assert!(corr > 0.999_999, "correlation {corr}");
     // Single-precision field values.
     assert!(max_diff < 1e-5, "max diff {max_diff}");
+
+    // The FullField as a WindSource in simulation time gives the same hub wind, and a point
+    // 14 m upwind sees it 1 s earlier (Taylor at U = 14 m/s).
+    use crate::wind::source::WindSource;
+    let worst = rec
+        .time_s
+        .iter()
+        .zip(&hub)
+        .map(|(&t, &h)| (ff.hub_speed(t) - h).abs())
+        .fold(0.0, f64::max);
+    assert!(
+        worst < 1e-5,
+        "FullField::hub_speed differs from Wind1VelX by {worst}"
+    );
+    for t in [10.0, 123.4, 500.0] {
+        let up = ff.velocity_at(t, -14.0, 0.0, 90.0)[0];
+        assert!(
+            (up - ff.hub_speed(t + 1.0)).abs() < 1e-5,
+            "Taylor shift at t = {t}"
+        );
+    }
 }
