@@ -501,8 +501,8 @@ fn signal_mean(x: &[f64]) -> f64 {
 }
 
 /// Choose the process noise (and forgetting factor) that minimise the thrust RMSE on the
-/// identification part. The grid is centred on the empirical random-walk intensity of
-/// the thrust, `var(ΔT) / Ts`.
+/// identification part. The grid spans 1e-3 to 1e4 times the empirical random-walk
+/// intensity of the thrust, `q0 = var(ΔT) / Ts`, in half decades.
 fn tune(
     cal: &mut Calibration,
     parts: &[Signals],
