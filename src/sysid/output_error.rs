@@ -8,6 +8,10 @@
 //! Z_a[k+1] = A Z_a[k] + I u_a[k],  Z_a[0] = 0   (n×n per input a)
 //! ```
 //!
+//! Z_a[k] = Σ_j A^j u_a[k-1-j] is a polynomial in A, so it commutes with A, and the
+//! regressors `R_a = C Z_a` (p×n) follow `R_a[k+1] = R_a[k] A + u_a[k] C`: p n² work per
+//! sample and input instead of n³.
+//!
 //! so `min Σ_r Σ_k |y[k] - ŷ[k]|²` is a linear least-squares problem, solved here through
 //! its normal equations (n m + p m + n R unknowns for R records). Unlike the
 //! state-sequence regression of Algorithm 1, it is unbiased for coloured (for example
@@ -50,21 +54,20 @@ pub fn fit_b_d(
     let mut rhs = DVector::<f64>::zeros(np);
     let mut phi = vec![0.0; np];
     let (mut yty, mut count) = (0.0, 0usize);
-    // z[a] is Z_a (n×n, column-major), zn the next value.
-    let mut z = vec![DMatrix::<f64>::zeros(n, n); m];
-    let mut zn = DMatrix::<f64>::zeros(n, n);
+    let mut active: Vec<usize> = Vec::with_capacity(nb + nd + n);
+    // rr[a] is R_a = C Z_a (p×n), rn the next value.
+    let mut rr = vec![DMatrix::<f64>::zeros(p, n); m];
+    let mut rn = DMatrix::<f64>::zeros(p, n);
     for (r, rec) in records.iter().enumerate() {
-        z.iter_mut().for_each(|za| za.fill(0.0));
+        rr.iter_mut().for_each(|ra| ra.fill(0.0));
         let mut cak = c.clone(); // C A^k
         let mut transient = true;
         for k in 0..rec.len() {
-            // C Z_a for every input (p×n each).
-            let cz: Vec<DMatrix<f64>> = z.iter().map(|za| c * za).collect();
             for i in 0..p {
                 phi.iter_mut().for_each(|v| *v = 0.0);
-                for (ia, cza) in cz.iter().enumerate() {
+                for (ia, ra) in rr.iter().enumerate() {
                     for j in 0..n {
-                        phi[ia * n + j] = cza[(i, j)];
+                        phi[ia * n + j] = ra[(i, j)];
                     }
                     if !zero_d {
                         phi[nb + ia * p + i] = rec.u[ia][k];
@@ -78,23 +81,28 @@ pub fn fit_b_d(
                 let y = rec.y[i][k];
                 yty += y * y;
                 count += 1;
-                // Rank-one update of the upper triangle.
-                for (row, &pr) in phi.iter().enumerate() {
+                // Rank-one update of the upper triangle, over the entries that can be
+                // non-zero: B, D, and this record's initial state while it matters.
+                active.clear();
+                active.extend(0..nb + nd);
+                if transient {
+                    active.extend(nb + nd + r * n..nb + nd + (r + 1) * n);
+                }
+                for (ai, &row) in active.iter().enumerate() {
+                    let pr = phi[row];
                     if pr == 0.0 {
                         continue;
                     }
                     rhs[row] += pr * y;
-                    for (col, &pc) in phi.iter().enumerate().skip(row) {
-                        normal[(row, col)] += pr * pc;
+                    for &col in &active[ai..] {
+                        normal[(row, col)] += pr * phi[col];
                     }
                 }
             }
-            for (ia, za) in z.iter_mut().enumerate() {
-                zn.gemm(1.0, a, za, 0.0);
-                for d in 0..n {
-                    zn[(d, d)] += rec.u[ia][k];
-                }
-                std::mem::swap(za, &mut zn);
+            for (ia, ra) in rr.iter_mut().enumerate() {
+                rn.copy_from(c);
+                rn.gemm(1.0, ra, a, rec.u[ia][k]);
+                std::mem::swap(ra, &mut rn);
             }
             if transient {
                 cak = &cak * a;
