@@ -79,20 +79,31 @@ impl Signals {
     }
 
     /// A copy with white Gaussian noise of standard deviation `std_m` [m] added to the
-    /// deflection (a sensor's noise), reproducible from `seed`. `std_m = 0` copies.
-    pub fn with_deflection_noise(&self, std_m: f64, seed: u64) -> Signals {
+    /// deflection (a sensor's noise), reproducible from `seed`. `std_m = 0` copies; a
+    /// negative or non-finite `std_m` is refused.
+    pub fn with_deflection_noise(
+        &self,
+        std_m: f64,
+        seed: u64,
+    ) -> Result<Signals, super::CalibrateError> {
         use rand::SeedableRng;
         use rand_distr::{Distribution, Normal};
+        let normal = Normal::new(0.0, std_m)
+            .ok()
+            .filter(|_| std_m >= 0.0)
+            .ok_or_else(|| {
+                super::CalibrateError::Invalid(format!(
+                    "deflection noise {std_m} m: must be finite and >= 0 [m]"
+                ))
+            })?;
         let mut out = self.clone();
-        if let Ok(normal) = Normal::new(0.0, std_m) {
-            if std_m > 0.0 {
-                let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
-                for d in &mut out.deflection_m {
-                    *d += normal.sample(&mut rng);
-                }
+        if std_m > 0.0 {
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);
+            for d in &mut out.deflection_m {
+                *d += normal.sample(&mut rng);
             }
         }
-        out
+        Ok(out)
     }
 
     /// Split off the last `fraction` of the samples: `(head, tail)`.

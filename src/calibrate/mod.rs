@@ -281,12 +281,6 @@ pub fn calibrate(
     opts: &CalibrateOptions,
     progress: &dyn Fn(&str),
 ) -> Result<Outcome, CalibrateError> {
-    let sigma = opts.deflection_noise_std_m;
-    if !(sigma.is_finite() && sigma >= 0.0) {
-        return Err(CalibrateError::Invalid(format!(
-            "deflection noise {sigma} m: must be finite and >= 0 [m]"
-        )));
-    }
     let first = records
         .first()
         .ok_or_else(|| CalibrateError::Invalid("no data records given".into()))?;
@@ -400,19 +394,19 @@ pub fn calibrate(
     };
     cal.validate()?;
     // What the FMU will measure: the records' deflection plus the sensor noise.
-    let noisy = |parts: &[Signals], seed: u64| -> Vec<Signals> {
+    let noisy = |parts: &[Signals], seed: u64| -> Result<Vec<Signals>, CalibrateError> {
         parts
             .iter()
             .enumerate()
             .map(|(k, s)| s.with_deflection_noise(opts.deflection_noise_std_m, seed + k as u64))
             .collect()
     };
-    let tuning = tune(&mut cal, &noisy(&id_parts, opts.seed), opts, rho)?;
+    let tuning = tune(&mut cal, &noisy(&id_parts, opts.seed)?, opts, rho)?;
 
     // 5. Validation.
     progress("validating on the held-out data");
     let mut validation = Vec::new();
-    let val_parts = noisy(&val_parts, opts.seed + 1000);
+    let val_parts = noisy(&val_parts, opts.seed + 1000)?;
     for s in &val_parts {
         validation.push(evaluate(&cal, &Overrides::default(), s, rho)?);
     }
@@ -475,7 +469,7 @@ pub fn evaluate_unseen(
                 dt
             )));
         }
-        let noisy = s.with_deflection_noise(sigma, seed + 2000 + k as u64);
+        let noisy = s.with_deflection_noise(sigma, seed + 2000 + k as u64)?;
         let e = evaluate(cal, &Overrides::default(), &noisy, air_density_kg_m3)?;
         outcome.unseen.push(e);
     }

@@ -200,7 +200,7 @@ pub fn run_case(
             step_s: s.dt_s,
             // What a sensor would measure: the simulated deflection plus its noise.
             deflection_m: s
-                .with_deflection_noise(noise_std_m, t.noise_seed)
+                .with_deflection_noise(noise_std_m, t.noise_seed)?
                 .deflection_m,
             rotor_speed_rad_s: s.rotor_speed_rad_s.clone(),
             pitch_rad: s.pitch_rad.clone(),

@@ -531,16 +531,16 @@ impl Instance {
                 Ok(c) => c,
                 Err(e) => return self.error(F, &e),
             };
-            if let Err(e) = WindSpeedEstimator::new(&cal, &self.overrides) {
-                return self.error(F, &format!("calibration `{s}`: {e}"));
-            }
+            let estimator = match WindSpeedEstimator::new(&cal, &self.overrides) {
+                Ok(e) => e,
+                Err(e) => return self.error(F, &format!("calibration `{s}`: {e}")),
+            };
             let Ok(name) = CString::new(s) else {
                 return self.error(F, "the calibration name contains a NUL byte");
             };
             self.calibration = cal;
             self.calibration_name = name;
-            self.estimator = WindSpeedEstimator::new(&self.calibration, &self.overrides)
-                .expect("checked just above");
+            self.estimator = estimator;
             self.log(
                 Status::Ok,
                 "logEvents",
