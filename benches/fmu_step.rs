@@ -257,7 +257,7 @@ impl Drop for Fmu<'_> {
 }
 
 fn bench(c: &mut Criterion) {
-    let lib = towerwse::package::find_library().expect("cargo bench builds the cdylib");
+    let lib = towerwse::fmi2::package::find_library().expect("cargo bench builds the cdylib");
     let api = Api::load(&lib);
     let methods = [ThrustMethod::Akf, ThrustMethod::KfRls];
 

@@ -6,7 +6,7 @@
 
 use criterion::{criterion_group, criterion_main, Criterion};
 use towerwse::aero::RotorTable;
-use towerwse::inverter::train::{
+use towerwse::train::{
     dataset_from_table, train_mlp, train_rbf, Dataset, DatasetOptions, RbfOptions, TrainOptions,
 };
 

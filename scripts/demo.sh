@@ -3,5 +3,6 @@
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
+cargo build --profile fmu --lib --no-default-features
 cargo build --release
 ./target/release/towerwse demo "$@"

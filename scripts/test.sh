@@ -7,6 +7,9 @@ bash scripts/setup.sh
 
 cargo fmt --all -- --check
 cargo clippy --release --all-targets -- -D warnings
+cargo clippy --release --lib --no-default-features -- -D warnings
+# The FMU's runtime library (no `offline` feature, stripped): target/fmu/libtowerwse.so
+cargo build --profile fmu --lib --no-default-features
 cargo build --release
 cargo test --release
 RUSTDOCFLAGS="-D warnings" cargo doc --release --no-deps --quiet

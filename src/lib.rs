@@ -3,32 +3,50 @@
 //! Rotor-effective wind speed estimation from the fore-aft deflection of a wind
 //! turbine tower, delivered as an FMI 2.0 co-simulation FMU.
 //!
-//! Two online stages (see `METHOD.md` of the project):
-//! 1. [`estimator`]: thrust from deflection, with a Kalman filter plus recursive least
-//!    squares (`kf-rls`) or an augmented Kalman filter (`akf`), on an identified
+//! Two online stages (see `docs/method.md` of the project), in [`estimator`]:
+//! 1. [`estimator::thrust`]: thrust from deflection, with a Kalman filter plus recursive
+//!    least squares (`kf-rls`) or an augmented Kalman filter (`akf`), on an identified
 //!    [`model::TowerModel`];
 //! 2. [`inverter`]: wind from thrust, inverting `T / (½ρπR⁴ω²) = Ct(λ, β)/λ²` for λ.
+//!
+//! The runtime (what the FMU's shared library holds) is [`model`], [`linalg`],
+//! [`calibration`], [`estimator`], [`inverter`] and [`fmi2`]. Everything else is the
+//! offline half (identification, BEM, training, simulation, reports, the command line)
+//! and is compiled only with the default-on `offline` feature; the FMU's library is
+//! built without it.
 #![warn(missing_docs)]
+#![deny(unsafe_code)]
 #![allow(rustdoc::broken_intra_doc_links)]
 
-pub mod aero;
-pub mod calibrate;
 pub mod calibration;
-pub mod cli;
-pub mod demo;
 pub mod estimator;
 pub mod fmi2;
 pub mod inverter;
-pub mod io;
 pub mod linalg;
 pub mod model;
-pub mod package;
-pub mod report;
-pub mod runner;
 pub mod serde_matrix;
+
+#[cfg(feature = "offline")]
+pub mod aero;
+#[cfg(feature = "offline")]
+pub mod cli;
+#[cfg(feature = "offline")]
+pub mod demo;
+#[cfg(feature = "offline")]
+pub mod io;
+#[cfg(feature = "offline")]
+pub mod pipeline;
+#[cfg(feature = "offline")]
+pub mod report;
+#[cfg(feature = "offline")]
 pub mod signal;
+#[cfg(feature = "offline")]
 pub mod sim;
+#[cfg(feature = "offline")]
 pub mod synthetic;
+#[cfg(feature = "offline")]
 pub mod sysid;
+#[cfg(feature = "offline")]
+pub mod train;
+#[cfg(feature = "offline")]
 pub mod wind;
-pub mod wse;

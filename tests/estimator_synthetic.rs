@@ -2,8 +2,8 @@
 //! and with the exact inverter the wind does too.
 
 use towerwse::calibration::ThrustMethod;
+use towerwse::estimator::{Measurements, Overrides, WindSpeedEstimator};
 use towerwse::synthetic;
-use towerwse::wse::{Measurements, Overrides, WindSpeedEstimator};
 
 use towerwse::signal;
 

@@ -3,16 +3,16 @@
 //! on the synthetic case its thrust and wind estimates track the truth.
 //!
 //! `cargo test` builds the crate's cdylib next to the rlib (`target/<profile>/`), where
-//! [`towerwse::package::find_library`] finds it from the test binary in `deps/`.
+//! [`towerwse::fmi2::package::find_library`] finds it from the test binary in `deps/`.
 
 use fmi::fmi2::import::Fmi2Import;
 use fmi::schema::fmi2::{Causality as XmlCausality, ScalarVariableElement};
 use fmi::traits::FmiImport;
 use std::path::{Path, PathBuf};
 use towerwse::calibration::ThrustMethod;
+use towerwse::demo::runner::{self, Inputs};
+use towerwse::fmi2::package;
 use towerwse::fmi2::variables::{self, Causality, Kind, VARIABLES};
-use towerwse::package;
-use towerwse::runner::{self, Inputs};
 use towerwse::synthetic;
 
 fn build(dir: &Path, method: ThrustMethod) -> PathBuf {
@@ -136,7 +136,7 @@ fn imported_fmu_tracks_the_synthetic_case() {
 
 #[test]
 fn imported_fmu_reproduces_the_rust_estimator_exactly() {
-    use towerwse::wse::{Measurements, Overrides, WindSpeedEstimator};
+    use towerwse::estimator::{Measurements, Overrides, WindSpeedEstimator};
     let dir = tempfile::tempdir().unwrap();
     let fmu = build(dir.path(), ThrustMethod::Akf);
     let case = synthetic::case(10.0, 3);

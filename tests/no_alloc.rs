@@ -10,10 +10,10 @@ use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::path::Path;
 use towerwse::calibration::ThrustMethod;
+use towerwse::estimator::{Measurements, Overrides, WindSpeedEstimator};
 use towerwse::fmi2::instance::{Instance, Logger, Status};
 use towerwse::fmi2::variables::{vr, GUID};
 use towerwse::synthetic;
-use towerwse::wse::{Measurements, Overrides, WindSpeedEstimator};
 
 struct Counting;
 

@@ -2,9 +2,9 @@
 //! records: the identified tower mode and the validated estimator errors.
 
 use towerwse::aero::turbine::Turbine;
-use towerwse::calibrate::{self, CalibrateOptions, Signals};
 use towerwse::demo::Case;
 use towerwse::io::ChannelMap;
+use towerwse::pipeline::{self, CalibrateOptions, Signals};
 use towerwse::sim::steady::operating_point;
 
 #[test]
@@ -54,7 +54,7 @@ fn calibration_on_simulated_records_finds_the_tower_and_tracks_thrust() {
         skip_start_s: 20.0,
         ..CalibrateOptions::default()
     };
-    let out = calibrate::calibrate(&t, &signals, &opts, &|_| {}).unwrap();
+    let out = pipeline::calibrate(&t, &signals, &opts, &|_| {}).unwrap();
     let f = t
         .tower
         .fore_aft_mode(1, t.environment.gravity_m_s2)

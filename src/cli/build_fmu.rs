@@ -1,7 +1,7 @@
 //! `towerwse build-fmu`.
 
 use crate::calibration::{Calibration, ThrustMethod};
-use crate::package;
+use crate::fmi2::package;
 use std::path::PathBuf;
 
 /// Arguments of `build-fmu`.

@@ -1,9 +1,9 @@
 //! `towerwse calibrate`, `towerwse identify` and `towerwse rotor-table`.
 
 use crate::aero::turbine::Turbine;
-use crate::calibrate::{self, CalibrateOptions, InverterData, Outcome, Signals};
 use crate::calibration::ThrustMethod;
 use crate::io::ChannelMap;
+use crate::pipeline::{self, CalibrateOptions, InverterData, Outcome, Signals};
 use crate::sysid::{self, N4sidOptions};
 use std::path::{Path, PathBuf};
 
@@ -123,11 +123,11 @@ pub fn run_calibrate(a: CalibrateArgs) -> Result<(), super::CliError> {
         seed: a.seed,
         min_rotor_speed_rad_s: None,
     };
-    let mut outcome = calibrate::calibrate(&turbine, &records, &opts, &step)?;
+    let mut outcome = pipeline::calibrate(&turbine, &records, &opts, &step)?;
     if !a.validate.is_empty() {
         step("estimating on the records not used for calibration");
         let unseen = a.data.read_files(&a.validate)?;
-        calibrate::evaluate_unseen(
+        pipeline::evaluate_unseen(
             &mut outcome,
             &unseen,
             turbine.environment.air_density_kg_m3,
@@ -139,7 +139,7 @@ pub fn run_calibrate(a: CalibrateArgs) -> Result<(), super::CliError> {
     }
     outcome.calibration.save(&a.out)?;
     let dir = a.report_dir.unwrap_or_else(|| default_report_dir(&a.out));
-    crate::calibrate::report::write(&outcome, &dir)?;
+    crate::pipeline::report::write(&outcome, &dir)?;
     print_summary(&outcome);
     println!(
         "wrote {} and the report in {}",
@@ -157,7 +157,7 @@ fn default_report_dir(out: &Path) -> PathBuf {
     out.with_file_name(format!("{stem}-report"))
 }
 
-fn print_evaluation(v: &crate::calibrate::Evaluation) {
+fn print_evaluation(v: &crate::pipeline::Evaluation) {
     println!("    thrust [kN]: {}", v.thrust.scaled(1e-3));
     println!("    wind [m/s]:  {}", v.wind);
     println!("    valid {:.1} % of samples", 100.0 * v.valid_fraction);
@@ -226,8 +226,8 @@ pub fn run_identify(a: IdentifyArgs) -> Result<(), super::CliError> {
 
     step("identifying the tower model (N4SID)");
     let ident = sysid::identify_with_validation(
-        &calibrate::id_data(&id),
-        &calibrate::id_data(&val),
+        &pipeline::id_data(&id),
+        &pipeline::id_data(&val),
         &a.data.sysid(),
     )?;
     std::fs::write(&a.out, serde_json::to_string_pretty(&ident.model)?)?;
@@ -253,7 +253,7 @@ pub struct RotorTableArgs {
 pub fn run_rotor_table(a: RotorTableArgs) -> Result<(), super::CliError> {
     let turbine = Turbine::load(&a.turbine)?;
     step("computing the BEM rotor table");
-    let table = calibrate::rotor_table(&turbine)?;
+    let table = pipeline::rotor_table(&turbine)?;
     if a.out.extension().is_some_and(|e| e == "csv") {
         crate::aero::rosco_format::write_csv(&table, &a.out)?;
     } else {

@@ -1,10 +1,10 @@
 //! The demo's wind cases, their simulation, and the FMU runs on them.
 
 use crate::aero::turbine::Turbine;
-use crate::calibrate::{self, Metrics, Outcome, Signals};
+use crate::demo::runner::{self, Inputs};
 use crate::io::ChannelMap;
 use crate::io::Record;
-use crate::runner::{self, Inputs};
+use crate::pipeline::{self, Metrics, Outcome, Signals};
 use crate::sim::SimOptions;
 use crate::wind::iec::IecTurbulenceClass;
 use crate::wind::source::WindSource;
@@ -169,9 +169,9 @@ pub struct CaseResult {
     /// Wind estimate against the hub-height wind [m/s].
     pub wind_vs_hub: Metrics,
     /// Second stage alone, fed true thrust, ω and β, against the hub wind (Table 4).
-    pub inverters_vs_hub: Vec<calibrate::InverterRow>,
+    pub inverters_vs_hub: Vec<pipeline::InverterRow>,
     /// The same against the rotor-averaged wind.
-    pub inverters_vs_rotor_avg: Vec<calibrate::InverterRow>,
+    pub inverters_vs_rotor_avg: Vec<pipeline::InverterRow>,
     /// The full field (turbulent cases) for the correlation map.
     pub field: Option<WindField>,
     /// Rotor radius [m] and hub height [m].
@@ -221,17 +221,17 @@ pub fn run_case(
     hub_sig.wind_m_s = tail(&hub);
     let radius = turbine.rotor.rotor_radius_m;
     let cal = &outcome.calibration;
-    let inv_hub = calibrate::compare_inverters(
+    let inv_hub = pipeline::compare_inverters(
         cal,
         &outcome.exact,
         &outcome.rbf,
-        &calibrate::records_for(&[hub_sig], rho, radius),
+        &pipeline::records_for(&[hub_sig], rho, radius),
     )?;
-    let inv_avg = calibrate::compare_inverters(
+    let inv_avg = pipeline::compare_inverters(
         cal,
         &outcome.exact,
         &outcome.rbf,
-        &calibrate::records_for(&[sig_tail], rho, radius),
+        &pipeline::records_for(&[sig_tail], rho, radius),
     )?;
     let res = CaseResult {
         name: t.name.into(),

@@ -1,7 +1,7 @@
 //! The demo's figures (the paper's Figures 4, 7, 8, 9 and 10) and its report.
 
 use super::cases::{CaseResult, DT_S};
-use crate::calibrate::Outcome;
+use crate::pipeline::Outcome;
 use crate::report::{heatmap, HeatmapSpec};
 use crate::report::{line_plot, stacked_plots, PlotSpec, Series};
 use crate::report::{Figure, Report, Section, Table};

@@ -12,13 +12,14 @@
 
 pub mod cases;
 mod figures;
+pub mod runner;
 
 pub use cases::{Case, CaseResult, TestCase};
 
 use crate::aero::turbine::Turbine;
-use crate::calibrate::{self, CalibrateOptions, Signals};
+use crate::fmi2::package;
 use crate::io::ChannelMap;
-use crate::package;
+use crate::pipeline::{self, CalibrateOptions, Signals};
 use std::path::{Path, PathBuf};
 
 /// Settings of the demo.
@@ -92,10 +93,10 @@ pub fn run(opts: &DemoOptions) -> Result<(), DemoError> {
         deflection_noise_std_m: opts.deflection_noise_std_m,
         ..CalibrateOptions::default()
     };
-    let outcome = calibrate::calibrate(&turbine, &signals, &copts, &crate::cli::calibrate::step)?;
+    let outcome = pipeline::calibrate(&turbine, &signals, &copts, &crate::cli::calibrate::step)?;
     let cal_path = dir.join("calibration.json");
     outcome.calibration.save(&cal_path)?;
-    calibrate::report::write(&outcome, &dir.join("calibration-report"))?;
+    pipeline::report::write(&outcome, &dir.join("calibration-report"))?;
     crate::cli::calibrate::print_summary(&outcome);
     let fmu = dir.join("TowerWSE.fmu");
     package::build_fmu(&outcome.calibration, &package::find_library()?, &fmu)?;

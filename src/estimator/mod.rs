@@ -1,175 +1,214 @@
-//! Thrust from deflection: the first online stage.
+//! The online estimator: thrust from deflection ([`thrust`]), then wind from thrust
+//! ([`crate::inverter`]).
 //!
-//! Both estimators work on the identified [`TowerModel`] in scaled units and keep all
-//! their working memory preallocated: [`ThrustEstimator::step`] allocates nothing.
+//! Each sample: the thrust estimator ([`crate::estimator`]) turns the measured
+//! deflection into a thrust estimate T; the normalised thrust
+//! `r = T / (½ ρ π R⁴ ω²)` and the pitch β go through the inverter
+//! ([`crate::inverter`]) to the tip-speed ratio λ; the wind is `v = ω R / λ`.
 //!
-//! - [`KfRls`]: the paper's Kalman filter run with no input, plus recursive least
-//!   squares on its innovation through the input sensitivity (Tuan et al. 1996,
-//!   Ma et al. 2003).
-//! - [`Akf`]: an augmented Kalman filter with the thrust as a random-walk state
-//!   (Lourens et al. 2012), with steady-state gains from the Riccati equation.
+//! Validity: below the minimum rotor speed the wind and λ are *held* at their last
+//! values; outside the inverter's domain the inputs are *clamped* into it. Either way
+//! the `valid` flag is false. Nothing is extrapolated silently.
 
-mod akf;
-mod kf_rls;
+pub mod thrust;
 
-pub use akf::Akf;
-pub use kf_rls::KfRls;
+use crate::calibration::{Calibration, ThrustMethod};
+use crate::inverter::Inverter;
+use std::f64::consts::PI;
+use thrust::{EstimatorError, EstimatorSettings, ThrustEstimate, ThrustEstimator};
 
-use crate::calibration::ThrustMethod;
-use crate::linalg::RiccatiError;
-use crate::model::TowerModel;
-use nalgebra::DMatrix;
-
-/// Settings the estimators take beyond the model (all may be changed without
-/// recalibrating).
+/// Measurements for one sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct EstimatorSettings {
-    /// Which estimator.
-    pub method: ThrustMethod,
-    /// RLS forgetting factor γ per sample, (0, 1] (`kf-rls`) [1].
-    pub forgetting_factor: f64,
-    /// Thrust random-walk intensity (`akf`) [N²/s].
-    pub thrust_process_noise_n2_per_s: f64,
-    /// Standard deviation of the deflection sensor's noise [m], added to the identified
-    /// innovation covariance of the first output: models identified on noise-free
-    /// simulation records otherwise trust the measurement completely. 0 = the identified
-    /// noise only.
-    pub deflection_noise_std_m: f64,
-    /// Starting thrust [N].
-    pub initial_thrust_n: f64,
-    /// Starting thrust standard deviation [N].
-    pub initial_thrust_std_n: f64,
+pub struct Measurements {
+    /// Tower-top fore-aft deflection [m].
+    pub tower_top_deflection_m: f64,
+    /// Rotor speed ω [rad/s].
+    pub rotor_speed_rad_s: f64,
+    /// Collective blade pitch β [rad].
+    pub blade_pitch_rad: f64,
+    /// Air density ρ [kg/m³].
+    pub air_density_kg_m3: f64,
 }
 
-/// Why an estimator could not be built.
-#[derive(Debug, Clone, PartialEq, thiserror::Error)]
-pub enum EstimatorError {
-    /// A setting is out of range.
-    #[error("{name} = {value} is out of range: {why}")]
-    Setting {
-        /// Setting name.
-        name: &'static str,
-        /// Its value.
-        value: f64,
-        /// The allowed range.
-        why: &'static str,
-    },
-    /// The augmented filter's Riccati equation has no stabilising solution.
-    #[error("the augmented Kalman filter gain could not be computed: {0}")]
-    Riccati(#[from] RiccatiError),
-    /// The innovation covariance is singular.
-    #[error("the innovation covariance of the tower model is singular")]
-    SingularInnovation,
-}
-
-/// Noise covariances of the innovation model `x+ = A x + B u + K e`, `y = C x + e + v`
-/// with sensor noise `v` (variance σ² on the first output, none on the others), in scaled
-/// units: `Q = K Re K'`, `S = K Re`, `R = Re + diag(σ² / scale², 0, ...)`.
-pub(crate) struct NoiseCovariances {
-    /// Process noise covariance Q (n×n).
-    pub q: DMatrix<f64>,
-    /// Process-measurement cross covariance S (n×p).
-    pub s: DMatrix<f64>,
-    /// Measurement noise covariance R (p×p).
-    pub r: DMatrix<f64>,
-}
-
-impl NoiseCovariances {
-    /// The covariances for `model` with the sensor noise of `settings`.
-    pub fn new(model: &TowerModel, settings: &EstimatorSettings) -> Result<Self, EstimatorError> {
-        let sigma = settings.deflection_noise_std_m;
-        if !(sigma.is_finite() && sigma >= 0.0) {
-            return Err(EstimatorError::Setting {
-                name: "deflection_noise_std",
-                value: sigma,
-                why: "must be finite and >= 0 [m]",
-            });
+impl Default for Measurements {
+    fn default() -> Self {
+        Measurements {
+            tower_top_deflection_m: 0.0,
+            rotor_speed_rad_s: 0.0,
+            blade_pitch_rad: 0.0,
+            air_density_kg_m3: 1.225,
         }
-        let re = &model.innovation_covariance;
-        let mut r = re.clone();
-        r[(0, 0)] += (sigma / model.output_scale[0]).powi(2);
-        Ok(Self {
-            q: &model.k * re * model.k.transpose(),
-            s: &model.k * re,
-            r,
-        })
-    }
-
-    /// True if sensor noise was added (the identified K is then no longer optimal).
-    pub fn has_sensor_noise(settings: &EstimatorSettings) -> bool {
-        settings.deflection_noise_std_m > 0.0
     }
 }
 
-/// One step's thrust estimate, in physical units.
+/// Estimates for one sample.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct ThrustEstimate {
-    /// Estimated thrust [N].
+pub struct Estimates {
+    /// Estimated aerodynamic thrust [N].
     pub thrust_n: f64,
     /// Standard deviation of the thrust estimate [N].
     pub thrust_std_n: f64,
-    /// Innovation of the first output, measured minus predicted (with the estimated
-    /// input) [m for deflection].
-    pub innovation: f64,
-    /// Predicted first output, before this step's measurement [m for deflection].
-    pub predicted_output: f64,
+    /// Rotor-effective wind speed [m/s].
+    pub wind_speed_m_s: f64,
+    /// Tip-speed ratio λ [1].
+    pub tip_speed_ratio: f64,
+    /// Normalised thrust `T / (½ρπR⁴ω²)` = Ct/λ² [1] (0 below the minimum rotor speed).
+    pub normalised_thrust: f64,
+    /// True when the wind estimate is inside the inverter's domain and ω is high enough.
+    pub valid: bool,
+    /// Deflection innovation: measured minus predicted [m].
+    pub deflection_innovation_m: f64,
+    /// Predicted deflection before the measurement [m].
+    pub deflection_prediction_m: f64,
 }
 
-/// A thrust estimator of either kind.
+/// The complete online estimator.
 #[derive(Debug, Clone, PartialEq)]
-pub enum ThrustEstimator {
-    /// Kalman filter plus RLS.
-    KfRls(KfRls),
-    /// Augmented Kalman filter.
-    Akf(Akf),
+pub struct WindSpeedEstimator {
+    thrust: ThrustEstimator,
+    inverter: Inverter,
+    rotor_radius_m: f64,
+    min_rotor_speed_rad_s: f64,
+    initial: Estimates,
+    last: Estimates,
 }
 
-impl ThrustEstimator {
-    /// Build the estimator that `settings.method` names.
-    pub fn new(model: &TowerModel, settings: &EstimatorSettings) -> Result<Self, EstimatorError> {
-        Ok(match settings.method {
-            ThrustMethod::KfRls => ThrustEstimator::KfRls(KfRls::new(model, settings)?),
-            ThrustMethod::Akf => ThrustEstimator::Akf(Akf::new(model, settings)?),
+/// Settings that may override the calibration's (the FMU's tuning parameters).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Overrides {
+    /// Thrust estimator.
+    pub method: Option<ThrustMethod>,
+    /// RLS forgetting factor [1].
+    pub forgetting_factor: Option<f64>,
+    /// Thrust random-walk intensity [N²/s].
+    pub thrust_process_noise_n2_per_s: Option<f64>,
+    /// Deflection sensor noise standard deviation [m].
+    pub deflection_noise_std_m: Option<f64>,
+    /// Minimum rotor speed [rad/s].
+    pub min_rotor_speed_rad_s: Option<f64>,
+}
+
+impl WindSpeedEstimator {
+    /// Build from a validated calibration and optional overrides.
+    pub fn new(cal: &Calibration, o: &Overrides) -> Result<Self, EstimatorError> {
+        let t = &cal.thrust_estimator;
+        let settings = EstimatorSettings {
+            method: o.method.unwrap_or(t.method),
+            forgetting_factor: o.forgetting_factor.unwrap_or(t.forgetting_factor),
+            thrust_process_noise_n2_per_s: o
+                .thrust_process_noise_n2_per_s
+                .unwrap_or(t.thrust_process_noise_n2_per_s),
+            deflection_noise_std_m: o.deflection_noise_std_m.unwrap_or(t.deflection_noise_std_m),
+            initial_thrust_n: t.initial_thrust_n,
+            initial_thrust_std_n: t.initial_thrust_std_n,
+        };
+        let min_w = o
+            .min_rotor_speed_rad_s
+            .unwrap_or(cal.limits.min_rotor_speed_rad_s);
+        if !(min_w.is_finite() && min_w >= 0.0) {
+            return Err(EstimatorError::Setting {
+                name: "min_rotor_speed",
+                value: min_w,
+                why: "must be finite and >= 0 [rad/s]",
+            });
+        }
+        let initial = Estimates {
+            thrust_n: t.initial_thrust_n,
+            thrust_std_n: t.initial_thrust_std_n,
+            deflection_prediction_m: cal.tower_model.output_offset[0],
+            ..Estimates::default()
+        };
+        Ok(WindSpeedEstimator {
+            thrust: ThrustEstimator::new(&cal.tower_model, &settings)?,
+            inverter: cal.inverter.clone(),
+            rotor_radius_m: cal.turbine.rotor_radius_m,
+            min_rotor_speed_rad_s: min_w,
+            initial,
+            last: initial,
         })
     }
 
-    /// Advance one sample with the measured outputs `y` (physical units, one per model
-    /// output). Allocates nothing.
-    pub fn step(&mut self, y: &[f64]) -> ThrustEstimate {
-        match self {
-            ThrustEstimator::KfRls(e) => e.step(y),
-            ThrustEstimator::Akf(e) => e.step(y),
+    /// Advance one sample. Allocates nothing.
+    pub fn step(&mut self, m: &Measurements) -> Estimates {
+        let th: ThrustEstimate = self.thrust.step(&[m.tower_top_deflection_m]);
+        let w = m.rotor_speed_rad_s;
+        let r = self.rotor_radius_m;
+        let mut e = Estimates {
+            thrust_n: th.thrust_n,
+            thrust_std_n: th.thrust_std_n,
+            deflection_innovation_m: th.innovation,
+            deflection_prediction_m: th.predicted_output,
+            ..self.last
+        };
+        if w.is_finite() && w >= self.min_rotor_speed_rad_s && w > 0.0 {
+            let ratio = th.thrust_n / (0.5 * m.air_density_kg_m3 * PI * r.powi(4) * w * w);
+            let inv = self.inverter.invert(ratio, m.blade_pitch_rad);
+            e.normalised_thrust = ratio;
+            e.tip_speed_ratio = inv.tip_speed_ratio;
+            e.wind_speed_m_s = w * r / inv.tip_speed_ratio;
+            e.valid = inv.inside && e.wind_speed_m_s.is_finite();
+        } else {
+            // Held: keep the last wind speed and tip-speed ratio.
+            e.normalised_thrust = 0.0;
+            e.valid = false;
         }
+        self.last = e;
+        e
+    }
+
+    /// The estimates of the last step (the initial values before the first).
+    pub fn last(&self) -> &Estimates {
+        &self.last
     }
 
     /// Return to the initial state.
     pub fn reset(&mut self) {
-        match self {
-            ThrustEstimator::KfRls(e) => e.reset(),
-            ThrustEstimator::Akf(e) => e.reset(),
-        }
+        self.thrust.reset();
+        self.last = self.initial;
     }
 
-    /// The dynamic state as a flat vector (for FMU state save and serialisation).
+    /// The whole dynamic state as a flat vector.
     pub fn state(&self) -> Vec<f64> {
-        match self {
-            ThrustEstimator::KfRls(e) => e.state(),
-            ThrustEstimator::Akf(e) => e.state(),
-        }
+        let l = &self.last;
+        let mut v = self.thrust.state();
+        v.extend_from_slice(&[
+            l.thrust_n,
+            l.thrust_std_n,
+            l.wind_speed_m_s,
+            l.tip_speed_ratio,
+            l.normalised_thrust,
+            if l.valid { 1.0 } else { 0.0 },
+            l.deflection_innovation_m,
+            l.deflection_prediction_m,
+        ]);
+        v
     }
 
-    /// Restore a state from [`ThrustEstimator::state`]; `false` if the length is wrong.
+    /// Restore [`WindSpeedEstimator::state`]; `false` if the length is wrong.
     pub fn set_state(&mut self, s: &[f64]) -> bool {
-        match self {
-            ThrustEstimator::KfRls(e) => e.set_state(s),
-            ThrustEstimator::Akf(e) => e.set_state(s),
+        const TAIL: usize = 8;
+        if s.len() < TAIL {
+            return false;
         }
+        let (head, tail) = s.split_at(s.len() - TAIL);
+        if !self.thrust.set_state(head) {
+            return false;
+        }
+        self.last = Estimates {
+            thrust_n: tail[0],
+            thrust_std_n: tail[1],
+            wind_speed_m_s: tail[2],
+            tip_speed_ratio: tail[3],
+            normalised_thrust: tail[4],
+            valid: tail[5] != 0.0,
+            deflection_innovation_m: tail[6],
+            deflection_prediction_m: tail[7],
+        };
+        true
     }
-}
 
-/// Scale the measured outputs into a preallocated vector.
-fn scale_outputs(model: &TowerModel, y: &[f64], out: &mut nalgebra::DVector<f64>) {
-    for i in 0..out.len() {
-        out[i] = model.to_scaled_output(i, y.get(i).copied().unwrap_or(f64::NAN));
+    /// Rotor radius R [m].
+    pub fn rotor_radius_m(&self) -> f64 {
+        self.rotor_radius_m
     }
 }

@@ -9,7 +9,7 @@ use super::fsm::{self, State};
 use super::snapshot::Snapshot;
 use super::variables::{self, vr, Causality, Kind};
 use crate::calibration::{Calibration, ThrustMethod};
-use crate::wse::{Measurements, Overrides, WindSpeedEstimator};
+use crate::estimator::{Measurements, Overrides, WindSpeedEstimator};
 use std::ffi::CString;
 use std::path::{Path, PathBuf};
 

@@ -6,11 +6,15 @@
 //! - [`instance`]: one instance's semantics in safe Rust;
 //! - [`snapshot`]: saved and serialised FMU states;
 //! - [`resource`]: `fmuResourceLocation` decoding;
-//! - `ffi`: the exported C functions, the only `unsafe` code of the crate.
+//! - `ffi`: the exported C functions, the only `unsafe` code of the runtime;
+//! - [`package`] (offline): writing the FMU zip.
 
+#[allow(unsafe_code)]
 mod ffi;
 pub mod fsm;
 pub mod instance;
+#[cfg(feature = "offline")]
+pub mod package;
 pub mod resource;
 pub mod snapshot;
 pub mod variables;

@@ -9,7 +9,7 @@
 
 use super::fsm::State;
 use crate::calibration::ThrustMethod;
-use crate::wse::{Measurements, Overrides, WindSpeedEstimator};
+use crate::estimator::{Measurements, Overrides, WindSpeedEstimator};
 
 const MAGIC: &[u8; 4] = b"TWSE";
 const VERSION: u32 = 2;

@@ -8,7 +8,6 @@
 pub mod domain;
 pub mod mlp;
 pub mod table;
-pub mod train;
 
 pub use domain::Domain;
 pub use mlp::Mlp;

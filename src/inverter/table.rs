@@ -21,6 +21,7 @@
 
 use serde::{Deserialize, Serialize};
 
+#[cfg(feature = "offline")]
 use crate::aero::RotorTable;
 
 /// A thrust-coefficient table and its monotonic branches.
@@ -120,6 +121,7 @@ impl TableInverter {
     }
 
     /// Build from a [`RotorTable`] (its Ct surface; Cp and Cq are not used).
+    #[cfg(feature = "offline")]
     pub fn from_rotor_table(table: &RotorTable) -> Result<Self, String> {
         let nl = table.tsr.len();
         if table.ct.len() != nl * table.pitch_rad.len() {
@@ -299,7 +301,7 @@ impl TableInverter {
     }
 }
 
-#[cfg(test)]
+#[cfg(all(test, feature = "offline"))]
 mod tests {
     use super::*;
     use approx::assert_relative_eq;

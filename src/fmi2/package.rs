@@ -3,7 +3,7 @@
 //! ```text
 //! TowerWSE.fmu
 //! ├── modelDescription.xml              (the build.rs template, filled from the calibration)
-//! ├── binaries/linux64/TowerWSE.so      (this crate's cdylib)
+//! ├── binaries/linux64/TowerWSE.so      (this crate's cdylib, built without `offline`)
 //! ├── resources/calibration.json
 //! └── documentation/index.html
 //! ```
@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 pub enum PackageError {
     /// The shared library was not found.
-    #[error("the FMU's shared library was not found (looked for {looked}); build it with `cargo build --release` or pass --library")]
+    #[error("the FMU's shared library was not found (looked for {looked}); build it with `cargo build --profile fmu --lib --no-default-features` or pass --library")]
     LibraryNotFound {
         /// The paths tried.
         looked: String,
@@ -92,9 +92,14 @@ fn fmt(v: f64) -> String {
     }
 }
 
-/// Find the FMU's shared library: `$TOWERWSE_LIBRARY`, else next to the running
-/// executable (cargo puts `towerwse` and `libtowerwse.so` in the same folder), else
-/// one folder up (test executables live in `target/*/deps`).
+/// The cargo profile that builds the FMU's runtime library (see `Cargo.toml`).
+pub const FMU_PROFILE: &str = "fmu";
+
+/// Find the FMU's runtime library, the crate built without the `offline` feature:
+/// `$TOWERWSE_LIBRARY`, else `<target>/fmu/libtowerwse.so` in the cargo target folder that
+/// holds the running executable (`towerwse` in `target/release`, tests in
+/// `target/*/deps`). If it is not there and the crate's sources are (a cargo checkout),
+/// it is built with `cargo build --profile fmu --lib --no-default-features`.
 pub fn find_library() -> Result<PathBuf, PackageError> {
     let mut looked = Vec::new();
     if let Ok(p) = std::env::var("TOWERWSE_LIBRARY") {
@@ -104,13 +109,38 @@ pub fn find_library() -> Result<PathBuf, PackageError> {
         }
         looked.push(p);
     }
-    if let Ok(exe) = std::env::current_exe() {
-        for dir in exe.ancestors().skip(1).take(2) {
-            let p = dir.join(LIBRARY_FILE);
-            if p.is_file() {
-                return Ok(p);
-            }
-            looked.push(p);
+    let target = target_dir();
+    if let Some(t) = &target {
+        let p = t.join(FMU_PROFILE).join(LIBRARY_FILE);
+        if p.is_file() {
+            return Ok(p);
+        }
+        looked.push(p);
+    }
+    let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml");
+    if manifest.is_file() {
+        let target = target.unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target"));
+        eprintln!(
+            "building the FMU's runtime library: cargo build --profile {FMU_PROFILE} --lib --no-default-features"
+        );
+        let status =
+            std::process::Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
+                .args([
+                    "build",
+                    "--quiet",
+                    "--profile",
+                    FMU_PROFILE,
+                    "--lib",
+                    "--no-default-features",
+                    "--manifest-path",
+                ])
+                .arg(&manifest)
+                .arg("--target-dir")
+                .arg(&target)
+                .status();
+        let p = target.join(FMU_PROFILE).join(LIBRARY_FILE);
+        if matches!(status, Ok(s) if s.success()) && p.is_file() {
+            return Ok(p);
         }
     }
     Err(PackageError::LibraryNotFound {
@@ -120,6 +150,17 @@ pub fn find_library() -> Result<PathBuf, PackageError> {
             .collect::<Vec<_>>()
             .join(", "),
     })
+}
+
+/// The cargo target folder that holds the running executable (the first ancestor with
+/// cargo's `CACHEDIR.TAG`).
+fn target_dir() -> Option<PathBuf> {
+    let exe = std::env::current_exe().ok()?;
+    exe.ancestors()
+        .skip(1)
+        .take(4)
+        .find(|d| d.join("CACHEDIR.TAG").is_file())
+        .map(Path::to_path_buf)
 }
 
 fn documentation(cal: &Calibration) -> String {

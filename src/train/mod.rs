@@ -1,7 +1,7 @@
 //! Offline training of thrust inverters: `(r, β) -> λ` with `r = T / (½ρπR⁴ω²) = Ct(λ, β)/λ²`.
 //!
 //! - [`dataset`]: samples `(r, β, λ)` from a [`RotorTable`](crate::aero::RotorTable) (restricted
-//!   to the monotonic branch and an operating region, with the [`Domain`](super::Domain) they
+//!   to the monotonic branch and an operating region, with the [`Domain`](crate::inverter::Domain) they
 //!   cover) or from simulation records `(T, ω, β, v)`, and weighted combinations of both;
 //! - [`levenberg_marquardt`]: the paper's MLP trained like MATLAB's `trainlm`;
 //! - [`rbf`]: a Gaussian radial basis function network (k-means centres, ridge output layer);
@@ -9,7 +9,7 @@
 //! - [`compare`](mod@compare): wind-speed MSE / MAE of several inverters on records (the paper's Table 4).
 //!
 //! Every learned model maps the same scaled inputs: each input and the output are mapped
-//! linearly to [-1, 1] over the training data's range, as in [`Mlp`](super::Mlp).
+//! linearly to [-1, 1] over the training data's range, as in [`Mlp`](crate::inverter::Mlp).
 
 pub mod compare;
 pub mod dataset;

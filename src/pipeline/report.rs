@@ -240,7 +240,7 @@ pub fn write(o: &Outcome, dir: &Path) -> Result<(), Box<dyn std::error::Error>> 
 }
 
 /// One row per evaluated record: thrust and wind errors.
-fn evaluation_table(evaluations: &[crate::calibrate::Evaluation]) -> Table {
+fn evaluation_table(evaluations: &[crate::pipeline::Evaluation]) -> Table {
     Table {
         headers: vec![
             "record".into(),

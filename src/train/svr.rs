@@ -351,7 +351,7 @@ pub fn train_svr(ds: &Dataset, opts: &SvrOptions) -> Result<(Svr, FitReport), Tr
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::inverter::train::Sample;
+    use crate::train::Sample;
 
     fn grid(f: impl Fn(f64, f64) -> f64) -> Dataset {
         let mut samples = Vec::new();

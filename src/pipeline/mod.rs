@@ -5,7 +5,7 @@
 //!    each record for validation;
 //! 2. identify the tower model from thrust to deflection ([`crate::sysid`]);
 //! 3. compute the rotor's Ct(λ, β) by BEM ([`crate::aero`]);
-//! 4. train the inverter ([`crate::inverter::train`]) on the BEM table, on the records
+//! 4. train the inverter ([`crate::train`]) on the BEM table, on the records
 //!    (true thrust, rotor speed, pitch and rotor-averaged wind), or both;
 //! 5. tune the thrust estimator's process noise (and forgetting factor) on the
 //!    identification part;
@@ -23,11 +23,11 @@ use crate::aero::RotorTable;
 use crate::calibration::{
     Calibration, Limits, ThrustEstimatorSettings, ThrustMethod, TurbineInfo, SCHEMA_VERSION,
 };
-use crate::inverter::train::{self as tr, Dataset, DatasetOptions, Records, TrainOptions};
+use crate::estimator::{Measurements, Overrides, WindSpeedEstimator};
 use crate::inverter::{Domain, Inverter, TableInverter};
 use crate::model::TowerModel;
 use crate::sysid::{self, IdData, Identification, N4sidOptions};
-use crate::wse::{Measurements, Overrides, WindSpeedEstimator};
+use crate::train::{self as tr, Dataset, DatasetOptions, Records, TrainOptions};
 use serde::{Deserialize, Serialize};
 
 /// Why a calibration failed.
@@ -44,10 +44,10 @@ pub enum CalibrateError {
     Aero(#[from] crate::aero::error::AeroError),
     /// Inverter training.
     #[error("inverter training: {0}")]
-    Train(#[from] crate::inverter::train::TrainError),
+    Train(#[from] crate::train::TrainError),
     /// Building the estimator.
     #[error("estimator: {0}")]
-    Estimator(#[from] crate::estimator::EstimatorError),
+    Estimator(#[from] crate::estimator::thrust::EstimatorError),
     /// The calibration failed validation.
     #[error("calibration: {0}")]
     Calibration(#[from] crate::calibration::CalibrationError),

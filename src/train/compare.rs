@@ -175,10 +175,8 @@ mod tests {
     use std::f64::consts::PI;
 
     use super::*;
-    use crate::inverter::train::fixtures::{
-        operating_curve, operating_region, rosco_nrel5mw, RADIUS_M, RHO,
-    };
-    use crate::inverter::train::{
+    use crate::train::fixtures::{operating_curve, operating_region, rosco_nrel5mw, RADIUS_M, RHO};
+    use crate::train::{
         dataset_from_table, train_mlp, train_rbf, train_svr, DatasetOptions, RbfOptions,
         SvrOptions, TrainOptions,
     };
@@ -292,7 +290,7 @@ mod record_tests {
 
     use super::*;
     use crate::aero::RotorTable;
-    use crate::inverter::train::{
+    use crate::train::{
         dataset_from_records, dataset_from_table, domain_of_samples, train_mlp, Dataset,
         DatasetOptions, TrainOptions,
     };

@@ -457,8 +457,8 @@ pub fn train_mlp_inverter(
 mod tests {
     use super::*;
     use crate::aero::RotorTable;
-    use crate::inverter::train::{dataset_from_table, DatasetOptions};
     use crate::inverter::TableInverter;
+    use crate::train::{dataset_from_table, DatasetOptions};
 
     /// `Ct = 0.9 (1 - e^{-0.35 λ}) e^{-β/0.25}`: `Ct/λ²` falls monotonically in λ.
     pub(crate) fn smooth_table() -> RotorTable {
@@ -601,9 +601,9 @@ mod tests {
 #[cfg(test)]
 mod rosco_tests {
     use super::*;
-    use crate::inverter::train::fixtures::{operating_region, rosco_nrel5mw, RADIUS_M};
-    use crate::inverter::train::{dataset_from_table, DatasetOptions};
     use crate::inverter::{Inverter, TableInverter};
+    use crate::train::fixtures::{operating_region, rosco_nrel5mw, RADIUS_M};
+    use crate::train::{dataset_from_table, DatasetOptions};
 
     /// MLP trained on ROSCO's NREL 5 MW table around the operating curve, against exact
     /// table inversion at ω = 1 rad/s, R = 63 m, on a grid over the trained domain.

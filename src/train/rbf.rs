@@ -286,7 +286,7 @@ pub fn train_rbf(ds: &Dataset, opts: &RbfOptions) -> Result<(RbfNetwork, FitRepo
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::inverter::train::{Dataset, Sample};
+    use crate::train::{Dataset, Sample};
 
     #[test]
     fn kmeans_finds_separated_clusters() {

@@ -3,7 +3,7 @@
 use std::f64::consts::PI;
 
 use crate::aero::RotorTable;
-use crate::inverter::train::OperatingRegion;
+use crate::train::OperatingRegion;
 
 /// NREL 5 MW rotor radius [m].
 pub const RADIUS_M: f64 = 63.0;
