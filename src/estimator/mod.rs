@@ -10,6 +10,8 @@
 //! values; outside the inverter's domain the inputs are *clamped* into it. Either way
 //! the `valid` flag is false. Nothing is extrapolated silently.
 
+pub mod aero_surface;
+pub mod fused;
 pub mod thrust;
 
 use crate::calibration::{Calibration, ThrustMethod};
