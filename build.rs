@@ -4,11 +4,12 @@
 //!   `@start:NAME@` placeholders that `towerwse build-fmu` fills from the calibration.
 
 use serde::Deserialize;
+use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::PathBuf;
 
 #[derive(Deserialize)]
-#[serde(rename_all = "camelCase")]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
 struct Spec {
     #[serde(rename = "_comment")]
     _comment: String,
@@ -16,13 +17,32 @@ struct Spec {
     model_identifier: String,
     description: String,
     variables: Vec<Var>,
-    enumerations: std::collections::BTreeMap<String, Vec<Item>>,
+    enumerations: BTreeMap<String, Enumeration>,
+    log_categories: Vec<Category>,
 }
 
 #[derive(Deserialize)]
+#[serde(rename_all = "camelCase", deny_unknown_fields)]
+struct Enumeration {
+    /// The Rust enum the items map to.
+    rust_type: String,
+    items: Vec<Item>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
 struct Item {
     name: String,
     value: i64,
+    description: String,
+    /// The Rust variant.
+    rust: String,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Category {
+    name: String,
     description: String,
 }
 
@@ -35,12 +55,21 @@ struct Var {
     ty: String,
     causality: String,
     variability: String,
+    /// The bound field: of `Measurements` (input), `Estimates` (output), `Overrides`
+    /// (parameter).
+    field: Option<String>,
+    /// The calibration field a parameter defaults to, or a calculated parameter reads.
+    calibration: Option<String>,
     unit: Option<String>,
     display_unit: Option<String>,
     declared_type: Option<String>,
     start: Option<String>,
     min: Option<String>,
     max: Option<String>,
+    #[serde(default)]
+    min_exclusive: bool,
+    #[serde(default)]
+    max_exclusive: bool,
     description: String,
 }
 
@@ -96,63 +125,9 @@ fn main() {
         h2 & 0xffff_ffff_ffff
     );
 
-    // Value references and the table.
-    let mut rs = String::new();
-    writeln!(rs, "/// GUID of this build's model description.").unwrap();
-    writeln!(rs, "pub const GUID: &str = \"{guid}\";").unwrap();
-    writeln!(
-        rs,
-        "/// The FMU's model identifier (name of the shared library)."
-    )
-    .unwrap();
-    writeln!(
-        rs,
-        "pub const MODEL_IDENTIFIER: &str = \"{}\";",
-        spec.model_identifier
-    )
-    .unwrap();
-    writeln!(rs, "/// Value references.").unwrap();
-    writeln!(rs, "pub mod vr {{").unwrap();
-    for v in &spec.variables {
-        writeln!(rs, "    /// `{}`: {}", v.name, v.description).unwrap();
-        writeln!(
-            rs,
-            "    pub const {}: u32 = {};",
-            v.name.to_uppercase(),
-            v.vr
-        )
-        .unwrap();
-    }
-    writeln!(rs, "}}").unwrap();
-    writeln!(
-        rs,
-        "/// Every variable of the model description, in its order."
-    )
-    .unwrap();
-    writeln!(rs, "pub const VARIABLES: &[Variable] = &[").unwrap();
-    for v in &spec.variables {
-        let kind = match v.ty.as_str() {
-            "Real" => "Real",
-            "Boolean" => "Boolean",
-            "String" => "String",
-            "Integer" | "Enumeration" => "Integer",
-            other => panic!("variable {}: unsupported type {other}", v.name),
-        };
-        let causality = match v.causality.as_str() {
-            "input" => "Input",
-            "output" => "Output",
-            "parameter" => "Parameter",
-            "calculatedParameter" => "CalculatedParameter",
-            other => panic!("variable {}: unsupported causality {other}", v.name),
-        };
-        writeln!(
-            rs,
-            "    Variable {{ name: \"{}\", vr: {}, kind: Kind::{kind}, causality: Causality::{causality} }},",
-            v.name, v.vr
-        )
-        .unwrap();
-    }
-    writeln!(rs, "];").unwrap();
+    let layout = fnv(3, text.as_bytes());
+    let rs = rust_table(&spec, &guid, layout);
+    let snap = snapshot_code(&spec);
 
     // The model description.
     let mut x = String::new();
@@ -188,10 +163,10 @@ fn main() {
     }
     writeln!(x, "  </UnitDefinitions>").unwrap();
     writeln!(x, "  <TypeDefinitions>").unwrap();
-    for (name, items) in &spec.enumerations {
+    for (name, e) in &spec.enumerations {
         writeln!(x, r#"    <SimpleType name="{}">"#, esc(name)).unwrap();
         writeln!(x, "      <Enumeration>").unwrap();
-        for it in items {
+        for it in &e.items {
             writeln!(
                 x,
                 r#"        <Item name="{}" value="{}" description="{}"/>"#,
@@ -206,18 +181,14 @@ fn main() {
     }
     writeln!(x, "  </TypeDefinitions>").unwrap();
     writeln!(x, "  <LogCategories>").unwrap();
-    for (c, d) in [
-        (
-            "logEvents",
-            "Initialisation, resets, state save and restore",
-        ),
-        ("logStatusWarning", "Calls that return fmi2Warning"),
-        ("logStatusDiscard", "Calls that return fmi2Discard"),
-        ("logStatusError", "Calls that return fmi2Error"),
-        ("logStatusFatal", "Calls that return fmi2Fatal"),
-        ("logAll", "Everything"),
-    ] {
-        writeln!(x, r#"    <Category name="{c}" description="{d}"/>"#).unwrap();
+    for c in &spec.log_categories {
+        writeln!(
+            x,
+            r#"    <Category name="{}" description="{}"/>"#,
+            esc(&c.name),
+            esc(&c.description)
+        )
+        .unwrap();
     }
     writeln!(x, "  </LogCategories>").unwrap();
     writeln!(
@@ -300,4 +271,436 @@ fn main() {
     let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
     std::fs::write(out.join("variables.rs"), rs).expect("OUT_DIR is writable");
     std::fs::write(out.join("modelDescription.xml.in"), x).expect("OUT_DIR is writable");
+    std::fs::write(out.join("snapshot_fields.rs"), snap).expect("OUT_DIR is writable");
+}
+
+/// `ThrustEstimator` -> `thrust_estimator`.
+fn snake(name: &str) -> String {
+    let mut out = String::new();
+    for (i, ch) in name.chars().enumerate() {
+        if ch.is_ascii_uppercase() {
+            if i > 0 {
+                out.push('_');
+            }
+            out.push(ch.to_ascii_lowercase());
+        } else {
+            out.push(ch);
+        }
+    }
+    out
+}
+
+/// The Rust value kind of a variable: `Real`, `Integer`, `Boolean`, `String`.
+fn kind(v: &Var) -> &'static str {
+    match v.ty.as_str() {
+        "Real" => "Real",
+        "Boolean" => "Boolean",
+        "String" => "String",
+        "Integer" | "Enumeration" => "Integer",
+        other => panic!("variable {}: unsupported type {other}", v.name),
+    }
+}
+
+fn field(v: &Var) -> &str {
+    v.field
+        .as_deref()
+        .unwrap_or_else(|| panic!("variable {}: a {} needs `field`", v.name, v.causality))
+}
+
+fn calibration(v: &Var) -> &str {
+    v.calibration
+        .as_deref()
+        .unwrap_or_else(|| panic!("variable {}: a {} needs `calibration`", v.name, v.causality))
+}
+
+/// The enumeration module of an Enumeration variable.
+fn enum_module(spec: &Spec, v: &Var) -> Option<String> {
+    if v.ty != "Enumeration" {
+        return None;
+    }
+    let t = v
+        .declared_type
+        .as_deref()
+        .unwrap_or_else(|| panic!("variable {}: an Enumeration needs declaredType", v.name));
+    assert!(
+        spec.enumerations.contains_key(t),
+        "variable {}: unknown enumeration {t}",
+        v.name
+    );
+    Some(format!("enumerations::{}", snake(t)))
+}
+
+fn settable(v: &Var) -> bool {
+    matches!(v.causality.as_str(), "input" | "parameter")
+}
+
+/// The range a settable variable's values must be in, as a sentence, and the Rust
+/// condition on `x` that holds inside it.
+fn range(spec: &Spec, v: &Var) -> (String, String) {
+    if let Some(m) = enum_module(spec, v) {
+        let e = &spec.enumerations[v.declared_type.as_deref().unwrap()];
+        let items: Vec<String> = e
+            .items
+            .iter()
+            .map(|it| format!("{} ({})", it.value, it.name))
+            .collect();
+        let text = match items.len() {
+            1 => format!("must be {}", items[0]),
+            _ => format!(
+                "must be {} or {}",
+                items[..items.len() - 1].join(", "),
+                items[items.len() - 1]
+            ),
+        };
+        return (text, format!("{m}::from_value(x).is_some()"));
+    }
+    let num = |s: &str| -> f64 {
+        s.parse()
+            .unwrap_or_else(|_| panic!("variable {}: bound `{s}` is not a number", v.name))
+    };
+    let lit = |s: &str| -> String {
+        let f = num(s);
+        if v.ty == "Real" {
+            format!("{f:?}")
+        } else {
+            format!("{}", f as i64)
+        }
+    };
+    let unit = v
+        .unit
+        .as_deref()
+        .filter(|u| *u != "1")
+        .map(|u| format!(" [{u}]"))
+        .unwrap_or_default();
+    let finite = if v.ty == "Real" {
+        "x.is_finite()"
+    } else {
+        "true"
+    };
+    let (lo_op, hi_op) = (
+        if v.min_exclusive { ">" } else { ">=" },
+        if v.max_exclusive { "<" } else { "<=" },
+    );
+    match (&v.min, &v.max) {
+        (Some(lo), Some(hi)) => (
+            format!(
+                "must be in {}{lo}, {hi}{}{unit}",
+                if v.min_exclusive { "(" } else { "[" },
+                if v.max_exclusive { ")" } else { "]" }
+            ),
+            format!("{finite} && x {lo_op} {} && x {hi_op} {}", lit(lo), lit(hi)),
+        ),
+        (Some(lo), None) => (
+            format!("must be finite and {lo_op} {lo}{unit}"),
+            format!("{finite} && x {lo_op} {}", lit(lo)),
+        ),
+        (None, Some(hi)) => (
+            format!("must be finite and {hi_op} {hi}{unit}"),
+            format!("{finite} && x {hi_op} {}", lit(hi)),
+        ),
+        (None, None) => ("must be finite".into(), finite.into()),
+    }
+}
+
+/// The Rust expression that reads a variable from `v: &View`.
+fn getter(spec: &Spec, v: &Var) -> String {
+    let raw = match v.causality.as_str() {
+        "input" => format!("v.inputs.{}", field(v)),
+        "output" => format!("v.estimates.{}", field(v)),
+        "parameter" => format!(
+            "v.overrides.{}.unwrap_or(v.calibration.{})",
+            field(v),
+            calibration(v)
+        ),
+        "calculatedParameter" => format!("v.calibration.{}", calibration(v)),
+        other => panic!("variable {}: unsupported causality {other}", v.name),
+    };
+    match enum_module(spec, v) {
+        Some(m) => format!("{m}::value({raw})"),
+        None => raw,
+    }
+}
+
+/// The Rust statement that writes `x` into `s: &mut Settable`.
+fn setter(spec: &Spec, v: &Var) -> String {
+    let value = match enum_module(spec, v) {
+        Some(m) => format!("{m}::from_value(x)"),
+        None => "x".into(),
+    };
+    match (v.causality.as_str(), enum_module(spec, v)) {
+        ("input", None) => format!("s.inputs.{} = x", field(v)),
+        ("input", Some(_)) => format!("if let Some(e) = {value} {{ s.inputs.{} = e }}", field(v)),
+        ("parameter", None) => format!("s.overrides.{} = Some(x)", field(v)),
+        ("parameter", Some(_)) => format!(
+            "if let Some(e) = {value} {{ s.overrides.{} = Some(e) }}",
+            field(v)
+        ),
+        _ => unreachable!("only inputs and parameters are settable"),
+    }
+}
+
+/// `$OUT_DIR/variables.rs`: value references, the table, the accessors.
+fn rust_table(spec: &Spec, guid: &str, layout: u64) -> String {
+    let mut rs = String::new();
+    let w = &mut rs;
+    writeln!(
+        w,
+        "// Generated by build.rs from modelDescription/variables.json: do not edit."
+    )
+    .unwrap();
+    writeln!(w, "/// GUID of this build's model description.").unwrap();
+    writeln!(w, "pub const GUID: &str = \"{guid}\";").unwrap();
+    writeln!(
+        w,
+        "/// Hash of `variables.json`: the layout of serialised states."
+    )
+    .unwrap();
+    writeln!(w, "pub const LAYOUT: u64 = {layout:#x};").unwrap();
+    writeln!(
+        w,
+        "/// The FMU's model identifier (name of the shared library)."
+    )
+    .unwrap();
+    writeln!(
+        w,
+        "pub const MODEL_IDENTIFIER: &str = \"{}\";",
+        spec.model_identifier
+    )
+    .unwrap();
+    writeln!(w, "/// Log categories, in the model description's order.").unwrap();
+    let cats: Vec<String> = spec
+        .log_categories
+        .iter()
+        .map(|c| format!("{:?}", c.name))
+        .collect();
+    writeln!(w, "pub const CATEGORIES: &[&str] = &[{}];", cats.join(", ")).unwrap();
+    writeln!(w, "/// Value references.").unwrap();
+    writeln!(w, "pub mod vr {{").unwrap();
+    for v in &spec.variables {
+        writeln!(w, "    /// `{}`: {}", v.name, v.description).unwrap();
+        writeln!(
+            w,
+            "    pub const {}: u32 = {};",
+            v.name.to_uppercase(),
+            v.vr
+        )
+        .unwrap();
+    }
+    writeln!(w, "}}").unwrap();
+
+    let mut seen = std::collections::BTreeSet::new();
+    for v in &spec.variables {
+        assert!(
+            seen.insert(v.vr),
+            "variable {}: value reference {} is used twice",
+            v.name,
+            v.vr
+        );
+        if v.ty == "String" {
+            assert_eq!(
+                v.name, "calibration",
+                "the only String variable is `calibration` (it loads a file)"
+            );
+        }
+    }
+
+    writeln!(
+        w,
+        "/// Every variable of the model description, in its order."
+    )
+    .unwrap();
+    writeln!(w, "pub const VARIABLES: &[Variable] = &[").unwrap();
+    for v in &spec.variables {
+        let causality = match v.causality.as_str() {
+            "input" => "Input",
+            "output" => "Output",
+            "parameter" => "Parameter",
+            "calculatedParameter" => "CalculatedParameter",
+            other => panic!("variable {}: unsupported causality {other}", v.name),
+        };
+        let range = if settable(v) && v.ty != "String" {
+            range(spec, v).0
+        } else {
+            String::new()
+        };
+        let cal = match &v.calibration {
+            Some(c) => format!("Some({c:?})"),
+            None => "None".into(),
+        };
+        writeln!(
+            w,
+            "    Variable {{ name: {:?}, vr: {}, kind: Kind::{}, causality: Causality::{causality}, range: {range:?}, calibration_field: {cal}, start_from_calibration: {} }},",
+            v.name,
+            v.vr,
+            kind(v),
+            v.start.as_deref() == Some("from-calibration")
+        )
+        .unwrap();
+    }
+    writeln!(w, "];").unwrap();
+
+    writeln!(w, "/// The index in [`VARIABLES`] of a value reference.").unwrap();
+    writeln!(w, "pub const fn index(vr: u32) -> Option<usize> {{").unwrap();
+    writeln!(w, "    match vr {{").unwrap();
+    for (i, v) in spec.variables.iter().enumerate() {
+        writeln!(w, "        {} => Some({i}),", v.vr).unwrap();
+    }
+    writeln!(w, "        _ => None,").unwrap();
+    writeln!(w, "    }}\n}}").unwrap();
+
+    // Accessors per value kind.
+    for (k, ty) in [("Real", "f64"), ("Integer", "i32"), ("Boolean", "bool")] {
+        let lower = k.to_lowercase();
+        let vars: Vec<&Var> = spec.variables.iter().filter(|v| kind(v) == k).collect();
+        writeln!(
+            w,
+            "/// Read a {k} variable; `None` if `vr` is no {k} variable."
+        )
+        .unwrap();
+        writeln!(
+            w,
+            "#[allow(clippy::single_match)]\nfn get_{lower}(v: &View<'_>, vr: u32) -> Option<{ty}> {{"
+        )
+        .unwrap();
+        if vars.is_empty() {
+            writeln!(w, "    let _ = (v, vr);\n    None\n}}").unwrap();
+        } else {
+            writeln!(w, "    Some(match vr {{").unwrap();
+            for v in &vars {
+                writeln!(w, "        {} => {},", v.vr, getter(spec, v)).unwrap();
+            }
+            writeln!(w, "        _ => return None,\n    }})\n}}").unwrap();
+        }
+        let set: Vec<&&Var> = vars.iter().filter(|v| settable(v)).collect();
+        writeln!(
+            w,
+            "/// Check a value for a settable {k} variable: `Err` is the allowed range."
+        )
+        .unwrap();
+        writeln!(
+            w,
+            "#[allow(clippy::single_match)]\nfn check_{lower}(vr: u32, x: {ty}) -> Result<(), &'static str> {{"
+        )
+        .unwrap();
+        if set.is_empty() {
+            writeln!(w, "    let _ = (vr, x);\n    Ok(())\n}}").unwrap();
+        } else {
+            writeln!(w, "    match vr {{").unwrap();
+            for v in &set {
+                let (text, cond) = range(spec, v);
+                writeln!(
+                    w,
+                    "        {} => {{ if {cond} {{ Ok(()) }} else {{ Err({text:?}) }} }}",
+                    v.vr
+                )
+                .unwrap();
+            }
+            writeln!(w, "        _ => Ok(()),\n    }}\n}}").unwrap();
+        }
+        writeln!(w, "/// Write a checked value into a settable {k} variable.").unwrap();
+        writeln!(
+            w,
+            "#[allow(clippy::single_match)]\nfn set_{lower}(s: &mut Settable<'_>, vr: u32, x: {ty}) {{"
+        )
+        .unwrap();
+        if set.is_empty() {
+            writeln!(w, "    let _ = (s, vr, x);\n}}").unwrap();
+        } else {
+            writeln!(w, "    match vr {{").unwrap();
+            for v in &set {
+                writeln!(w, "        {} => {},", v.vr, setter(spec, v)).unwrap();
+            }
+            writeln!(w, "        _ => {{}}\n    }}\n}}").unwrap();
+        }
+    }
+
+    // Enumerations.
+    writeln!(
+        w,
+        "/// The model description's enumerations and the Rust enums they map to."
+    )
+    .unwrap();
+    writeln!(w, "pub mod enumerations {{").unwrap();
+    for (name, e) in &spec.enumerations {
+        let t = &e.rust_type;
+        writeln!(w, "    /// `{name}` <-> [`{t}`].").unwrap();
+        writeln!(w, "    pub mod {} {{", snake(name)).unwrap();
+        writeln!(w, "        /// Items: name and value.").unwrap();
+        let items: Vec<String> = e
+            .items
+            .iter()
+            .map(|i| format!("({:?}, {})", i.name, i.value))
+            .collect();
+        writeln!(
+            w,
+            "        pub const ITEMS: &[(&str, i32)] = &[{}];",
+            items.join(", ")
+        )
+        .unwrap();
+        writeln!(w, "        /// The item of a value.").unwrap();
+        writeln!(w, "        pub fn from_value(x: i32) -> Option<{t}> {{").unwrap();
+        writeln!(w, "            match x {{").unwrap();
+        for i in &e.items {
+            writeln!(w, "                {} => Some({t}::{}),", i.value, i.rust).unwrap();
+        }
+        writeln!(w, "                _ => None,\n            }}\n        }}").unwrap();
+        writeln!(w, "        /// The value of an item.").unwrap();
+        writeln!(w, "        pub fn value(x: {t}) -> i32 {{").unwrap();
+        writeln!(w, "            match x {{").unwrap();
+        for i in &e.items {
+            writeln!(w, "                {t}::{} => {},", i.rust, i.value).unwrap();
+        }
+        writeln!(w, "            }}\n        }}\n    }}").unwrap();
+    }
+    writeln!(w, "}}").unwrap();
+    rs
+}
+
+/// `$OUT_DIR/snapshot_fields.rs`: the settable variables in a serialised state.
+fn snapshot_code(spec: &Spec) -> String {
+    let mut enc = String::new();
+    let mut dec = String::new();
+    for v in spec
+        .variables
+        .iter()
+        .filter(|v| settable(v) && v.ty != "String")
+    {
+        let e = enum_module(spec, v);
+        match (v.causality.as_str(), v.ty.as_str()) {
+            ("input", "Real") => {
+                writeln!(enc, "    put_f64(b, i.{});", field(v)).unwrap();
+                writeln!(dec, "    i.{} = r.f64()?;", field(v)).unwrap();
+            }
+            ("parameter", "Real") => {
+                writeln!(enc, "    put_opt_f64(b, o.{});", field(v)).unwrap();
+                writeln!(dec, "    o.{} = r.opt_f64()?;", field(v)).unwrap();
+            }
+            ("parameter", "Enumeration") => {
+                let m = e.unwrap();
+                writeln!(enc, "    put_opt_i32(b, o.{}.map({m}::value));", field(v)).unwrap();
+                writeln!(
+                    dec,
+                    "    o.{f} = match r.opt_i32()? {{ None => None, Some(x) => Some({m}::from_value(x).ok_or(SnapshotError::Value {{ name: {n:?}, value: x }})?) }};",
+                    f = field(v),
+                    n = v.name
+                )
+                .unwrap();
+            }
+            (c, t) => panic!(
+                "variable {}: a {t} {c} is not supported in saved states yet (add it to build.rs's snapshot_code)",
+                v.name
+            ),
+        }
+    }
+    format!(
+        "// Generated by build.rs from modelDescription/variables.json: do not edit.\n\
+         use crate::fmi2::variables::enumerations;\n\
+         /// Write the inputs and the parameters' overrides, in the table's order.\n\
+         fn encode_settable(i: &Measurements, o: &Overrides, b: &mut Vec<u8>) {{\n{enc}}}\n\
+         /// Read what [`encode_settable`] wrote.\n\
+         fn decode_settable(r: &mut Reader<'_>) -> Result<(Measurements, Overrides), SnapshotError> {{\n\
+         \x20   let mut i = Measurements::default();\n\
+         \x20   let mut o = Overrides::default();\n{dec}\
+         \x20   Ok((i, o))\n}}\n"
+    )
 }

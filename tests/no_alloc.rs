@@ -143,13 +143,13 @@ fn instance_step_allocates_nothing() {
             vr::TIP_SPEED_RATIO,
         ];
         let mut vals = [0.0; 4];
-        let mut valid = [false];
+        let mut valid = [0];
         let mut last = 0.0;
         let n = allocations(|| {
             for k in 0..case.thrust_n.len() {
                 let m = measurements(&case, k);
                 let s = [
-                    inst.set_real(
+                    inst.set::<f64>(
                         &[vr::TOWER_TOP_DEFLECTION, vr::ROTOR_SPEED, vr::BLADE_PITCH],
                         &[
                             m.tower_top_deflection_m,
@@ -158,15 +158,18 @@ fn instance_step_allocates_nothing() {
                         ],
                     ),
                     inst.do_step(k as f64 * ts, ts),
-                    inst.get_real(&outs, &mut vals),
-                    inst.get_boolean(&[vr::VALID], &mut valid),
+                    inst.get::<f64>(&outs, &mut vals),
+                    inst.get::<bool>(&[vr::VALID], &mut valid),
                 ];
                 assert!(s.iter().all(|&s| s == Status::Ok));
                 last = vals[0];
             }
         });
         assert_eq!(n, 0, "{}: {n} allocations in a step cycle", method.name());
-        assert!(valid[0] && last > 1e5, "the run is real: thrust {last}");
+        assert!(
+            valid[0] != 0 && last > 1e5,
+            "the run is real: thrust {last}"
+        );
     }
 }
 

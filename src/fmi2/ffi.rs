@@ -15,7 +15,7 @@
 use super::instance::{Instance, Logger, Status};
 use super::resource::resource_path;
 use super::snapshot::{encode, Snapshot};
-use super::variables::GUID;
+use super::variables::{Value, GUID};
 use fmi_sys::fmi2::*;
 use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -217,12 +217,12 @@ pub unsafe extern "C" fn fmi2Instantiate(
             None | Some("") => None,
             Some(uri) => match resource_path(uri) {
                 Ok(p) => Some(p),
-                Err(e) => return fail(&logger, &e),
+                Err(e) => return fail(&logger, &e.to_string()),
             },
         };
         match Instance::new(Box::new(logger), loggingOn != 0, resources) {
             Ok(inst) => Box::into_raw(Box::new(inst)) as fmi2Component,
-            Err((logger, e)) => fail(logger.as_ref(), &e),
+            Err((logger, e)) => fail(logger.as_ref(), &e.to_string()),
         }
     }))
     .unwrap_or(std::ptr::null_mut())
@@ -302,6 +302,48 @@ pub extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
     with_instance(c, "fmi2Reset", |inst| inst.reset())
 }
 
+/// The one getter behind `fmi2GetReal`, `fmi2GetInteger` and `fmi2GetBoolean`.
+///
+/// # Safety
+/// `vr` and `value` hold `nvr` elements when non-null (FMI contract).
+unsafe fn get<T: Value>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *mut T::C,
+) -> fmi2Status {
+    with_instance(c, T::GET, |inst| {
+        // SAFETY: vr and value hold nvr elements when non-null (FMI contract).
+        let (Some(vr), Some(value)) = (unsafe { slice(inst, T::GET, "vr", vr, nvr) }, unsafe {
+            slice_mut(inst, T::GET, "value", value, nvr)
+        }) else {
+            return Status::Error;
+        };
+        inst.get::<T>(vr, value)
+    })
+}
+
+/// The one setter behind `fmi2SetReal`, `fmi2SetInteger` and `fmi2SetBoolean`.
+///
+/// # Safety
+/// `vr` and `value` hold `nvr` elements when non-null (FMI contract).
+unsafe fn set<T: Value>(
+    c: fmi2Component,
+    vr: *const fmi2ValueReference,
+    nvr: usize,
+    value: *const T::C,
+) -> fmi2Status {
+    with_instance(c, T::SET, |inst| {
+        // SAFETY: vr and value hold nvr elements when non-null (FMI contract).
+        let (Some(vr), Some(value)) = (unsafe { slice(inst, T::SET, "vr", vr, nvr) }, unsafe {
+            slice(inst, T::SET, "value", value, nvr)
+        }) else {
+            return Status::Error;
+        };
+        inst.set::<T>(vr, value)
+    })
+}
+
 #[no_mangle]
 pub unsafe extern "C" fn fmi2GetReal(
     c: fmi2Component,
@@ -309,16 +351,8 @@ pub unsafe extern "C" fn fmi2GetReal(
     nvr: usize,
     value: *mut fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetReal", |inst| {
-        const F: &str = "fmi2GetReal";
-        // SAFETY: vr and value hold nvr elements when non-null (FMI contract).
-        let (Some(vr), Some(value)) = (unsafe { slice(inst, F, "vr", vr, nvr) }, unsafe {
-            slice_mut(inst, F, "value", value, nvr)
-        }) else {
-            return Status::Error;
-        };
-        inst.get_real(vr, value)
-    })
+    // SAFETY: forwarded under the same contract.
+    unsafe { get::<f64>(c, vr, nvr, value) }
 }
 
 #[no_mangle]
@@ -328,16 +362,8 @@ pub unsafe extern "C" fn fmi2GetInteger(
     nvr: usize,
     value: *mut fmi2Integer,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetInteger", |inst| {
-        const F: &str = "fmi2GetInteger";
-        // SAFETY: vr and value hold nvr elements when non-null.
-        let (Some(vr), Some(value)) = (unsafe { slice(inst, F, "vr", vr, nvr) }, unsafe {
-            slice_mut(inst, F, "value", value, nvr)
-        }) else {
-            return Status::Error;
-        };
-        inst.get_integer(vr, value)
-    })
+    // SAFETY: forwarded under the same contract.
+    unsafe { get::<i32>(c, vr, nvr, value) }
 }
 
 #[no_mangle]
@@ -347,22 +373,8 @@ pub unsafe extern "C" fn fmi2GetBoolean(
     nvr: usize,
     value: *mut fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, "fmi2GetBoolean", |inst| {
-        const F: &str = "fmi2GetBoolean";
-        // SAFETY: vr and value hold nvr elements when non-null.
-        let (Some(vr), Some(value)) = (unsafe { slice(inst, F, "vr", vr, nvr) }, unsafe {
-            slice_mut(inst, F, "value", value, nvr)
-        }) else {
-            return Status::Error;
-        };
-        // The only Boolean is `valid`: fetch it once, without allocating.
-        let mut b = [false];
-        let s = inst.get_boolean(vr, &mut b);
-        if s == Status::Ok {
-            value.iter_mut().for_each(|v| *v = fmi2Boolean::from(b[0]));
-        }
-        s
-    })
+    // SAFETY: forwarded under the same contract.
+    unsafe { get::<bool>(c, vr, nvr, value) }
 }
 
 #[no_mangle]
@@ -398,16 +410,8 @@ pub unsafe extern "C" fn fmi2SetReal(
     nvr: usize,
     value: *const fmi2Real,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SetReal", |inst| {
-        const F: &str = "fmi2SetReal";
-        // SAFETY: vr and value hold nvr elements when non-null.
-        let (Some(vr), Some(value)) = (unsafe { slice(inst, F, "vr", vr, nvr) }, unsafe {
-            slice(inst, F, "value", value, nvr)
-        }) else {
-            return Status::Error;
-        };
-        inst.set_real(vr, value)
-    })
+    // SAFETY: forwarded under the same contract.
+    unsafe { set::<f64>(c, vr, nvr, value) }
 }
 
 #[no_mangle]
@@ -417,16 +421,8 @@ pub unsafe extern "C" fn fmi2SetInteger(
     nvr: usize,
     value: *const fmi2Integer,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SetInteger", |inst| {
-        const F: &str = "fmi2SetInteger";
-        // SAFETY: vr and value hold nvr elements when non-null.
-        let (Some(vr), Some(value)) = (unsafe { slice(inst, F, "vr", vr, nvr) }, unsafe {
-            slice(inst, F, "value", value, nvr)
-        }) else {
-            return Status::Error;
-        };
-        inst.set_integer(vr, value)
-    })
+    // SAFETY: forwarded under the same contract.
+    unsafe { set::<i32>(c, vr, nvr, value) }
 }
 
 #[no_mangle]
@@ -436,16 +432,8 @@ pub unsafe extern "C" fn fmi2SetBoolean(
     nvr: usize,
     value: *const fmi2Boolean,
 ) -> fmi2Status {
-    with_instance(c, "fmi2SetBoolean", |inst| {
-        const F: &str = "fmi2SetBoolean";
-        // SAFETY: vr and value hold nvr elements when non-null.
-        let (Some(vr), Some(_)) = (unsafe { slice(inst, F, "vr", vr, nvr) }, unsafe {
-            slice(inst, F, "value", value, nvr)
-        }) else {
-            return Status::Error;
-        };
-        inst.set_boolean(vr)
-    })
+    // SAFETY: forwarded under the same contract.
+    unsafe { set::<bool>(c, vr, nvr, value) }
 }
 
 #[no_mangle]

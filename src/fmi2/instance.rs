@@ -5,13 +5,14 @@
 //! instance to [`State::Error`], from which only `fmi2Reset` and `fmi2FreeInstance`
 //! lead out: an error only escalates.
 
+use super::admission::{self, load, AdmissionError};
 use super::fsm::{self, State};
 use super::snapshot::Snapshot;
-use super::variables::{self, vr, Causality, Kind};
+use super::variables::{self, Causality, Kind, Settable, Value, View, CATEGORIES};
 use crate::calibration::{Calibration, ThrustMethod};
 use crate::estimator::{Measurements, Overrides, WindSpeedEstimator};
 use std::ffi::CString;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 /// FMI status, in escalating order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -34,16 +35,6 @@ pub trait Logger {
     fn log(&self, status: Status, category: &str, message: &str);
 }
 
-/// Log categories, in the model description's order.
-pub const CATEGORIES: [&str; 6] = [
-    "logEvents",
-    "logStatusWarning",
-    "logStatusDiscard",
-    "logStatusError",
-    "logStatusFatal",
-    "logAll",
-];
-
 /// Default value of the `calibration` parameter.
 pub const DEFAULT_CALIBRATION: &str = "calibration.json";
 
@@ -63,33 +54,6 @@ pub struct Instance {
     pub(super) time: f64,
 }
 
-/// Load a calibration named by the `calibration` parameter.
-fn load(resources: Option<&Path>, name: &str) -> Result<Calibration, String> {
-    let path = Path::new(name);
-    let full = if path.is_absolute() {
-        path.to_path_buf()
-    } else {
-        match resources {
-            Some(r) => r.join(path),
-            None => {
-                return Err(format!(
-                    "calibration `{name}` is relative, but no fmuResourceLocation was given"
-                ))
-            }
-        }
-    };
-    let cal = Calibration::load(&full).map_err(|e| e.to_string())?;
-    if cal.tower_model.outputs() != 1 {
-        return Err(format!(
-            "calibration {}: tower_model has {} outputs ({}); the FMU takes one, tower_top_deflection",
-            full.display(),
-            cal.tower_model.outputs(),
-            cal.tower_model.output_channels.join(", ")
-        ));
-    }
-    Ok(cal)
-}
-
 /// The variables of checked value references (see `Instance::lookup`).
 fn resolve(vrs: &[u32], kind: Kind) -> impl Iterator<Item = &'static variables::Variable> + '_ {
     vrs.iter().filter_map(move |&r| variables::by_vr(r, kind))
@@ -101,14 +65,20 @@ impl Instance {
         logger: Box<dyn Logger>,
         logging_on: bool,
         resources: Option<PathBuf>,
-    ) -> Result<Self, (Box<dyn Logger>, String)> {
+    ) -> Result<Self, (Box<dyn Logger>, AdmissionError)> {
         let calibration = match load(resources.as_deref(), DEFAULT_CALIBRATION) {
             Ok(c) => c,
             Err(e) => return Err((logger, e)),
         };
-        let estimator = match WindSpeedEstimator::new(&calibration, &Overrides::default()) {
+        let estimator = match admission::estimator(&calibration, &Overrides::default()) {
             Ok(e) => e,
-            Err(e) => return Err((logger, format!("calibration {DEFAULT_CALIBRATION}: {e}"))),
+            Err(e) => {
+                let e = AdmissionError::InFile {
+                    path: DEFAULT_CALIBRATION.into(),
+                    source: Box::new(e),
+                };
+                return Err((logger, e));
+            }
         };
         Ok(Instance {
             logger,
@@ -138,10 +108,13 @@ impl Instance {
     /// Log a message if its category is enabled (errors always are).
     pub fn log(&self, status: Status, category: &str, message: &str) {
         let always = status >= Status::Error;
-        let idx = CATEGORIES.iter().position(|c| *c == category);
-        let enabled = self.logging_on
-            && (self.categories & (1 << 5) != 0
-                || idx.is_some_and(|i| self.categories & (1 << i) != 0));
+        let bit = |name: &str| {
+            CATEGORIES
+                .iter()
+                .position(|c| *c == name)
+                .is_some_and(|i| self.categories & (1 << i) != 0)
+        };
+        let enabled = self.logging_on && (bit("logAll") || bit(category));
         if always || enabled {
             self.logger.log(status, category, message);
         }
@@ -245,7 +218,7 @@ impl Instance {
         if !self.allowed(F, fsm::EXIT_INITIALIZATION_MODE) {
             return Status::Error;
         }
-        match WindSpeedEstimator::new(&self.calibration, &self.overrides) {
+        match admission::estimator(&self.calibration, &self.overrides) {
             Ok(e) => self.estimator = e,
             Err(e) => return self.error(F, &e.to_string()),
         }
@@ -282,12 +255,12 @@ impl Instance {
         if self.calibration_name.as_bytes() != DEFAULT_CALIBRATION.as_bytes() {
             match load(self.resources.as_deref(), DEFAULT_CALIBRATION) {
                 Ok(c) => self.calibration = c,
-                Err(e) => return self.error(F, &e),
+                Err(e) => return self.error(F, &e.to_string()),
             }
             self.calibration_name = CString::new(DEFAULT_CALIBRATION).expect("no NUL");
         }
         self.overrides = Overrides::default();
-        match WindSpeedEstimator::new(&self.calibration, &self.overrides) {
+        match admission::estimator(&self.calibration, &self.overrides) {
             Ok(e) => self.estimator = e,
             Err(e) => return self.error(F, &e.to_string()),
         }
@@ -304,45 +277,18 @@ impl Instance {
             .unwrap_or(self.calibration.thrust_estimator.method)
     }
 
-    fn real(&self, vr_: u32) -> Option<f64> {
-        let e = self.estimator.last();
-        let c = &self.calibration;
-        Some(match vr_ {
-            vr::TOWER_TOP_DEFLECTION => self.inputs.tower_top_deflection_m,
-            vr::ROTOR_SPEED => self.inputs.rotor_speed_rad_s,
-            vr::BLADE_PITCH => self.inputs.blade_pitch_rad,
-            vr::AIR_DENSITY => self.inputs.air_density_kg_m3,
-            vr::THRUST => e.thrust_n,
-            vr::THRUST_STD => e.thrust_std_n,
-            vr::WIND_SPEED => e.wind_speed_m_s,
-            vr::TIP_SPEED_RATIO => e.tip_speed_ratio,
-            vr::DEFLECTION_INNOVATION => e.deflection_innovation_m,
-            vr::NORMALISED_THRUST => e.normalised_thrust,
-            vr::DEFLECTION_PREDICTION => e.deflection_prediction_m,
-            vr::FORGETTING_FACTOR => self
-                .overrides
-                .forgetting_factor
-                .unwrap_or(c.thrust_estimator.forgetting_factor),
-            vr::THRUST_PROCESS_NOISE => self
-                .overrides
-                .thrust_process_noise_n2_per_s
-                .unwrap_or(c.thrust_estimator.thrust_process_noise_n2_per_s),
-            vr::DEFLECTION_NOISE_STD => self
-                .overrides
-                .deflection_noise_std_m
-                .unwrap_or(c.thrust_estimator.deflection_noise_std_m),
-            vr::MIN_ROTOR_SPEED => self
-                .overrides
-                .min_rotor_speed_rad_s
-                .unwrap_or(c.limits.min_rotor_speed_rad_s),
-            vr::SAMPLE_TIME => c.tower_model.sample_time_s,
-            vr::ROTOR_RADIUS => c.turbine.rotor_radius_m,
-            _ => return None,
-        })
+    /// What the variables read.
+    fn view(&self) -> View<'_> {
+        View {
+            inputs: &self.inputs,
+            estimates: self.estimator.last(),
+            overrides: &self.overrides,
+            calibration: &self.calibration,
+        }
     }
 
     /// Check that every value reference names a variable of `kind`, or log the bad one.
-    /// Allocates nothing (the per-step `fmi2SetReal` goes through here).
+    /// Allocates nothing.
     fn lookup(&mut self, f: &str, vrs: &[u32], kind: Kind) -> bool {
         match vrs.iter().find(|&&r| variables::by_vr(r, kind).is_none()) {
             Some(r) => {
@@ -353,43 +299,65 @@ impl Instance {
         }
     }
 
-    /// `fmi2GetReal`.
-    pub fn get_real(&mut self, vrs: &[u32], values: &mut [f64]) -> Status {
-        const F: &str = "fmi2GetReal";
-        if !self.allowed(F, fsm::GET) {
+    /// `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean`: the generated accessors of
+    /// `variables.json`. Allocates nothing.
+    pub fn get<T: Value>(&mut self, vrs: &[u32], values: &mut [T::C]) -> Status {
+        if !self.allowed(T::GET, fsm::GET) {
             return Status::Error;
         }
-        for (i, &r) in vrs.iter().enumerate() {
-            match self.real(r) {
-                Some(v) => values[i] = v,
-                None => return self.error(F, &format!("no Real variable has value reference {r}")),
+        let view = self.view();
+        let mut bad = None;
+        for (&r, out) in vrs.iter().zip(values.iter_mut()) {
+            match T::get(&view, r) {
+                Some(x) => *out = x.to_c(),
+                None => {
+                    bad = Some(r);
+                    break;
+                }
             }
         }
-        Status::Ok
+        match bad {
+            None => Status::Ok,
+            Some(r) => self.error(
+                T::GET,
+                &format!("no {:?} variable has value reference {r}", T::KIND),
+            ),
+        }
     }
 
-    /// `fmi2GetInteger` (the `thrust_estimator` enumeration).
-    pub fn get_integer(&mut self, vrs: &[u32], values: &mut [i32]) -> Status {
-        const F: &str = "fmi2GetInteger";
-        if !self.allowed(F, fsm::GET) || !self.lookup(F, vrs, Kind::Integer) {
-            return Status::Error;
-        }
-        let m = match self.method() {
-            ThrustMethod::KfRls => 1,
-            ThrustMethod::Akf => 2,
+    /// `fmi2SetReal`, `fmi2SetInteger`, `fmi2SetBoolean`: checks every value against
+    /// its variable's causality and range before applying any. Allocates nothing
+    /// unless it fails.
+    pub fn set<T: Value>(&mut self, vrs: &[u32], values: &[T::C]) -> Status {
+        let f = T::SET;
+        let mask = if T::KIND == Kind::Real {
+            fsm::SET_REAL
+        } else {
+            fsm::SET_OTHER
         };
-        values.iter_mut().for_each(|v| *v = m);
-        Status::Ok
-    }
-
-    /// `fmi2GetBoolean` (`valid`).
-    pub fn get_boolean(&mut self, vrs: &[u32], values: &mut [bool]) -> Status {
-        const F: &str = "fmi2GetBoolean";
-        if !self.allowed(F, fsm::GET) || !self.lookup(F, vrs, Kind::Boolean) {
+        if !self.allowed(f, mask) {
             return Status::Error;
         }
-        let valid = self.estimator.last().valid;
-        values.iter_mut().for_each(|v| *v = valid);
+        for (&r, &c) in vrs.iter().zip(values) {
+            let Some(v) = variables::by_vr(r, T::KIND) else {
+                let m = format!("no {:?} variable has value reference {r}", T::KIND);
+                return self.error(f, &m);
+            };
+            if !self.check_settable(f, v) {
+                return Status::Error;
+            }
+            let x = T::from_c(c);
+            if let Err(range) = T::check(r, x) {
+                return self.error(f, &format!("`{}` = {x}: {range}", v.name));
+            }
+        }
+        let mut s = Settable {
+            inputs: &mut self.inputs,
+            overrides: &mut self.overrides,
+        };
+        for (&r, &c) in vrs.iter().zip(values) {
+            T::set(&mut s, r, T::from_c(c));
+        }
         Status::Ok
     }
 
@@ -422,98 +390,6 @@ impl Instance {
         }
     }
 
-    /// `fmi2SetReal`: validates every value before applying any.
-    pub fn set_real(&mut self, vrs: &[u32], values: &[f64]) -> Status {
-        const F: &str = "fmi2SetReal";
-        if !self.allowed(F, fsm::SET_REAL) {
-            return Status::Error;
-        }
-        if !self.lookup(F, vrs, Kind::Real) {
-            return Status::Error;
-        }
-        let vars = || resolve(vrs, Kind::Real);
-        for (v, &x) in vars().zip(values) {
-            if !self.check_settable(F, v) {
-                return Status::Error;
-            }
-            let ok = x.is_finite()
-                && match v.vr {
-                    vr::AIR_DENSITY => x > 0.0,
-                    vr::FORGETTING_FACTOR => x > 0.0 && x <= 1.0,
-                    vr::THRUST_PROCESS_NOISE => x > 0.0,
-                    vr::MIN_ROTOR_SPEED | vr::DEFLECTION_NOISE_STD => x >= 0.0,
-                    _ => true,
-                };
-            if !ok {
-                let range = match v.vr {
-                    vr::AIR_DENSITY | vr::THRUST_PROCESS_NOISE => "must be finite and > 0",
-                    vr::FORGETTING_FACTOR => "must be in (0, 1]",
-                    vr::MIN_ROTOR_SPEED | vr::DEFLECTION_NOISE_STD => "must be finite and >= 0",
-                    _ => "must be finite",
-                };
-                return self.error(F, &format!("`{}` = {x}: {range}", v.name));
-            }
-        }
-        for (v, &x) in vars().zip(values) {
-            match v.vr {
-                vr::TOWER_TOP_DEFLECTION => self.inputs.tower_top_deflection_m = x,
-                vr::ROTOR_SPEED => self.inputs.rotor_speed_rad_s = x,
-                vr::BLADE_PITCH => self.inputs.blade_pitch_rad = x,
-                vr::AIR_DENSITY => self.inputs.air_density_kg_m3 = x,
-                vr::FORGETTING_FACTOR => self.overrides.forgetting_factor = Some(x),
-                vr::THRUST_PROCESS_NOISE => self.overrides.thrust_process_noise_n2_per_s = Some(x),
-                vr::DEFLECTION_NOISE_STD => self.overrides.deflection_noise_std_m = Some(x),
-                vr::MIN_ROTOR_SPEED => self.overrides.min_rotor_speed_rad_s = Some(x),
-                _ => unreachable!("every settable Real is handled"),
-            }
-        }
-        Status::Ok
-    }
-
-    /// `fmi2SetInteger` (`thrust_estimator`: 1 = kf_rls, 2 = akf).
-    pub fn set_integer(&mut self, vrs: &[u32], values: &[i32]) -> Status {
-        const F: &str = "fmi2SetInteger";
-        if !self.allowed(F, fsm::SET_OTHER) {
-            return Status::Error;
-        }
-        if !self.lookup(F, vrs, Kind::Integer) {
-            return Status::Error;
-        }
-        for (v, &x) in resolve(vrs, Kind::Integer).zip(values) {
-            if !self.check_settable(F, v) {
-                return Status::Error;
-            }
-            self.overrides.method = Some(match x {
-                1 => ThrustMethod::KfRls,
-                2 => ThrustMethod::Akf,
-                _ => {
-                    return self.error(
-                        F,
-                        &format!("`{}` = {x}: must be 1 (kf_rls) or 2 (akf)", v.name),
-                    )
-                }
-            });
-        }
-        Status::Ok
-    }
-
-    /// `fmi2SetBoolean`: there is no settable Boolean.
-    pub fn set_boolean(&mut self, vrs: &[u32]) -> Status {
-        const F: &str = "fmi2SetBoolean";
-        if !self.allowed(F, fsm::SET_OTHER) {
-            return Status::Error;
-        }
-        if !self.lookup(F, vrs, Kind::Boolean) {
-            return Status::Error;
-        }
-        for v in resolve(vrs, Kind::Boolean) {
-            if !self.check_settable(F, v) {
-                return Status::Error;
-            }
-        }
-        Status::Ok
-    }
-
     /// `fmi2SetString` (`calibration`): loads and checks the named calibration at once.
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Status {
         const F: &str = "fmi2SetString";
@@ -529,9 +405,9 @@ impl Instance {
             }
             let cal = match load(self.resources.as_deref(), s) {
                 Ok(c) => c,
-                Err(e) => return self.error(F, &e),
+                Err(e) => return self.error(F, &e.to_string()),
             };
-            let estimator = match WindSpeedEstimator::new(&cal, &self.overrides) {
+            let estimator = match admission::estimator(&cal, &self.overrides) {
                 Ok(e) => e,
                 Err(e) => return self.error(F, &format!("calibration `{s}`: {e}")),
             };
@@ -613,7 +489,7 @@ impl Instance {
         if s.calibration.as_bytes() != self.calibration_name.as_bytes() {
             match load(self.resources.as_deref(), &s.calibration) {
                 Ok(c) => self.calibration = c,
-                Err(e) => return self.error(F, &e),
+                Err(e) => return self.error(F, &e.to_string()),
             }
             self.calibration_name =
                 CString::new(s.calibration.clone()).expect("came from a CString");
@@ -639,14 +515,15 @@ impl Instance {
         }
         let raw = match super::snapshot::decode(bytes) {
             Ok(r) => r,
-            Err(e) => return Err(self.error(F, &e)),
+            Err(e) => return Err(self.error(F, &e.to_string())),
         };
         let cal = if raw.calibration.as_bytes() == self.calibration_name.as_bytes() {
             self.calibration.clone()
         } else {
-            load(self.resources.as_deref(), &raw.calibration).map_err(|e| self.error(F, &e))?
+            load(self.resources.as_deref(), &raw.calibration)
+                .map_err(|e| self.error(F, &e.to_string()))?
         };
-        let mut est = WindSpeedEstimator::new(&cal, &raw.overrides)
+        let mut est = admission::estimator(&cal, &raw.overrides)
             .map_err(|e| self.error(F, &e.to_string()))?;
         if !est.set_state(&raw.estimator_state) {
             return Err(self.error(F, "the serialised estimator state has the wrong length"));

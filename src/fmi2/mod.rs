@@ -2,6 +2,7 @@
 //!
 //! - [`variables`]: value references and the model description, generated from
 //!   `modelDescription/variables.json` by `build.rs`;
+//! - [`admission`]: loading a calibration and building its estimator, as the FMU does;
 //! - [`fsm`]: the state machine's allowed-call masks;
 //! - [`instance`]: one instance's semantics in safe Rust;
 //! - [`snapshot`]: saved and serialised FMU states;
@@ -9,6 +10,7 @@
 //! - `ffi`: the exported C functions, the only `unsafe` code of the runtime;
 //! - [`package`] (offline): writing the FMU zip.
 
+pub mod admission;
 #[allow(unsafe_code)]
 mod ffi;
 pub mod fsm;

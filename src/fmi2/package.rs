@@ -8,8 +8,11 @@
 //! └── documentation/index.html
 //! ```
 
-use crate::calibration::{Calibration, ThrustMethod};
-use crate::fmi2::variables::{MODEL_DESCRIPTION_TEMPLATE, MODEL_IDENTIFIER, VARIABLES};
+use crate::calibration::Calibration;
+use crate::fmi2::admission::{self, AdmissionError};
+use crate::fmi2::variables::{
+    Kind, Value, View, MODEL_DESCRIPTION_TEMPLATE, MODEL_IDENTIFIER, VARIABLES,
+};
 use std::io::Write;
 use std::path::{Path, PathBuf};
 
@@ -30,9 +33,9 @@ pub enum PackageError {
         /// What went wrong.
         message: String,
     },
-    /// The calibration is not usable.
-    #[error(transparent)]
-    Calibration(#[from] crate::calibration::CalibrationError),
+    /// The FMU would refuse the calibration.
+    #[error("the FMU would refuse this calibration: {0}")]
+    Refused(#[from] AdmissionError),
 }
 
 /// Platform folder of the FMU's binary.
@@ -61,23 +64,29 @@ fn library_extension() -> &'static str {
 }
 
 /// The model description for a calibration: the template with the default step size
-/// (the model's sample time) and the parameters' start values from the calibration.
+/// (the model's sample time) and the start values of the parameters marked
+/// `from-calibration` in `variables.json`, read through the same accessors as
+/// `fmi2Get*` with every parameter at its default.
 pub fn model_description(cal: &Calibration) -> String {
-    let t = &cal.thrust_estimator;
-    let method = match t.method {
-        ThrustMethod::KfRls => 1.0,
-        ThrustMethod::Akf => 2.0,
+    let (inputs, estimates, overrides) = Default::default();
+    let view = View {
+        inputs: &inputs,
+        estimates: &estimates,
+        overrides: &overrides,
+        calibration: cal,
     };
     let mut xml =
         MODEL_DESCRIPTION_TEMPLATE.replace("@stepSize@", &fmt(cal.tower_model.sample_time_s));
-    for (name, value) in [
-        ("thrust_estimator", method),
-        ("forgetting_factor", t.forgetting_factor),
-        ("thrust_process_noise", t.thrust_process_noise_n2_per_s),
-        ("deflection_noise_std", t.deflection_noise_std_m),
-        ("min_rotor_speed", cal.limits.min_rotor_speed_rad_s),
-    ] {
-        xml = xml.replace(&format!("@start:{name}@"), &fmt(value));
+    for v in VARIABLES.iter().filter(|v| v.start_from_calibration) {
+        let value = match v.kind {
+            Kind::Real => f64::get(&view, v.vr),
+            Kind::Integer => i32::get(&view, v.vr).map(f64::from),
+            Kind::Boolean => bool::get(&view, v.vr).map(|b| f64::from(u8::from(b))),
+            Kind::String => None,
+        };
+        let value =
+            value.unwrap_or_else(|| panic!("{}: start from-calibration needs a getter", v.name));
+        xml = xml.replace(&format!("@start:{}@", v.name), &fmt(value));
     }
     debug_assert!(!xml.contains('@'), "every placeholder is filled");
     xml
@@ -212,8 +221,7 @@ fn html_escape(s: &str) -> String {
 
 /// Write the FMU for `cal` to `out`, with the shared library at `library`.
 pub fn build_fmu(cal: &Calibration, library: &Path, out: &Path) -> Result<(), PackageError> {
-    let mut check = cal.clone();
-    check.validate()?;
+    let cal = &admission::admit(cal)?;
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |e: std::io::Error| PackageError::Io {

@@ -1,0 +1,119 @@
+//! What the FMU admits: a calibration is loaded and its estimator built here, the same
+//! way for `fmi2Instantiate`, `fmi2SetString(calibration)`, `fmi2Reset`, restored
+//! states, and `towerwse build-fmu` (which so refuses what the FMU would refuse).
+
+use super::variables;
+use crate::calibration::{Calibration, CalibrationError};
+use crate::estimator::thrust::EstimatorError;
+use crate::estimator::{Overrides, WindSpeedEstimator};
+use std::path::{Path, PathBuf};
+
+/// Why the FMU refuses a calibration or its parameters.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum AdmissionError {
+    /// A relative calibration name without a resource folder to resolve it in.
+    #[error("calibration `{name}` is relative, but no fmuResourceLocation was given")]
+    Relative {
+        /// The name as given.
+        name: String,
+    },
+    /// The calibration file is unreadable or invalid.
+    #[error(transparent)]
+    Calibration(#[from] CalibrationError),
+    /// The tower model does not have the one output the FMU feeds it.
+    #[error(
+        "tower_model has {outputs} outputs ({channels}); the FMU takes one, tower_top_deflection"
+    )]
+    Outputs {
+        /// Number of model outputs.
+        outputs: usize,
+        /// Their channel names.
+        channels: String,
+    },
+    /// The estimator cannot be built from the calibration with these parameters.
+    #[error("{}", describe(.source, .method))]
+    Estimator {
+        /// What the estimator refused.
+        source: EstimatorError,
+        /// The thrust estimator that was being built (`akf`, `kf-rls`).
+        method: &'static str,
+    },
+    /// The problem, in a named calibration file.
+    #[error("calibration {}: {source}", path.display())]
+    InFile {
+        /// The file.
+        path: PathBuf,
+        /// The problem.
+        source: Box<AdmissionError>,
+    },
+}
+
+/// An estimator error, with the calibration field behind the FMU parameter it names.
+fn describe(e: &EstimatorError, method: &str) -> String {
+    match e {
+        EstimatorError::Setting { name, .. } => {
+            let field = variables::by_name(name)
+                .and_then(|v| v.calibration_field)
+                .map(|f| format!(" (calibration field `{f}`)"))
+                .unwrap_or_default();
+            format!("thrust estimator {method}: {e}{field}")
+        }
+        _ => format!("thrust estimator {method}: {e}"),
+    }
+}
+
+/// Build the estimator the FMU runs for `cal` with the parameters `overrides`.
+pub fn estimator(
+    cal: &Calibration,
+    overrides: &Overrides,
+) -> Result<WindSpeedEstimator, AdmissionError> {
+    if cal.tower_model.outputs() != 1 {
+        return Err(AdmissionError::Outputs {
+            outputs: cal.tower_model.outputs(),
+            channels: cal.tower_model.output_channels.join(", "),
+        });
+    }
+    let method = overrides.method.unwrap_or(cal.thrust_estimator.method);
+    WindSpeedEstimator::new(cal, overrides).map_err(|source| AdmissionError::Estimator {
+        source,
+        method: method.name(),
+    })
+}
+
+/// Check `cal` exactly as `fmi2Instantiate` will: its JSON form read back as the FMU
+/// reads `resources/calibration.json`, then its estimator built with every parameter
+/// at its default. Returns the calibration as the FMU will see it.
+pub fn admit(cal: &Calibration) -> Result<Calibration, AdmissionError> {
+    let read = Calibration::from_json(&cal.to_json())?;
+    estimator(&read, &Overrides::default())?;
+    Ok(read)
+}
+
+/// Load a calibration named by the `calibration` parameter: an absolute path, or a
+/// name inside `resources`.
+pub fn load(resources: Option<&Path>, name: &str) -> Result<Calibration, AdmissionError> {
+    let path = Path::new(name);
+    let full = if path.is_absolute() {
+        path.to_path_buf()
+    } else {
+        match resources {
+            Some(r) => r.join(path),
+            None => {
+                return Err(AdmissionError::Relative {
+                    name: name.to_string(),
+                })
+            }
+        }
+    };
+    let cal = Calibration::load(&full)?;
+    if cal.tower_model.outputs() != 1 {
+        return Err(AdmissionError::InFile {
+            path: full,
+            source: Box::new(AdmissionError::Outputs {
+                outputs: cal.tower_model.outputs(),
+                channels: cal.tower_model.output_channels.join(", "),
+            }),
+        });
+    }
+    Ok(cal)
+}
