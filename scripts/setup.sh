@@ -23,3 +23,5 @@ if [ ! -x .venv/bin/python ]; then
   python3 -m venv .venv
 fi
 .venv/bin/python -m pip install -q --disable-pip-version-check -r fmu-tests/requirements.txt
+# ROSCO's libdiscon.so for the DISCON-interface tests (the library only, no Python deps).
+.venv/bin/python -m pip install -q --disable-pip-version-check --no-deps -r fmu-tests/requirements-rosco.txt

@@ -1,7 +1,9 @@
 //! `towerwse simulate`.
 
 use crate::aero::turbine::Turbine;
-use crate::sim::{simulate, SimOptions};
+use crate::sim::discon::{Discon, DisconParameters};
+use crate::sim::run::to_record;
+use crate::sim::{simulate, simulate_with, Actuators, SimOptions};
 use crate::wind::source::WindSource;
 use crate::wind::turbulence::{GridSpec, TurbulenceConfig, TurbulenceLevel};
 use crate::wind::uniform::UniformWind;
@@ -50,6 +52,13 @@ pub struct Args {
     /// A TurbSim full field (.bts, or Bladed-style .wnd with its .sum beside it).
     #[arg(long)]
     wind_file: Option<PathBuf>,
+    /// A Bladed-style controller library (`DISCON`, e.g. ROSCO's libdiscon.so) in place
+    /// of the built-in controller.
+    #[arg(long, requires = "controller_input")]
+    controller: Option<PathBuf>,
+    /// The controller's input file (e.g. ROSCO's DISCON.IN).
+    #[arg(long, requires = "controller")]
+    controller_input: Option<PathBuf>,
     /// Output: `.out` for OpenFAST text, anything else CSV.
     #[arg(long, default_value = "simulation.csv")]
     out: PathBuf,
@@ -112,7 +121,24 @@ pub fn run(a: Args) -> Result<(), super::CliError> {
         initial_wind_m_s: v0,
         progress: true,
     };
-    let rec = simulate(&turbine, wind, &opts)?;
+    let rec = match (&a.controller, &a.controller_input) {
+        (Some(lib), Some(input)) => {
+            // The library's own logs (ROSCO: <root>.RO.dbg) go beside the output.
+            let root = a.out.with_extension("SrvD");
+            let mut discon = Discon::load(
+                lib,
+                input,
+                &root,
+                DisconParameters::for_turbine(&turbine, a.dt),
+            )?;
+            let samples = simulate_with(&turbine, wind, &opts, &mut discon, &Actuators::direct())?;
+            for w in &discon.warnings {
+                eprintln!("  controller: {w}");
+            }
+            to_record(&samples)
+        }
+        _ => simulate(&turbine, wind, &opts)?,
+    };
     if a.out.extension().is_some_and(|e| e == "out") {
         crate::io::write_out(&rec, &a.out)?;
     } else {

@@ -6,10 +6,12 @@ use crate::io::{FullField, Record};
 use crate::report::{
     line_plot, stacked_plots, Figure, PlotSpec, Report, Section, Series, SeriesStyle, Table,
 };
+use crate::sim::discon::{Discon, DisconParameters};
 use crate::sim::validate::{
-    channel_si, steady_curve, validate_case, BinnedPoint, CaseValidation, ValidateOptions,
-    CHANNELS, TABLE_HEADERS,
+    channel_si, steady_curve, validate_case, validate_case_with, BinnedPoint, CaseValidation,
+    ValidateOptions, CHANNELS, TABLE_HEADERS,
 };
+use crate::sim::Actuators;
 use std::path::{Path, PathBuf};
 
 /// Arguments of `validate-sim`.
@@ -34,6 +36,13 @@ pub struct Args {
     /// Start of the 100 s time-series window plotted (default: the skipped start) [s].
     #[arg(long)]
     plot_start: Option<f64>,
+    /// A Bladed-style controller library (e.g. ROSCO's libdiscon.so, as the OpenFAST runs
+    /// used) in place of the built-in controller.
+    #[arg(long, requires = "controller_input")]
+    controller: Option<PathBuf>,
+    /// The controller's input file (e.g. the runs' DISCON.IN).
+    #[arg(long, requires = "controller")]
+    controller_input: Option<PathBuf>,
     /// Output folder (tables, figures, report.md).
     #[arg(long, default_value = "validate-sim")]
     out_dir: PathBuf,
@@ -76,7 +85,26 @@ pub fn run(a: Args) -> Result<(), super::CliError> {
         let openfast = Record::read(of_path)?;
         let wind = FullField::read(wind_path)?;
         eprintln!("  - {name}: simulating on {}", wind_path.display());
-        let case = validate_case(&turbine, &openfast, &wind, &opts)?;
+        let case = match (&a.controller, &a.controller_input) {
+            (Some(lib), Some(input)) => {
+                let dt = openfast.dt()?;
+                let mut discon = Discon::load(
+                    lib,
+                    input,
+                    &a.out_dir.join(format!("{name}.SrvD")),
+                    DisconParameters::for_turbine(&turbine, dt),
+                )?;
+                validate_case_with(
+                    &turbine,
+                    &openfast,
+                    &wind,
+                    &opts,
+                    &mut discon,
+                    &Actuators::direct(),
+                )?
+            }
+            _ => validate_case(&turbine, &openfast, &wind, &opts)?,
+        };
         let c = &case.comparison;
         println!(
             "\n## {name} ({:.0}–{:.0} s, {} samples)\n\n{}",

@@ -15,6 +15,7 @@
 //! (anti-windup), the command rate-limited, and the blades following through a
 //! first-order actuator lag.
 
+use super::control::{Actuators, Commands, Measurements, SimError, TurbineControl};
 use crate::aero::turbine::{PitchController, Turbine};
 
 /// Time constant of the pitch actuator [s].
@@ -129,5 +130,27 @@ impl Controller {
         let q = self.torque_law(w, pitch_rad);
         let dq = self.max_torque_rate_n_m_s * dt;
         self.torque_n_m += (q - self.torque_n_m).clamp(-dq, dq);
+    }
+}
+
+impl Controller {
+    /// The actuators the built-in controller was tuned with: a first-order pitch lag of
+    /// [`PITCH_ACTUATOR_TIME_CONSTANT_S`] (the controller limits the rate itself) and the
+    /// torque applied as commanded.
+    pub fn actuators() -> Actuators {
+        Actuators {
+            pitch_time_constant_s: PITCH_ACTUATOR_TIME_CONSTANT_S,
+            ..Actuators::direct()
+        }
+    }
+}
+
+impl TurbineControl for Controller {
+    fn update(&mut self, m: &Measurements) -> Result<Commands, SimError> {
+        self.step(m.dt_s, m.generator_speed_rad_s, m.pitch_rad[0]);
+        Ok(Commands {
+            pitch_rad: [self.pitch_command_rad; 3],
+            generator_torque_n_m: self.torque_n_m,
+        })
     }
 }

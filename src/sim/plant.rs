@@ -2,12 +2,13 @@
 //! fore-aft mode, and blade-element-momentum aerodynamics on the rotating blades.
 //!
 //! States: rotor azimuth ψ, rotor speed Ω, tower-top fore-aft displacement q and
-//! velocity q̇, blade pitch β (first-order actuator), plus the controller's.
+//! velocity q̇, blade pitch β and generator torque Q_gen (through the
+//! [`Actuators`]); the controller keeps its own.
 //!
 //! ```text
 //! J Ω̇       = Q_aero − N Q_gen / η_gb                J = J_rotor + N² J_gen
 //! M q̈ + C q̇ + K q = Q(T_aero, M_aero)                (first FA mode, tower-top mass included)
-//! β̇          = (β_cmd − β) / τ
+//! β, Q_gen    from the controller's demands through the actuators
 //! ```
 //!
 //! Aerodynamics: every blade element of every blade samples the wind where it is, at
@@ -44,9 +45,15 @@
 //! (`RtVAvgxh`) is, as AeroDyn's (`V_DiskAvg` projected on the hub x axis), the mean of
 //! `V_n` over all blade nodes: the undisturbed inflow relative to the moving nodes.
 //!
-//! Time stepping: loads and controller at each step, then the states advance by
-//! semi-implicit Euler (velocities first), which is stable for the tower mode at the
-//! usual 80 Hz.
+//! Blade-root moments, for the controller and the load metrics: out of plane
+//! `M_oop = Σ N' Δs (r − r_hub)` and in plane `M_ip = Σ T' Δs (r − r_hub)` per blade; the
+//! tower-base fore-aft moment is the modal one, `M_base = EI(0) φ''(0) q` with
+//! `φ''(0) = 2 c₂ / L²` of ElastoDyn's mode polynomial.
+//!
+//! Time stepping: [`Plant::measure`] evaluates the loads and what the controller
+//! measures at the start of a step, [`Plant::advance`] applies the controller's demands
+//! and advances the states by semi-implicit Euler (velocities first), which is stable
+//! for the tower mode at the usual 80 Hz.
 
 use crate::aero::bem::{element, BemOptions, BladeElement, RotorGeometry};
 use crate::aero::polar::Polar;
@@ -56,7 +63,7 @@ use crate::aero::turbine::Turbine;
 use crate::wind::source::WindSource;
 use std::f64::consts::PI;
 
-use super::controller::{Controller, PITCH_ACTUATOR_TIME_CONSTANT_S};
+use super::control::{Actuators, Commands, Measurements};
 use super::tower_forcing::TowerForcing;
 
 /// Plant parameters derived once from the turbine file.
@@ -74,6 +81,8 @@ pub struct Plant {
     pub forcing: TowerForcing,
     /// Drivetrain inertia on the low-speed shaft, `J_rotor + N² J_gen` [kg m²].
     pub inertia_kg_m2: f64,
+    /// Tower-base fore-aft moment per unit tower-top deflection, `EI(0) φ''(0)` [N m/m].
+    pub base_moment_per_m: f64,
     blades: usize,
     cos_precone: f64,
     sin_precone: f64,
@@ -97,10 +106,12 @@ pub struct PlantState {
     pub tower_top_m: f64,
     /// Tower-top fore-aft velocity [m/s].
     pub tower_top_velocity_m_s: f64,
+    /// Tower-top fore-aft acceleration of the last step [m/s²].
+    pub tower_top_acceleration_m_s2: f64,
     /// Blade pitch [rad].
     pub pitch_rad: f64,
-    /// The controller.
-    pub controller: Controller,
+    /// Generator torque applied [N m].
+    pub generator_torque_n_m: f64,
 }
 
 /// What one step produced, in SI units.
@@ -134,6 +145,10 @@ pub struct Sample {
     pub tower_top_acceleration_m_s2: f64,
     /// Azimuth of blade 1 [rad].
     pub azimuth_rad: f64,
+    /// Tower-base fore-aft bending moment [N m].
+    pub tower_base_moment_n_m: f64,
+    /// Blade-1 root out-of-plane bending moment [N m].
+    pub root_oop_moment_n_m: f64,
 }
 
 /// Loads from one aerodynamic evaluation.
@@ -147,6 +162,10 @@ pub struct Loads {
     pub tilt_moment_n_m: f64,
     /// Node-averaged axial inflow relative to the nodes, AeroDyn's `RtVAvgxh` [m/s].
     pub rotor_avg_wind_m_s: f64,
+    /// Blade-root out-of-plane bending moments (aerodynamic) [N m].
+    pub root_oop_moment_n_m: [f64; 3],
+    /// Blade-root in-plane bending moments (aerodynamic) [N m].
+    pub root_ip_moment_n_m: [f64; 3],
 }
 
 impl Plant {
@@ -156,6 +175,14 @@ impl Plant {
             .tower
             .fore_aft_mode(1, turbine.environment.gravity_m_s2);
         let n = turbine.drivetrain.gearbox_ratio;
+        let tw = &turbine.tower;
+        let l = tw.flexible_length_m();
+        let ei0 = tw.fa_stiffness_n_m2.first().copied().unwrap_or(0.0) * tw.fa_stiffness_tuner[0];
+        let base_moment_per_m = if l > 0.0 {
+            ei0 * 2.0 * tw.fa_mode1_coefficients[0] / (l * l)
+        } else {
+            0.0
+        };
         Plant {
             elements: blade_elements(turbine),
             polars: turbine.airfoils.clone(),
@@ -165,6 +192,7 @@ impl Plant {
             forcing: TowerForcing::new(turbine),
             inertia_kg_m2: turbine.drivetrain.rotor_inertia_kg_m2
                 + n * n * turbine.drivetrain.generator_inertia_hss_kg_m2,
+            base_moment_per_m,
             blades: turbine.rotor.number_of_blades,
             cos_precone: turbine.rotor.precone_rad.cos(),
             sin_precone: turbine.rotor.precone_rad.sin(),
@@ -179,6 +207,7 @@ impl Plant {
     pub fn loads(&self, wind: &dyn WindSource, t: f64, s: &PlantState) -> Loads {
         let rho = self.turbine.environment.air_density_kg_m3;
         let z_hub = self.turbine.rotor.hub_height_m;
+        let r_hub = self.turbine.rotor.hub_radius_m;
         let (ct, st) = (self.cos_tilt, self.sin_tilt);
         let x_apex = self.apex_x_m + s.tower_top_m;
         let mut out = Loads::default();
@@ -186,6 +215,7 @@ impl Plant {
         for b in 0..self.blades {
             let psi = s.azimuth_rad + 2.0 * PI * b as f64 / self.blades as f64;
             let (sp, cp) = psi.sin_cos();
+            let (mut m_oop, mut m_ip) = (0.0, 0.0);
             for el in &self.elements {
                 let r_plane = el.radius_m * self.cos_precone;
                 let r_axial = el.radius_m * self.sin_precone;
@@ -209,36 +239,81 @@ impl Plant {
                     rho,
                     &self.options,
                 );
-                let axial = l.normal_force_per_length_n_m * self.cos_precone * el.span_m;
+                let normal = l.normal_force_per_length_n_m * el.span_m;
+                let tangential = l.tangential_force_per_length_n_m * el.span_m;
+                let axial = normal * self.cos_precone;
                 out.thrust_n += axial;
                 out.tilt_moment_n_m += axial * z_disc;
-                out.torque_n_m += l.tangential_force_per_length_n_m * r_plane * el.span_m;
+                out.torque_n_m += tangential * r_plane;
+                m_oop += normal * (el.radius_m - r_hub);
+                m_ip += tangential * (el.radius_m - r_hub);
+            }
+            if b < 3 {
+                out.root_oop_moment_n_m[b] = m_oop;
+                out.root_ip_moment_n_m[b] = m_ip;
             }
         }
         out.rotor_avg_wind_m_s /= nodes.max(1) as f64;
         out
     }
 
-    /// Advance the state by `dt` [s]; returns the sample at the start of the step.
-    pub fn step(&self, wind: &dyn WindSource, dt: f64, s: &mut PlantState) -> Sample {
+    /// The loads at the start of a step and what the controller measures then.
+    pub fn measure(&self, wind: &dyn WindSource, dt: f64, s: &PlantState) -> (Loads, Measurements) {
+        let t = s.time_s;
+        let loads = self.loads(wind, t, s);
+        let n = self.turbine.drivetrain.gearbox_ratio;
+        let w_gen = s.rotor_speed_rad_s * n;
+        let m = Measurements {
+            time_s: t,
+            dt_s: dt,
+            generator_speed_rad_s: w_gen,
+            rotor_speed_rad_s: s.rotor_speed_rad_s,
+            pitch_rad: [s.pitch_rad; 3],
+            generator_torque_n_m: s.generator_torque_n_m,
+            electrical_power_w: s.generator_torque_n_m
+                * w_gen
+                * self.turbine.drivetrain.generator_efficiency,
+            aero_torque_n_m: loads.torque_n_m,
+            hub_wind_m_s: wind.hub_speed(t),
+            tower_top_m: s.tower_top_m,
+            tower_top_acceleration_m_s2: s.tower_top_acceleration_m_s2,
+            azimuth_rad: s.azimuth_rad.rem_euclid(2.0 * PI),
+            thrust_n: loads.thrust_n,
+            root_oop_moment_n_m: loads.root_oop_moment_n_m,
+            root_ip_moment_n_m: loads.root_ip_moment_n_m,
+        };
+        (loads, m)
+    }
+
+    /// Applies the controller's demands through the actuators and advances the state by
+    /// `dt` [s]; returns the sample at the start of the step (with the torque applied).
+    pub fn advance(
+        &self,
+        dt: f64,
+        s: &mut PlantState,
+        loads: &Loads,
+        m: &Measurements,
+        cmd: &Commands,
+        act: &Actuators,
+    ) -> Sample {
         let t = s.time_s;
         let n = self.turbine.drivetrain.gearbox_ratio;
         let eta_gb = self.turbine.drivetrain.gearbox_efficiency;
-        let loads = self.loads(wind, t, s);
-        let w_gen = s.rotor_speed_rad_s * n;
-        s.controller.step(dt, w_gen, s.pitch_rad);
-        let q_gen = s.controller.torque_n_m;
-        let m = &self.tower;
+        s.generator_torque_n_m =
+            act.torque_step(dt, s.generator_torque_n_m, cmd.generator_torque_n_m);
+        let q_gen = s.generator_torque_n_m;
+        let w_gen = m.generator_speed_rad_s;
+        let tm = &self.tower;
         // The aerodynamic tilt moment is computed but not applied to the tower (see the
         // module docs): with it the calibration's subspace identification on simulator
         // records came out marginally unstable.
         let acc = (self.forcing.generalised_force_n(loads.thrust_n, 0.0)
-            - m.damping_n_s_m() * s.tower_top_velocity_m_s
-            - m.stiffness_n_m() * s.tower_top_m)
-            / m.generalised_mass_kg;
+            - tm.damping_n_s_m() * s.tower_top_velocity_m_s
+            - tm.stiffness_n_m() * s.tower_top_m)
+            / tm.generalised_mass_kg;
         let sample = Sample {
             time_s: t,
-            hub_wind_m_s: wind.hub_speed(t),
+            hub_wind_m_s: m.hub_wind_m_s,
             rotor_avg_wind_m_s: loads.rotor_avg_wind_m_s,
             thrust_n: loads.thrust_n,
             aero_torque_n_m: loads.torque_n_m,
@@ -250,16 +325,18 @@ impl Plant {
             tower_top_m: s.tower_top_m,
             tower_top_velocity_m_s: s.tower_top_velocity_m_s,
             tower_top_acceleration_m_s2: acc,
-            azimuth_rad: s.azimuth_rad.rem_euclid(2.0 * PI),
+            azimuth_rad: m.azimuth_rad,
+            tower_base_moment_n_m: self.base_moment_per_m * s.tower_top_m,
+            root_oop_moment_n_m: loads.root_oop_moment_n_m[0],
         };
         // Semi-implicit Euler.
+        s.tower_top_acceleration_m_s2 = acc;
         s.tower_top_velocity_m_s += dt * acc;
         s.tower_top_m += dt * s.tower_top_velocity_m_s;
         let omega_dot = (loads.torque_n_m - n * q_gen / eta_gb) / self.inertia_kg_m2;
         s.rotor_speed_rad_s = (s.rotor_speed_rad_s + dt * omega_dot).max(0.0);
         s.azimuth_rad = (s.azimuth_rad + dt * s.rotor_speed_rad_s).rem_euclid(2.0 * PI);
-        let a = (-dt / PITCH_ACTUATOR_TIME_CONSTANT_S).exp();
-        s.pitch_rad = a * s.pitch_rad + (1.0 - a) * s.controller.pitch_command_rad;
+        s.pitch_rad = act.pitch_step(dt, s.pitch_rad, cmd.collective_pitch_rad());
         s.time_s = t + dt;
         sample
     }

@@ -1,5 +1,6 @@
 //! Time integration of the plant and its output under OpenFAST's names and units.
 
+use super::control::{Actuators, Commands, Measurements, SimError, TurbineControl};
 use super::controller::Controller;
 use super::plant::{Plant, PlantState, Sample};
 use super::steady::operating_point;
@@ -32,26 +33,28 @@ impl Default for SimOptions {
     }
 }
 
-/// Simulate `turbine` in `wind`; one [`Sample`] per step.
-pub fn simulate_samples(
-    turbine: &Turbine,
-    wind: &dyn WindSource,
-    opts: &SimOptions,
-) -> Result<Vec<Sample>, AeroError> {
-    let plant = Plant::new(turbine);
+/// The steady start at `opts.initial_wind_m_s`: rotor speed, pitch and tower
+/// deflection of the operating point, and the generator torque that balances its
+/// aerodynamic torque.
+pub fn initial_state(turbine: &Turbine, opts: &SimOptions) -> Result<PlantState, AeroError> {
     let op = operating_point(turbine, opts.initial_wind_m_s.max(1.0))?;
     let n = turbine.drivetrain.gearbox_ratio;
-    let mut s = PlantState {
+    let eta = turbine.drivetrain.gearbox_efficiency;
+    let aero_torque = op.power_w / op.rotor_speed_rad_s.max(1e-6);
+    Ok(PlantState {
         time_s: 0.0,
         azimuth_rad: 0.0,
         rotor_speed_rad_s: op.rotor_speed_rad_s,
         tower_top_m: op.tower_top_m,
         tower_top_velocity_m_s: 0.0,
+        tower_top_acceleration_m_s2: 0.0,
         pitch_rad: op.pitch_rad,
-        controller: Controller::new(turbine, op.rotor_speed_rad_s * n, op.pitch_rad),
-    };
-    let steps = (opts.duration_s / opts.dt_s).round() as usize + 1;
-    let bar = if opts.progress {
+        generator_torque_n_m: aero_torque * eta / n,
+    })
+}
+
+fn progress_bar(steps: usize, show: bool) -> indicatif::ProgressBar {
+    if show {
         let b = indicatif::ProgressBar::new(steps as u64);
         b.set_style(
             indicatif::ProgressStyle::with_template("  simulating {bar:40} {percent:>3}% {msg}")
@@ -60,16 +63,76 @@ pub fn simulate_samples(
         b
     } else {
         indicatif::ProgressBar::hidden()
-    };
+    }
+}
+
+/// The closed loop: measure, ask the controller, actuate, advance; one [`Sample`] per
+/// step. `finish` is handed the last measurements.
+fn closed_loop<E: From<AeroError>>(
+    turbine: &Turbine,
+    wind: &dyn WindSource,
+    opts: &SimOptions,
+    mut s: PlantState,
+    actuators: &Actuators,
+    update: &mut dyn FnMut(&Measurements) -> Result<Commands, E>,
+) -> Result<(Vec<Sample>, Measurements), E> {
+    let plant = Plant::new(turbine);
+    let steps = (opts.duration_s / opts.dt_s).round() as usize + 1;
+    let bar = progress_bar(steps, opts.progress);
     let mut out = Vec::with_capacity(steps);
+    let mut last = Measurements::default();
     for k in 0..steps {
-        out.push(plant.step(wind, opts.dt_s, &mut s));
+        let (loads, m) = plant.measure(wind, opts.dt_s, &s);
+        let cmd = update(&m)?;
+        out.push(plant.advance(opts.dt_s, &mut s, &loads, &m, &cmd, actuators));
+        last = m;
         if k % 800 == 0 {
             bar.set_position(k as u64);
         }
     }
     bar.finish_and_clear();
-    Ok(out)
+    Ok((out, last))
+}
+
+/// Simulate `turbine` in `wind` under its built-in controller; one [`Sample`] per step.
+pub fn simulate_samples(
+    turbine: &Turbine,
+    wind: &dyn WindSource,
+    opts: &SimOptions,
+) -> Result<Vec<Sample>, AeroError> {
+    let s = initial_state(turbine, opts)?;
+    let n = turbine.drivetrain.gearbox_ratio;
+    let mut c = Controller::new(turbine, s.rotor_speed_rad_s * n, s.pitch_rad);
+    let s = PlantState {
+        generator_torque_n_m: c.torque_n_m,
+        ..s
+    };
+    let mut update = |m: &Measurements| -> Result<Commands, AeroError> {
+        c.step(m.dt_s, m.generator_speed_rad_s, m.pitch_rad[0]);
+        Ok(Commands {
+            pitch_rad: [c.pitch_command_rad; 3],
+            generator_torque_n_m: c.torque_n_m,
+        })
+    };
+    let actuators = Controller::actuators();
+    Ok(closed_loop(turbine, wind, opts, s, &actuators, &mut update)?.0)
+}
+
+/// Simulate `turbine` in `wind` under `control` (for example a
+/// [`Discon`](super::discon::Discon) library) through `actuators`;
+/// one [`Sample`] per step. The controller's `finish` is called after the last step.
+pub fn simulate_with(
+    turbine: &Turbine,
+    wind: &dyn WindSource,
+    opts: &SimOptions,
+    control: &mut dyn TurbineControl,
+    actuators: &Actuators,
+) -> Result<Vec<Sample>, SimError> {
+    let s = initial_state(turbine, opts)?;
+    let mut update = |m: &Measurements| control.update(m);
+    let (samples, last) = closed_loop(turbine, wind, opts, s, actuators, &mut update)?;
+    control.finish(&last)?;
+    Ok(samples)
 }
 
 /// Simulate and return an OpenFAST-named record.
@@ -104,6 +167,8 @@ pub fn to_record(samples: &[Sample]) -> Record {
         ch("YawBrTVxp", "m/s", &|s| s.tower_top_velocity_m_s),
         ch("YawBrTAxp", "m/s^2", &|s| s.tower_top_acceleration_m_s2),
         ch("Azimuth", "deg", &|s| s.azimuth_rad.to_degrees()),
+        ch("TwrBsMyt", "kN-m", &|s| s.tower_base_moment_n_m / 1e3),
+        ch("RootMyc1", "kN-m", &|s| s.root_oop_moment_n_m / 1e3),
     ];
     Record {
         path: std::path::PathBuf::new(),

@@ -28,7 +28,8 @@
 
 use std::path::PathBuf;
 
-use super::run::{simulate, SimOptions};
+use super::control::{Actuators, SimError, TurbineControl};
+use super::run::{simulate, simulate_with, to_record, SimOptions};
 use super::steady::{operating_point, OperatingPoint};
 use crate::aero::error::AeroError;
 use crate::aero::turbine::Turbine;
@@ -96,6 +97,9 @@ pub enum ValidateError {
     /// The simulation or an operating point failed.
     #[error(transparent)]
     Aero(#[from] AeroError),
+    /// The closed-loop simulation (e.g. its controller library) failed.
+    #[error(transparent)]
+    Sim(#[from] SimError),
 }
 
 /// A compared channel: its OpenFAST name, quantity and the unit it is shown in.
@@ -730,14 +734,13 @@ impl ValidateOptions {
     }
 }
 
-/// Simulates `turbine` in `wind` at the OpenFAST record's time step (from t = 0, steady
-/// start at the initial hub wind) and compares with `openfast`.
-pub fn validate_case(
-    turbine: &Turbine,
+/// The simulation settings that match an OpenFAST record: its time step, from t = 0,
+/// steady start at the initial hub wind.
+pub fn sim_options_for(
     openfast: &Record,
     wind: &FullField,
     opts: &ValidateOptions,
-) -> Result<CaseValidation, ValidateError> {
+) -> Result<SimOptions, ValidateError> {
     wind.field.validate()?;
     let dt = openfast.dt()?;
     let end = openfast.time_s.last().copied().unwrap_or(0.0);
@@ -749,13 +752,20 @@ pub fn validate_case(
             expected: "a positive duration within the OpenFAST record",
         });
     }
-    let sim = SimOptions {
+    Ok(SimOptions {
         duration_s,
         dt_s: dt,
         initial_wind_m_s: wind.hub_speed(0.0).max(1.0),
         progress: false,
-    };
-    let ours = simulate(turbine, wind, &sim)?;
+    })
+}
+
+/// Compares our record `ours` of the case with `openfast`.
+pub fn compare_case(
+    ours: Record,
+    openfast: &Record,
+    opts: &ValidateOptions,
+) -> Result<CaseValidation, ValidateError> {
     let comparison = compare(&ours, openfast, &opts.compare)?;
     Ok(CaseValidation {
         openfast_path: openfast.path.clone(),
@@ -764,6 +774,35 @@ pub fn validate_case(
         ours,
         comparison,
     })
+}
+
+/// Simulates `turbine` in `wind` at the OpenFAST record's time step (from t = 0, steady
+/// start at the initial hub wind) under the built-in controller and compares with
+/// `openfast`.
+pub fn validate_case(
+    turbine: &Turbine,
+    openfast: &Record,
+    wind: &FullField,
+    opts: &ValidateOptions,
+) -> Result<CaseValidation, ValidateError> {
+    let sim = sim_options_for(openfast, wind, opts)?;
+    let ours = simulate(turbine, wind, &sim)?;
+    compare_case(ours, openfast, opts)
+}
+
+/// As [`validate_case`], under `control` (e.g. the same controller library OpenFAST ran)
+/// through `actuators`.
+pub fn validate_case_with(
+    turbine: &Turbine,
+    openfast: &Record,
+    wind: &FullField,
+    opts: &ValidateOptions,
+    control: &mut dyn TurbineControl,
+    actuators: &Actuators,
+) -> Result<CaseValidation, ValidateError> {
+    let sim = sim_options_for(openfast, wind, opts)?;
+    let ours = to_record(&simulate_with(turbine, wind, &sim, control, actuators)?);
+    compare_case(ours, openfast, opts)
 }
 
 #[cfg(test)]
