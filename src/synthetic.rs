@@ -176,6 +176,7 @@ pub fn calibration(method: ThrustMethod) -> Calibration {
         limits: Limits {
             min_rotor_speed_rad_s: 0.5,
         },
+        fused: None,
         provenance: serde_json::json!({
             "tool": concat!("towerwse ", env!("CARGO_PKG_VERSION")),
             "made_by": "towerwse::synthetic::calibration",

@@ -38,6 +38,7 @@ fn run(method: ThrustMethod, case: &synthetic::SyntheticCase) -> Run {
             rotor_speed_rad_s: case.rotor_speed_rad_s[k],
             blade_pitch_rad: case.pitch_rad[k],
             air_density_kg_m3: 1.225,
+            generator_torque_n_m: 0.0,
         });
         r.thrust.push(e.thrust_n);
         r.wind.push(e.wind_speed_m_s);
@@ -83,6 +84,7 @@ fn both_estimators_track_thrust_and_wind() {
         let (c_min, ew_max) = match method {
             ThrustMethod::KfRls => (0.88, 0.45),
             ThrustMethod::Akf => (0.94, 0.33),
+            ThrustMethod::Fused => unreachable!("only the two-stage estimators run here"),
         };
         assert!(valid, "{} estimate flagged invalid", method.name());
         assert!(c > c_min, "{} thrust correlation {c}", method.name());
@@ -111,6 +113,7 @@ fn declared_sensor_noise_repairs_a_model_identified_without_noise() {
                     rotor_speed_rad_s: case.rotor_speed_rad_s[k],
                     blade_pitch_rad: case.pitch_rad[k],
                     air_density_kg_m3: 1.225,
+                    generator_torque_n_m: 0.0,
                 })
                 .thrust_n
             })

@@ -27,6 +27,9 @@ pub enum ThrustMethod {
     KfRls,
     /// Augmented Kalman filter with the thrust as a random-walk state (Lourens et al.).
     Akf,
+    /// One extended Kalman filter with the wind as a state, tower and rotor together
+    /// (see [`crate::estimator::fused`]); needs the calibration's `fused` section.
+    Fused,
 }
 
 impl ThrustMethod {
@@ -35,6 +38,7 @@ impl ThrustMethod {
         match self {
             ThrustMethod::KfRls => "kf-rls",
             ThrustMethod::Akf => "akf",
+            ThrustMethod::Fused => "fused",
         }
     }
 }
@@ -45,8 +49,9 @@ impl std::str::FromStr for ThrustMethod {
         match s {
             "kf-rls" => Ok(ThrustMethod::KfRls),
             "akf" => Ok(ThrustMethod::Akf),
+            "fused" => Ok(ThrustMethod::Fused),
             _ => Err(format!(
-                "unknown thrust estimator `{s}` (expected kf-rls or akf)"
+                "unknown thrust estimator `{s}` (expected kf-rls, akf or fused)"
             )),
         }
     }
@@ -70,6 +75,57 @@ pub struct ThrustEstimatorSettings {
     pub initial_thrust_n: f64,
     /// Standard deviation of the starting thrust [N].
     pub initial_thrust_std_n: f64,
+}
+
+/// The rotor's steady coefficients for the fused filter, normalised with
+/// `turbine.rotor_radius_m` R: `T = ½ρπR²v²Ct`, `Q = ½ρπR³v²Cq`, λ = ωR/v.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct AeroTable {
+    /// Tip-speed ratios, strictly increasing [1].
+    pub tsr: Vec<f64>,
+    /// Pitch angles, strictly increasing [rad].
+    pub pitch_rad: Vec<f64>,
+    /// Thrust coefficient, `[i_pitch * tsr.len() + i_tsr]` [1].
+    pub ct: Vec<f64>,
+    /// Torque coefficient, same layout [1].
+    pub cq: Vec<f64>,
+}
+
+/// The drivetrain, seen from the low-speed shaft.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct DrivetrainInfo {
+    /// Rotor plus generator inertia on the low-speed shaft, `J_rotor + G² J_gen` [kg·m²].
+    pub inertia_kg_m2: f64,
+    /// Gearbox ratio, generator speed / rotor speed [1].
+    pub gearbox_ratio: f64,
+    /// Gearbox efficiency, (0, 1] [1].
+    pub gearbox_efficiency: f64,
+}
+
+/// Settings of the fused estimator (`method: "fused"`).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct FusedCalibration {
+    /// The rotor's Ct and Cq surfaces (BEM).
+    pub rotor_table: AeroTable,
+    /// The drivetrain.
+    pub drivetrain: DrivetrainInfo,
+    /// Wind random-walk intensity [m²/s³].
+    pub wind_process_noise_m2_per_s3: f64,
+    /// Thrust-bias random-walk intensity [N²/s].
+    pub thrust_bias_process_noise_n2_per_s: f64,
+    /// Rotor-speed process noise intensity [rad²/s³].
+    pub rotor_speed_process_noise_rad2_per_s3: f64,
+    /// Rotor-speed measurement noise [rad/s].
+    pub rotor_speed_noise_std_rad_s: f64,
+    /// Wind the filter starts from [m/s].
+    pub initial_wind_m_s: f64,
+    /// Its standard deviation [m/s].
+    pub initial_wind_std_m_s: f64,
+    /// Standard deviation of the starting thrust bias [N].
+    pub initial_thrust_bias_std_n: f64,
 }
 
 /// The turbine the calibration belongs to.
@@ -106,6 +162,9 @@ pub struct Calibration {
     pub inverter: Inverter,
     /// Operating limits.
     pub limits: Limits,
+    /// The fused estimator's rotor, drivetrain and noise settings (absent: no `fused`).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub fused: Option<FusedCalibration>,
     /// How the calibration was made (tool, data, command, figures); free-form.
     #[serde(default)]
     pub provenance: serde_json::Value,
@@ -202,6 +261,16 @@ impl Calibration {
         self.inverter
             .prepare()
             .map_err(|m| E::invalid("inverter", m))?;
+        match &self.fused {
+            Some(f) => validate_fused(f, self.turbine.rotor_radius_m)?,
+            None if t.method == ThrustMethod::Fused => {
+                return Err(E::invalid(
+                    "fused",
+                    "missing: thrust_estimator.method is \"fused\", which needs it",
+                ))
+            }
+            None => {}
+        }
         Ok(())
     }
 }
@@ -237,6 +306,45 @@ fn non_negative(field: &str, v: f64) -> Result<(), CalibrationError> {
             format!("is {v}, must be finite and >= 0"),
         ))
     }
+}
+
+/// Check the fused section: the surfaces build, the drivetrain and noises are in range.
+fn validate_fused(f: &FusedCalibration, radius_m: f64) -> Result<(), CalibrationError> {
+    let t = &f.rotor_table;
+    crate::estimator::aero_surface::RotorAero::new(&t.tsr, &t.pitch_rad, &t.ct, &t.cq, radius_m)
+        .map_err(|e| CalibrationError::invalid("fused.rotor_table", e.to_string()))?;
+    positive("fused.drivetrain.inertia_kg_m2", f.drivetrain.inertia_kg_m2)?;
+    positive("fused.drivetrain.gearbox_ratio", f.drivetrain.gearbox_ratio)?;
+    let eta = f.drivetrain.gearbox_efficiency;
+    if !(eta.is_finite() && eta > 0.0 && eta <= 1.0) {
+        return Err(CalibrationError::invalid(
+            "fused.drivetrain.gearbox_efficiency",
+            format!("is {eta}, must be in (0, 1]"),
+        ));
+    }
+    positive(
+        "fused.wind_process_noise_m2_per_s3",
+        f.wind_process_noise_m2_per_s3,
+    )?;
+    non_negative(
+        "fused.thrust_bias_process_noise_n2_per_s",
+        f.thrust_bias_process_noise_n2_per_s,
+    )?;
+    non_negative(
+        "fused.rotor_speed_process_noise_rad2_per_s3",
+        f.rotor_speed_process_noise_rad2_per_s3,
+    )?;
+    positive(
+        "fused.rotor_speed_noise_std_rad_s",
+        f.rotor_speed_noise_std_rad_s,
+    )?;
+    positive("fused.initial_wind_m_s", f.initial_wind_m_s)?;
+    positive("fused.initial_wind_std_m_s", f.initial_wind_std_m_s)?;
+    non_negative(
+        "fused.initial_thrust_bias_std_n",
+        f.initial_thrust_bias_std_n,
+    )?;
+    Ok(())
 }
 
 /// Check a tower model's dimensions, finiteness, stability and covariance.

@@ -73,8 +73,9 @@ pub struct CalibrateArgs {
     /// Folder for the report and figures (default: `<out>-report` beside the output).
     #[arg(long)]
     report_dir: Option<PathBuf>,
-    /// Default thrust estimator.
-    #[arg(long, default_value = "akf", value_parser = ["akf", "kf-rls"])]
+    /// Default estimator: `akf` or `kf-rls` (two stages), or `fused` (one extended
+    /// Kalman filter, tower and rotor together; the records need generator torque).
+    #[arg(long, default_value = "akf", value_parser = ["akf", "kf-rls", "fused"])]
     thrust_estimator: String,
     /// Thrust process noise [N²/s] (tuned on the data when absent).
     #[arg(long)]
@@ -174,6 +175,16 @@ pub fn print_summary(o: &Outcome) {
         t.forgetting_factor,
         t.deflection_noise_std_m
     );
+    if let Some(f) = &o.calibration.fused {
+        println!(
+            "fused: q_v = {:.3e} m²/s³, q_b = {:.1e} N²/s, σ_ω = {} rad/s, J = {:.4e} kg·m², G = {}",
+            f.wind_process_noise_m2_per_s3,
+            f.thrust_bias_process_noise_n2_per_s,
+            f.rotor_speed_noise_std_rad_s,
+            f.drivetrain.inertia_kg_m2,
+            f.drivetrain.gearbox_ratio
+        );
+    }
     if let crate::inverter::Inverter::Mlp { network, .. } = &o.calibration.inverter {
         let t = &o.training;
         println!(

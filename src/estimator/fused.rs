@@ -41,10 +41,18 @@
 //! P(k+1|k) = F P F' + Qz − Kp S Kp'
 //! ```
 //!
+//! The filter starts at the wind that balances the measured generator torque (searched
+//! upwards from low wind) and keeps the wind at `λ ≥` [`MIN_TIP_SPEED_RATIO`].
+//!
 //! Every buffer is allocated in [`FusedFilter::new`]; [`FusedFilter::step`] allocates
 //! nothing (S is factorised by Cholesky in its own buffer).
 
-use super::aero_surface::{AeroLoads, RotorAero};
+use super::aero_surface::{AeroLoads, RotorAero, MIN_WIND_M_S};
+
+/// Lowest tip-speed ratio the wind state may reach [1]. Below it (the stalled side of the
+/// torque curve, far below any operating point up to cut-out) a second wind would
+/// balance the same torque; the state is clamped so that the filter cannot wander there.
+pub const MIN_TIP_SPEED_RATIO: f64 = 2.5;
 use crate::model::TowerModel;
 use nalgebra::{Cholesky, DMatrix, DVector};
 
@@ -64,6 +72,9 @@ pub enum FusedError {
     /// The tower model's dimensions disagree.
     #[error("fused estimator: the tower model's {0}")]
     Model(&'static str),
+    /// The aerodynamic surfaces could not be built.
+    #[error("fused estimator: {0}")]
+    Surface(#[from] super::aero_surface::SurfaceError),
 }
 
 /// The drivetrain seen from the low-speed shaft.
@@ -346,6 +357,11 @@ impl FusedFilter {
         &self.settings
     }
 
+    /// Highest wind kept at rotor speed ω: `ωR / MIN_TIP_SPEED_RATIO` [m/s].
+    fn max_wind(&self, omega: f64) -> f64 {
+        (omega * self.aero.radius_m() / MIN_TIP_SPEED_RATIO).max(2.0 * MIN_WIND_M_S)
+    }
+
     /// Forget everything: the next step starts the filter again.
     pub fn reset(&mut self) {
         self.started = false;
@@ -390,8 +406,34 @@ impl FusedFilter {
     fn start(&mut self, inp: &FusedInputs) {
         let n = self.model.order();
         self.z.fill(0.0);
-        self.z[n] = self.settings.initial_wind_m_s;
         self.z[n + 1] = inp.rotor_speed_rad_s;
+        // The wind at which the aerodynamic torque balances the measured generator torque,
+        // searched upwards from low wind so that it lands on the operating branch (torque
+        // rising with wind); the initial wind if there is none.
+        let shaft =
+            self.drive.gearbox_ratio * inp.generator_torque_n_m / self.drive.gearbox_efficiency;
+        let v_max = self.max_wind(inp.rotor_speed_rad_s);
+        let mut v0 = self.settings.initial_wind_m_s.min(v_max);
+        if shaft.is_finite() && shaft > 0.0 {
+            let mut v = 2.0;
+            while v < v_max {
+                let q = self
+                    .aero
+                    .loads(
+                        v,
+                        inp.rotor_speed_rad_s,
+                        inp.blade_pitch_rad,
+                        inp.air_density_kg_m3,
+                    )
+                    .torque_n_m;
+                if q >= shaft {
+                    v0 = v;
+                    break;
+                }
+                v += 0.1;
+            }
+        }
+        self.z[n] = v0;
         let a = self.loads(&self.z, inp);
         let u = self.model.to_scaled_input(a.thrust_n);
         for i in 0..n {
@@ -481,6 +523,10 @@ impl FusedFilter {
         // Prediction: z ← f(z) + Kp ε.
         self.zn.gemv(1.0, &self.kp, &self.eps, 1.0);
         std::mem::swap(&mut self.z, &mut self.zn);
+        // Keep the wind on the operating branch: λ ≥ MIN_TIP_SPEED_RATIO.
+        let v_max = self.max_wind(inp.rotor_speed_rad_s);
+        self.z[n] = self.z[n].clamp(MIN_WIND_M_S, v_max);
+        let v_f = v_f.clamp(MIN_WIND_M_S, v_max);
         // P ← F P F' + Q − Kp S Kp'.
         let (_, du_dv, du_dw) = scaled_input(&self.model, &self.z, &a);
         let t_omega = [self.f[(n + 1, n)], self.f[(n + 1, n + 1)]];

@@ -1,5 +1,7 @@
 //! The online estimator: thrust from deflection ([`thrust`]), then wind from thrust
-//! ([`crate::inverter`]).
+//! ([`crate::inverter`]); or both at once, the wind as the state of one extended Kalman
+//! filter that sees the tower and the rotor ([`fused`], on the smooth aerodynamic surfaces
+//! of [`aero_surface`]).
 //!
 //! Each sample: the thrust estimator ([`crate::estimator`]) turns the measured
 //! deflection into a thrust estimate T; the normalised thrust
@@ -30,6 +32,9 @@ pub struct Measurements {
     pub blade_pitch_rad: f64,
     /// Air density ρ [kg/m³].
     pub air_density_kg_m3: f64,
+    /// Generator torque on the high-speed shaft [N·m] (the fused estimator's input;
+    /// OpenFAST's `GenTq` is in kN·m).
+    pub generator_torque_n_m: f64,
 }
 
 impl Default for Measurements {
@@ -39,6 +44,7 @@ impl Default for Measurements {
             rotor_speed_rad_s: 0.0,
             blade_pitch_rad: 0.0,
             air_density_kg_m3: 1.225,
+            generator_torque_n_m: 0.0,
         }
     }
 }
@@ -62,17 +68,31 @@ pub struct Estimates {
     pub deflection_innovation_m: f64,
     /// Predicted deflection before the measurement [m].
     pub deflection_prediction_m: f64,
+    /// Standard deviation of the wind estimate [m/s] (fused; 0 for the two-stage
+    /// estimators, which give none).
+    pub wind_speed_std_m_s: f64,
+    /// Aerodynamic rotor torque at the estimated wind [N·m] (fused; 0 otherwise).
+    pub aerodynamic_torque_n_m: f64,
 }
 
 /// The complete online estimator.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WindSpeedEstimator {
-    thrust: ThrustEstimator,
+    stage: Stage,
     inverter: Inverter,
     rotor_radius_m: f64,
     min_rotor_speed_rad_s: f64,
     initial: Estimates,
     last: Estimates,
+}
+
+/// The estimator proper: two stages, or the fused filter.
+#[derive(Debug, Clone, PartialEq)]
+enum Stage {
+    /// Thrust from deflection, then the inverter.
+    TwoStage(Box<ThrustEstimator>),
+    /// The fused extended Kalman filter.
+    Fused(Box<fused::FusedFilter>),
 }
 
 /// Settings that may override the calibration's (the FMU's tuning parameters).
@@ -114,14 +134,56 @@ impl WindSpeedEstimator {
                 why: "must be finite and >= 0 [rad/s]",
             });
         }
-        let initial = Estimates {
+        let mut initial = Estimates {
             thrust_n: t.initial_thrust_n,
             thrust_std_n: t.initial_thrust_std_n,
             deflection_prediction_m: cal.tower_model.output_offset[0],
             ..Estimates::default()
         };
+        let stage = if settings.method == ThrustMethod::Fused {
+            let f = cal.fused.as_ref().ok_or(EstimatorError::Setting {
+                name: "thrust_estimator",
+                value: 3.0,
+                why: "fused needs the calibration's `fused` section, which is absent",
+            })?;
+            let tab = &f.rotor_table;
+            let aero = aero_surface::RotorAero::new(
+                &tab.tsr,
+                &tab.pitch_rad,
+                &tab.ct,
+                &tab.cq,
+                cal.turbine.rotor_radius_m,
+            )
+            .map_err(fused::FusedError::from)?;
+            let fs = fused::FusedSettings {
+                wind_process_noise_m2_per_s3: f.wind_process_noise_m2_per_s3,
+                thrust_bias_process_noise_n2_per_s: f.thrust_bias_process_noise_n2_per_s,
+                rotor_speed_process_noise_rad2_per_s3: f.rotor_speed_process_noise_rad2_per_s3,
+                rotor_speed_noise_std_rad_s: f.rotor_speed_noise_std_rad_s,
+                deflection_noise_std_m: settings.deflection_noise_std_m,
+                initial_wind_m_s: f.initial_wind_m_s,
+                initial_wind_std_m_s: f.initial_wind_std_m_s,
+                initial_thrust_bias_std_n: f.initial_thrust_bias_std_n,
+            };
+            let d = &f.drivetrain;
+            let drive = fused::Drivetrain {
+                inertia_kg_m2: d.inertia_kg_m2,
+                gearbox_ratio: d.gearbox_ratio,
+                gearbox_efficiency: d.gearbox_efficiency,
+            };
+            initial.wind_speed_m_s = f.initial_wind_m_s;
+            initial.wind_speed_std_m_s = f.initial_wind_std_m_s;
+            Stage::Fused(Box::new(fused::FusedFilter::new(
+                &cal.tower_model,
+                aero,
+                drive,
+                fs,
+            )?))
+        } else {
+            Stage::TwoStage(Box::new(ThrustEstimator::new(&cal.tower_model, &settings)?))
+        };
         Ok(WindSpeedEstimator {
-            thrust: ThrustEstimator::new(&cal.tower_model, &settings)?,
+            stage,
             inverter: cal.inverter.clone(),
             rotor_radius_m: cal.turbine.rotor_radius_m,
             min_rotor_speed_rad_s: min_w,
@@ -132,8 +194,47 @@ impl WindSpeedEstimator {
 
     /// Advance one sample. Allocates nothing.
     pub fn step(&mut self, m: &Measurements) -> Estimates {
-        let th: ThrustEstimate = self.thrust.step(&[m.tower_top_deflection_m]);
         let w = m.rotor_speed_rad_s;
+        let turning = w.is_finite() && w >= self.min_rotor_speed_rad_s && w > 0.0;
+        let filter = match &mut self.stage {
+            Stage::TwoStage(t) => t,
+            Stage::Fused(f) => {
+                let mut e = self.last;
+                if turning {
+                    let r = f.step(
+                        &[m.tower_top_deflection_m],
+                        &fused::FusedInputs {
+                            rotor_speed_rad_s: w,
+                            blade_pitch_rad: m.blade_pitch_rad,
+                            generator_torque_n_m: m.generator_torque_n_m,
+                            air_density_kg_m3: m.air_density_kg_m3,
+                        },
+                    );
+                    let r4 = 0.5 * m.air_density_kg_m3 * PI * self.rotor_radius_m.powi(4) * w * w;
+                    e = Estimates {
+                        thrust_n: r.thrust_n,
+                        thrust_std_n: r.thrust_std_n,
+                        wind_speed_m_s: r.wind_speed_m_s,
+                        tip_speed_ratio: r.tip_speed_ratio,
+                        normalised_thrust: r.thrust_n / r4,
+                        valid: r.inside && r.wind_speed_m_s.is_finite(),
+                        deflection_innovation_m: r.innovation,
+                        deflection_prediction_m: r.predicted_output,
+                        wind_speed_std_m_s: r.wind_speed_std_m_s,
+                        aerodynamic_torque_n_m: r.aerodynamic_torque_n_m,
+                    };
+                } else {
+                    // Held, as the two-stage estimator holds; the filter restarts when
+                    // the rotor turns again.
+                    f.reset();
+                    e.normalised_thrust = 0.0;
+                    e.valid = false;
+                }
+                self.last = e;
+                return e;
+            }
+        };
+        let th: ThrustEstimate = filter.step(&[m.tower_top_deflection_m]);
         let r = self.rotor_radius_m;
         let mut e = Estimates {
             thrust_n: th.thrust_n,
@@ -142,7 +243,7 @@ impl WindSpeedEstimator {
             deflection_prediction_m: th.predicted_output,
             ..self.last
         };
-        if w.is_finite() && w >= self.min_rotor_speed_rad_s && w > 0.0 {
+        if turning {
             let ratio = th.thrust_n / (0.5 * m.air_density_kg_m3 * PI * r.powi(4) * w * w);
             let inv = self.inverter.invert(ratio, m.blade_pitch_rad);
             e.normalised_thrust = ratio;
@@ -158,6 +259,11 @@ impl WindSpeedEstimator {
         e
     }
 
+    /// Flag the last estimates invalid (a needed input is missing).
+    pub fn invalidate(&mut self) {
+        self.last.valid = false;
+    }
+
     /// The estimates of the last step (the initial values before the first).
     pub fn last(&self) -> &Estimates {
         &self.last
@@ -165,14 +271,20 @@ impl WindSpeedEstimator {
 
     /// Return to the initial state.
     pub fn reset(&mut self) {
-        self.thrust.reset();
+        match &mut self.stage {
+            Stage::TwoStage(t) => t.reset(),
+            Stage::Fused(f) => f.reset(),
+        }
         self.last = self.initial;
     }
 
     /// The whole dynamic state as a flat vector.
     pub fn state(&self) -> Vec<f64> {
         let l = &self.last;
-        let mut v = self.thrust.state();
+        let mut v = match &self.stage {
+            Stage::TwoStage(t) => t.state(),
+            Stage::Fused(f) => f.state(),
+        };
         v.extend_from_slice(&[
             l.thrust_n,
             l.thrust_std_n,
@@ -182,18 +294,24 @@ impl WindSpeedEstimator {
             if l.valid { 1.0 } else { 0.0 },
             l.deflection_innovation_m,
             l.deflection_prediction_m,
+            l.wind_speed_std_m_s,
+            l.aerodynamic_torque_n_m,
         ]);
         v
     }
 
     /// Restore [`WindSpeedEstimator::state`]; `false` if the length is wrong.
     pub fn set_state(&mut self, s: &[f64]) -> bool {
-        const TAIL: usize = 8;
+        const TAIL: usize = 10;
         if s.len() < TAIL {
             return false;
         }
         let (head, tail) = s.split_at(s.len() - TAIL);
-        if !self.thrust.set_state(head) {
+        let ok = match &mut self.stage {
+            Stage::TwoStage(t) => t.set_state(head),
+            Stage::Fused(f) => f.set_state(head),
+        };
+        if !ok {
             return false;
         }
         self.last = Estimates {
@@ -205,6 +323,8 @@ impl WindSpeedEstimator {
             valid: tail[5] != 0.0,
             deflection_innovation_m: tail[6],
             deflection_prediction_m: tail[7],
+            wind_speed_std_m_s: tail[8],
+            aerodynamic_torque_n_m: tail[9],
         };
         true
     }

@@ -52,6 +52,10 @@ pub struct Instance {
     pub(super) estimator: WindSpeedEstimator,
     pub(super) inputs: Measurements,
     pub(super) time: f64,
+    /// `generator_torque` was set since instantiation (the fused estimator needs it).
+    generator_torque_set: bool,
+    /// The missing-input warning was logged.
+    warned_missing_input: bool,
 }
 
 /// The variables of checked value references (see `Instance::lookup`).
@@ -92,6 +96,8 @@ impl Instance {
             estimator,
             inputs: Measurements::default(),
             time: 0.0,
+            generator_torque_set: false,
+            warned_missing_input: false,
         })
     }
 
@@ -266,6 +272,8 @@ impl Instance {
         }
         self.inputs = Measurements::default();
         self.time = 0.0;
+        self.generator_torque_set = false;
+        self.warned_missing_input = false;
         self.state = State::Instantiated;
         self.log(Status::Ok, "logEvents", "reset");
         Status::Ok
@@ -357,6 +365,9 @@ impl Instance {
         };
         for (&r, &c) in vrs.iter().zip(values) {
             T::set(&mut s, r, T::from_c(c));
+        }
+        if T::KIND == Kind::Real && vrs.contains(&variables::vr::GENERATOR_TORQUE) {
+            self.generator_torque_set = true;
         }
         Status::Ok
     }
@@ -454,6 +465,20 @@ impl Instance {
             self.estimator.step(&self.inputs);
         }
         self.time = t + h;
+        if self.method() == ThrustMethod::Fused && !self.generator_torque_set {
+            // The fused filter runs, but its wind is not to be trusted without the torque.
+            self.estimator.invalidate();
+            if !self.warned_missing_input {
+                self.warned_missing_input = true;
+                self.log(
+                    Status::Warning,
+                    "logStatusWarning",
+                    "fmi2DoStep: input `generator_torque` was never set; the fused estimator \
+                     needs it, and `valid` stays false until it is set",
+                );
+                return Status::Warning;
+            }
+        }
         Status::Ok
     }
 

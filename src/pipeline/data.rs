@@ -25,6 +25,9 @@ pub struct Signals {
     pub pitch_rad: Vec<f64>,
     /// Reference (rotor-averaged) wind [m/s].
     pub wind_m_s: Vec<f64>,
+    /// Generator torque on the high-speed shaft [N·m]; empty if the record has none
+    /// (the fused estimator needs it).
+    pub generator_torque_n_m: Vec<f64>,
 }
 
 impl Signals {
@@ -51,6 +54,7 @@ impl Signals {
             rotor_speed_rad_s: rec.signal(Role::RotorSpeed, map)?,
             pitch_rad: rec.signal(Role::BladePitch, map)?,
             wind_m_s: rec.signal(Role::WindReference, map)?,
+            generator_torque_n_m: rec.signal(Role::GeneratorTorque, map).unwrap_or_default(),
         })
     }
 
@@ -74,7 +78,12 @@ impl Signals {
             deflection_m: self.deflection_m[range.clone()].to_vec(),
             rotor_speed_rad_s: self.rotor_speed_rad_s[range.clone()].to_vec(),
             pitch_rad: self.pitch_rad[range.clone()].to_vec(),
-            wind_m_s: self.wind_m_s[range].to_vec(),
+            wind_m_s: self.wind_m_s[range.clone()].to_vec(),
+            generator_torque_n_m: if self.generator_torque_n_m.is_empty() {
+                Vec::new()
+            } else {
+                self.generator_torque_n_m[range].to_vec()
+            },
         }
     }
 

@@ -12,6 +12,7 @@
 //! 6. run the complete estimator on the validation part and report its errors.
 
 pub mod data;
+pub mod fused;
 pub mod metrics;
 pub mod report;
 
@@ -163,6 +164,7 @@ pub fn run_estimator(
             rotor_speed_rad_s: s.rotor_speed_rad_s[k],
             blade_pitch_rad: s.pitch_rad[k],
             air_density_kg_m3,
+            generator_torque_n_m: s.generator_torque_n_m.get(k).copied().unwrap_or(f64::NAN),
         });
         out.thrust_n.push(e.thrust_n);
         out.wind_m_s.push(e.wind_speed_m_s);
@@ -379,7 +381,11 @@ pub fn calibrate(
         },
         tower_model: model,
         thrust_estimator: ThrustEstimatorSettings {
-            method: opts.method,
+            // Fused is switched on after the two-stage settings are tuned (below).
+            method: match opts.method {
+                ThrustMethod::Fused => ThrustMethod::Akf,
+                m => m,
+            },
             forgetting_factor: opts.forgetting_factor.unwrap_or(0.97),
             thrust_process_noise_n2_per_s: opts.thrust_process_noise_n2_per_s.unwrap_or(1e9),
             deflection_noise_std_m: opts.deflection_noise_std_m,
@@ -390,6 +396,7 @@ pub fn calibrate(
         limits: Limits {
             min_rotor_speed_rad_s: min_w,
         },
+        fused: None,
         provenance: serde_json::Value::Null,
     };
     cal.validate()?;
@@ -401,7 +408,32 @@ pub fn calibrate(
             .map(|(k, s)| s.with_deflection_noise(opts.deflection_noise_std_m, seed + k as u64))
             .collect()
     };
-    let tuning = tune(&mut cal, &noisy(&id_parts, opts.seed)?, opts, rho)?;
+    let fused_method = opts.method == ThrustMethod::Fused;
+    if fused_method {
+        fused::require_generator_torque(records)?;
+        // The two-stage settings are tuned as for akf (the FMU may switch to it).
+        cal.thrust_estimator.method = ThrustMethod::Akf;
+    }
+    let mut tuning = tune(&mut cal, &noisy(&id_parts, opts.seed)?, opts, rho)?;
+    if fused_method {
+        let mean_w = signal_mean(
+            &id_parts
+                .iter()
+                .flat_map(|s| s.wind_m_s.iter().copied())
+                .collect::<Vec<_>>(),
+        );
+        cal.fused = Some(fused::section(turbine, &rotor_table, mean_w));
+        progress("tuning the fused estimator (leave one record out)");
+        let folds = fused::fold_models(&cal, &id_parts, &val_parts, opts)?;
+        tuning.extend(fused::tune(
+            &mut cal,
+            &folds,
+            &noisy(&id_parts, opts.seed)?,
+            rho,
+        )?);
+        cal.thrust_estimator.method = ThrustMethod::Fused;
+        cal.validate()?;
+    }
 
     // 5. Validation.
     progress("validating on the held-out data");
@@ -519,7 +551,9 @@ fn tune(
     };
     let gammas: Vec<f64> = match (opts.method, opts.forgetting_factor) {
         (_, Some(g)) => vec![g],
-        (ThrustMethod::Akf, None) => vec![cal.thrust_estimator.forgetting_factor],
+        (ThrustMethod::Akf | ThrustMethod::Fused, None) => {
+            vec![cal.thrust_estimator.forgetting_factor]
+        }
         (ThrustMethod::KfRls, None) => vec![0.9, 0.95, 0.97, 0.99],
     };
     let mut log = Vec::new();

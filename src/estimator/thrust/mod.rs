@@ -60,6 +60,9 @@ pub enum EstimatorError {
     /// The innovation covariance is singular.
     #[error("the innovation covariance of the tower model is singular")]
     SingularInnovation,
+    /// The fused estimator refused its settings or tables.
+    #[error(transparent)]
+    Fused(#[from] crate::estimator::fused::FusedError),
 }
 
 /// Noise covariances of the innovation model `x+ = A x + B u + K e`, `y = C x + e + v`
@@ -130,6 +133,13 @@ impl ThrustEstimator {
         Ok(match settings.method {
             ThrustMethod::KfRls => ThrustEstimator::KfRls(KfRls::new(model, settings)?),
             ThrustMethod::Akf => ThrustEstimator::Akf(Akf::new(model, settings)?),
+            ThrustMethod::Fused => {
+                return Err(EstimatorError::Setting {
+                    name: "thrust_estimator",
+                    value: 3.0,
+                    why: "fused is one filter, not a thrust stage (see estimator::fused)",
+                })
+            }
         })
     }
 
