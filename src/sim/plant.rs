@@ -1,12 +1,17 @@
-//! The reduced aeroelastic plant: rigid rotor and drivetrain, the tower's first
-//! fore-aft mode, and blade-element-momentum aerodynamics on the rotating blades.
+//! The reduced aeroelastic plant: rigid rotor, torsionally flexible drivetrain, the
+//! tower's first fore-aft mode, and blade-element-momentum aerodynamics on the rotating
+//! blades.
 //!
-//! States: rotor azimuth ψ, rotor speed Ω, tower-top fore-aft displacement q and
+//! States: rotor azimuth ψ, rotor speed Ω_r, generator speed Ω_g and shaft twist θ
+//! (rigid, Ω_g = Ω_r, when the turbine file has no shaft stiffness), tower-top
+//! fore-aft displacement q and
 //! velocity q̇, blade pitch β and generator torque Q_gen (through the
 //! [`Actuators`]); the controller keeps its own.
 //!
 //! ```text
-//! J Ω̇       = Q_aero − N Q_gen / η_gb                J = J_rotor + N² J_gen
+//! J_r Ω̇_r    = Q_aero − K_d θ − C_d (Ω_r − Ω_g)        rotor
+//! J_g Ω̇_g    = K_d θ + C_d (Ω_r − Ω_g) − N Q_gen / η_gb  generator (J_g = N² J_gen, LSS side)
+//! θ̇          = Ω_r − Ω_g                                 shaft twist (ElastoDyn's DrTr DOF)
 //! M q̈ + C q̇ + K q = Q(T_aero, M_aero)                (first FA mode, tower-top mass included)
 //! β, Q_gen    from the controller's demands through the actuators
 //! ```
@@ -81,6 +86,10 @@ pub struct Plant {
     pub forcing: TowerForcing,
     /// Drivetrain inertia on the low-speed shaft, `J_rotor + N² J_gen` [kg m²].
     pub inertia_kg_m2: f64,
+    /// Rotor inertia `J_rotor` [kg m²].
+    pub rotor_inertia_kg_m2: f64,
+    /// Generator inertia on the low-speed shaft, `N² J_gen` [kg m²].
+    pub generator_lss_inertia_kg_m2: f64,
     /// Tower-base fore-aft moment per unit tower-top deflection, `EI(0) φ''(0)` [N m/m].
     pub base_moment_per_m: f64,
     blades: usize,
@@ -102,6 +111,10 @@ pub struct PlantState {
     pub azimuth_rad: f64,
     /// Rotor speed [rad/s].
     pub rotor_speed_rad_s: f64,
+    /// Generator speed referred to the low-speed shaft, `ω_g / N` [rad/s].
+    pub generator_lss_speed_rad_s: f64,
+    /// Drivetrain twist, rotor side minus generator side (low-speed shaft) [rad].
+    pub drivetrain_twist_rad: f64,
     /// Tower-top fore-aft displacement [m].
     pub tower_top_m: f64,
     /// Tower-top fore-aft velocity [m/s].
@@ -192,6 +205,8 @@ impl Plant {
             forcing: TowerForcing::new(turbine),
             inertia_kg_m2: turbine.drivetrain.rotor_inertia_kg_m2
                 + n * n * turbine.drivetrain.generator_inertia_hss_kg_m2,
+            rotor_inertia_kg_m2: turbine.drivetrain.rotor_inertia_kg_m2,
+            generator_lss_inertia_kg_m2: n * n * turbine.drivetrain.generator_inertia_hss_kg_m2,
             base_moment_per_m,
             blades: turbine.rotor.number_of_blades,
             cos_precone: turbine.rotor.precone_rad.cos(),
@@ -201,6 +216,13 @@ impl Plant {
             apex_x_m: turbine.rotor.overhang_m * turbine.rotor.shaft_tilt_rad.cos(),
             turbine: turbine.clone(),
         }
+    }
+
+    /// Whether the drivetrain is torsionally flexible: a positive shaft stiffness and
+    /// generator inertia in the turbine file.
+    pub fn flexible_drivetrain(&self) -> bool {
+        self.turbine.drivetrain.torsional_stiffness_n_m_per_rad > 0.0
+            && self.generator_lss_inertia_kg_m2 > 0.0
     }
 
     /// Aerodynamic loads at a state, sampling `wind` at time `t`.
@@ -262,7 +284,7 @@ impl Plant {
         let t = s.time_s;
         let loads = self.loads(wind, t, s);
         let n = self.turbine.drivetrain.gearbox_ratio;
-        let w_gen = s.rotor_speed_rad_s * n;
+        let w_gen = s.generator_lss_speed_rad_s * n;
         let m = Measurements {
             time_s: t,
             dt_s: dt,
@@ -333,8 +355,23 @@ impl Plant {
         s.tower_top_acceleration_m_s2 = acc;
         s.tower_top_velocity_m_s += dt * acc;
         s.tower_top_m += dt * s.tower_top_velocity_m_s;
-        let omega_dot = (loads.torque_n_m - n * q_gen / eta_gb) / self.inertia_kg_m2;
-        s.rotor_speed_rad_s = (s.rotor_speed_rad_s + dt * omega_dot).max(0.0);
+        let q_hss_on_lss = n * q_gen / eta_gb;
+        let dd = &self.turbine.drivetrain;
+        if self.flexible_drivetrain() {
+            // Two inertias joined by the shaft's spring and damper (ElastoDyn's DrTr DOF).
+            let q_shaft = dd.torsional_stiffness_n_m_per_rad * s.drivetrain_twist_rad
+                + dd.torsional_damping_n_m_s_per_rad
+                    * (s.rotor_speed_rad_s - s.generator_lss_speed_rad_s);
+            let rotor_dot = (loads.torque_n_m - q_shaft) / self.rotor_inertia_kg_m2;
+            let gen_dot = (q_shaft - q_hss_on_lss) / self.generator_lss_inertia_kg_m2;
+            s.rotor_speed_rad_s = (s.rotor_speed_rad_s + dt * rotor_dot).max(0.0);
+            s.generator_lss_speed_rad_s = (s.generator_lss_speed_rad_s + dt * gen_dot).max(0.0);
+            s.drivetrain_twist_rad += dt * (s.rotor_speed_rad_s - s.generator_lss_speed_rad_s);
+        } else {
+            let omega_dot = (loads.torque_n_m - q_hss_on_lss) / self.inertia_kg_m2;
+            s.rotor_speed_rad_s = (s.rotor_speed_rad_s + dt * omega_dot).max(0.0);
+            s.generator_lss_speed_rad_s = s.rotor_speed_rad_s;
+        }
         s.azimuth_rad = (s.azimuth_rad + dt * s.rotor_speed_rad_s).rem_euclid(2.0 * PI);
         s.pitch_rad = act.pitch_step(dt, s.pitch_rad, cmd.collective_pitch_rad());
         s.time_s = t + dt;

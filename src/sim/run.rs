@@ -41,10 +41,14 @@ pub fn initial_state(turbine: &Turbine, opts: &SimOptions) -> Result<PlantState,
     let n = turbine.drivetrain.gearbox_ratio;
     let eta = turbine.drivetrain.gearbox_efficiency;
     let aero_torque = op.power_w / op.rotor_speed_rad_s.max(1e-6);
+    let k = turbine.drivetrain.torsional_stiffness_n_m_per_rad;
     Ok(PlantState {
         time_s: 0.0,
         azimuth_rad: 0.0,
         rotor_speed_rad_s: op.rotor_speed_rad_s,
+        generator_lss_speed_rad_s: op.rotor_speed_rad_s,
+        // The steady shaft carries the aerodynamic torque.
+        drivetrain_twist_rad: if k > 0.0 { aero_torque / k } else { 0.0 },
         tower_top_m: op.tower_top_m,
         tower_top_velocity_m_s: 0.0,
         tower_top_acceleration_m_s2: 0.0,
