@@ -43,6 +43,8 @@ pub mod signal;
 #[cfg(feature = "offline")]
 pub mod sim;
 #[cfg(feature = "offline")]
+pub mod study;
+#[cfg(feature = "offline")]
 pub mod synthetic;
 #[cfg(feature = "offline")]
 pub mod sysid;

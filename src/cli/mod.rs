@@ -4,6 +4,7 @@ mod build_fmu;
 pub mod calibrate;
 mod demo;
 mod simulate;
+mod study;
 mod validate_sim;
 
 use clap::{Parser, Subcommand};
@@ -29,6 +30,8 @@ enum Command {
     RotorTable(calibrate::RotorTableArgs),
     /// Simulate the turbine in a turbulent, uniform or TurbSim wind.
     Simulate(simulate::Args),
+    /// Controller study: ROSCO and the built-in controller with and without the estimate.
+    Study(study::Args),
     /// Compare the simulator with OpenFAST runs on the same TurbSim wind.
     ValidateSim(validate_sim::Args),
     /// Build the default FMU and run it through its C ABI on a built-in case.
@@ -46,6 +49,7 @@ pub fn main() -> ExitCode {
         Command::RotorTable(a) => calibrate::run_rotor_table(a),
         Command::Simulate(a) => simulate::run(a),
         Command::ValidateSim(a) => validate_sim::run(a),
+        Command::Study(a) => study::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
