@@ -98,6 +98,22 @@ impl TowerModel {
         y_s * self.output_scale[i] + self.output_offset[i]
     }
 
+    /// The tower signals of the outputs, in order; `Err(name)` names the first channel
+    /// that is not a known tower signal.
+    pub fn output_signals(&self) -> Result<Vec<TowerSignal>, String> {
+        self.output_channels
+            .iter()
+            .map(|c| TowerSignal::from_channel(c).ok_or_else(|| c.clone()))
+            .collect()
+    }
+
+    /// Index of the deflection output, if the model has one.
+    pub fn deflection_output(&self) -> Option<usize> {
+        self.output_channels
+            .iter()
+            .position(|c| TowerSignal::from_channel(c) == Some(TowerSignal::Deflection))
+    }
+
     /// Spectral radius of A (largest eigenvalue magnitude) [1].
     pub fn spectral_radius(&self) -> f64 {
         crate::linalg::spectral_radius(&self.a)
@@ -107,6 +123,89 @@ impl TowerModel {
     /// one entry per complex pair or real pole, sorted by frequency.
     pub fn modes(&self) -> Vec<Mode> {
         crate::linalg::modes(&self.a, self.sample_time_s)
+    }
+}
+
+/// A tower signal a model may use as an output, by its OpenFAST channel name (the
+/// name stored in [`TowerModel::output_channels`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum TowerSignal {
+    /// Tower-top fore-aft deflection [m] (`TTDspFA`; FMU input `tower_top_deflection`).
+    Deflection,
+    /// Tower-top fore-aft acceleration [m/s²] (`YawBrTAxp`, a nacelle accelerometer; FMU
+    /// input `tower_top_acceleration`).
+    Acceleration,
+    /// Tower-base fore-aft bending moment [N·m] (`TwrBsMyt`, strain gauges; FMU input
+    /// `tower_base_moment`).
+    Moment,
+}
+
+impl TowerSignal {
+    /// Every signal, in the order calibrations list them.
+    pub const ALL: [TowerSignal; 3] = [
+        TowerSignal::Deflection,
+        TowerSignal::Acceleration,
+        TowerSignal::Moment,
+    ];
+
+    /// The OpenFAST channel name stored in a model's `output_channels`.
+    pub fn channel(self) -> &'static str {
+        match self {
+            TowerSignal::Deflection => "TTDspFA",
+            TowerSignal::Acceleration => "YawBrTAxp",
+            TowerSignal::Moment => "TwrBsMyt",
+        }
+    }
+
+    /// The FMU input that carries it.
+    pub fn fmu_input(self) -> &'static str {
+        match self {
+            TowerSignal::Deflection => "tower_top_deflection",
+            TowerSignal::Acceleration => "tower_top_acceleration",
+            TowerSignal::Moment => "tower_base_moment",
+        }
+    }
+
+    /// The name used on the command line (`deflection`, `acceleration`, `moment`).
+    pub fn name(self) -> &'static str {
+        match self {
+            TowerSignal::Deflection => "deflection",
+            TowerSignal::Acceleration => "acceleration",
+            TowerSignal::Moment => "moment",
+        }
+    }
+
+    /// The SI unit of the signal.
+    pub fn unit(self) -> &'static str {
+        match self {
+            TowerSignal::Deflection => "m",
+            TowerSignal::Acceleration => "m/s2",
+            TowerSignal::Moment => "N.m",
+        }
+    }
+
+    /// The signal stored under `channel` (an OpenFAST name, `YawBrTDxp` also for the
+    /// deflection); `None` if no tower signal has that name.
+    pub fn from_channel(channel: &str) -> Option<TowerSignal> {
+        match channel {
+            "TTDspFA" | "YawBrTDxp" => Some(TowerSignal::Deflection),
+            "YawBrTAxp" => Some(TowerSignal::Acceleration),
+            "TwrBsMyt" => Some(TowerSignal::Moment),
+            _ => None,
+        }
+    }
+}
+
+impl std::str::FromStr for TowerSignal {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        TowerSignal::ALL
+            .into_iter()
+            .find(|t| t.name() == s)
+            .ok_or_else(|| {
+                format!("unknown measurement `{s}` (expected deflection, acceleration or moment)")
+            })
     }
 }
 

@@ -38,6 +38,7 @@ fn run(method: ThrustMethod, case: &synthetic::SyntheticCase) -> Run {
             rotor_speed_rad_s: case.rotor_speed_rad_s[k],
             blade_pitch_rad: case.pitch_rad[k],
             air_density_kg_m3: 1.225,
+            ..Measurements::default()
         });
         r.thrust.push(e.thrust_n);
         r.wind.push(e.wind_speed_m_s);
@@ -111,6 +112,7 @@ fn declared_sensor_noise_repairs_a_model_identified_without_noise() {
                     rotor_speed_rad_s: case.rotor_speed_rad_s[k],
                     blade_pitch_rad: case.pitch_rad[k],
                     air_density_kg_m3: 1.225,
+                    ..Measurements::default()
                 })
                 .thrust_n
             })

@@ -160,6 +160,7 @@ fn imported_fmu_reproduces_the_rust_estimator_exactly() {
             rotor_speed_rad_s: case.rotor_speed_rad_s[k],
             blade_pitch_rad: case.pitch_rad[k],
             air_density_kg_m3: 1.225,
+            ..Measurements::default()
         });
         assert_eq!(out.thrust_n[k].to_bits(), e.thrust_n.to_bits(), "step {k}");
         assert_eq!(out.wind_speed_m_s[k].to_bits(), e.wind_speed_m_s.to_bits());

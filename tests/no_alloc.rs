@@ -83,6 +83,7 @@ fn measurements(case: &synthetic::SyntheticCase, k: usize) -> Measurements {
         rotor_speed_rad_s: case.rotor_speed_rad_s[k],
         blade_pitch_rad: case.pitch_rad[k],
         air_density_kg_m3: 1.225,
+        ..Measurements::default()
     }
 }
 

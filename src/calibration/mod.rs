@@ -160,6 +160,20 @@ impl Calibration {
         })
     }
 
+    /// The FMU inputs this calibration reads: its tower signals (the model's outputs),
+    /// then `rotor_speed`, `blade_pitch` and `air_density`. Other inputs are ignored.
+    pub fn inputs(&self) -> Vec<&'static str> {
+        let mut v: Vec<&'static str> = self
+            .tower_model
+            .output_signals()
+            .unwrap_or_default()
+            .into_iter()
+            .map(|s| s.fmu_input())
+            .collect();
+        v.extend(["rotor_speed", "blade_pitch", "air_density"]);
+        v
+    }
+
     /// Check every field (and prepare the inverter's derived tables).
     pub fn validate(&mut self) -> Result<(), CalibrationError> {
         use CalibrationError as E;
@@ -303,6 +317,15 @@ pub fn validate_model(m: &TowerModel) -> Result<(), CalibrationError> {
             expected: format!("{p} names (one per output)"),
             found: format!("{} names", m.output_channels.len()),
         });
+    }
+    if let Err(c) = m.output_signals() {
+        return Err(E::invalid(
+            "tower_model.output_channels",
+            format!(
+                "names `{c}`, which is not a tower signal the estimator reads \
+                 (TTDspFA, YawBrTAxp or TwrBsMyt)"
+            ),
+        ));
     }
     for (i, &s) in m.output_scale.iter().enumerate() {
         positive(&format!("tower_model.output_scale[{i}]"), s)?;

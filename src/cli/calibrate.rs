@@ -95,6 +95,14 @@ pub struct CalibrateArgs {
     /// Training seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Tower signal the model uses as an output (`deflection`, `acceleration`, `moment`;
+    /// repeatable). Default: chosen by cross-record validation among those every record
+    /// holds (deflection with one record).
+    #[arg(long = "measurement", value_name = "SIGNAL")]
+    measurement: Vec<crate::model::TowerSignal>,
+    /// Largest mean wind lag [s] of a candidate chosen by cross-record wind RMSE.
+    #[arg(long, default_value_t = 0.3)]
+    lag_limit: f64,
     /// A record not used for calibration, to estimate on whole (after `--skip-start`)
     /// and report the errors of; repeat for several.
     #[arg(long = "validate", value_name = "FILE")]
@@ -122,6 +130,8 @@ pub fn run_calibrate(a: CalibrateArgs) -> Result<(), super::CliError> {
         hidden: a.hidden,
         seed: a.seed,
         min_rotor_speed_rad_s: None,
+        measurements: a.measurement.clone(),
+        lag_limit_s: a.lag_limit,
     };
     let mut outcome = pipeline::calibrate(&turbine, &records, &opts, &step)?;
     if !a.validate.is_empty() {
@@ -185,10 +195,15 @@ pub fn print_summary(o: &Outcome) {
             t.test.map(|e| format!("{:.4}", e.mse_tsr.sqrt())).unwrap_or_else(|| "-".into())
         );
     }
-    println!("validation (held-out tail of each record):");
-    for v in &o.validation {
-        println!("  {}:", v.record);
-        print_evaluation(v);
+    println!("inputs used: {}", o.calibration.inputs().join(", "));
+    if let Some(c) = &o.cross_record {
+        print_cross_record(c);
+    } else {
+        println!("validation (held-out tail of each record):");
+        for v in &o.validation {
+            println!("  {}:", v.record);
+            print_evaluation(v);
+        }
     }
     if !o.unseen.is_empty() {
         println!("records not used for calibration (whole, after the start-up skip):");
@@ -202,6 +217,80 @@ pub fn print_summary(o: &Outcome) {
         println!(
             "  {:<20} MSE {:.4} m²/s², MAE {:.3} m/s, bias {:+.3} m/s",
             r.name, r.mse_m2_s2, r.mae_m_s, r.bias_m_s
+        );
+    }
+}
+
+/// Print the leave-one-record-out table.
+pub fn print_cross_record(c: &crate::pipeline::CrossRecord) {
+    println!(
+        "cross-record validation (each record scored by a calibration fitted on the others); chosen: {}, q = {:.3e} N²/s, γ = {} (lowest wind RMSE with |lag| <= {} s among {} candidates)",
+        c.structure.label(),
+        c.q_n2_per_s,
+        c.gamma,
+        c.lag_limit_s,
+        c.candidates.len()
+    );
+    println!(
+        "  {:<22} {:>8} {:>9} {:>9} {:>7} {:>7} {:>10} {:>9} {:>10}",
+        "record",
+        "T corr",
+        "V RMSE",
+        "V bias",
+        "V corr",
+        "V lag",
+        "inv. bias",
+        "FIR T corr",
+        "FIR V RMSE"
+    );
+    for r in &c.rows {
+        let e = &r.estimator;
+        println!(
+            "  {:<22} {:>8.3} {:>9.3} {:>+9.3} {:>7.3} {:>7.2} {:>+10.3} {:>9.3} {:>10.3}",
+            e.record,
+            e.thrust.correlation,
+            e.wind.rmse,
+            e.wind.bias,
+            e.wind.correlation,
+            e.wind.lag_s,
+            r.inverter_bias_m_s,
+            r.fir_thrust.correlation,
+            r.fir_wind.rmse
+        );
+    }
+    let m = c.mean();
+    let n = c.rows.len().max(1) as f64;
+    let fir_v = c.rows.iter().map(|r| r.fir_wind.rmse).sum::<f64>() / n;
+    let inv_b = c.rows.iter().map(|r| r.inverter_bias_m_s).sum::<f64>() / n;
+    println!(
+        "  {:<22} {:>8.3} {:>9.3} {:>+9.3} {:>7.3} {:>7.2} {:>+10.3} {:>9.3} {:>10.3}",
+        "mean",
+        m[0],
+        m[1],
+        m[2],
+        m[3],
+        m[4],
+        inv_b,
+        c.fir_thrust_corr(),
+        fir_v
+    );
+    let fir_t = c
+        .rows
+        .iter()
+        .map(|r| r.fir_tower_thrust.correlation)
+        .sum::<f64>()
+        / n;
+    println!(
+        "  linear bound: causal ridge FIR over the last {} s of {} (penalty {:.0e}); on the tower signals alone its mean thrust corr. is {:.3}",
+        crate::pipeline::fir::WINDOW_S,
+        c.fir_inputs.join(", "),
+        c.fir_penalty,
+        fir_t
+    );
+    if !c.refused.is_empty() {
+        println!(
+            "  {} candidate structures refused (unstable on some fold; listed in the report)",
+            c.refused.len()
         );
     }
 }

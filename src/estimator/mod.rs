@@ -14,6 +14,7 @@ pub mod thrust;
 
 use crate::calibration::{Calibration, ThrustMethod};
 use crate::inverter::Inverter;
+use crate::model::TowerSignal;
 use std::f64::consts::PI;
 use thrust::{EstimatorError, EstimatorSettings, ThrustEstimate, ThrustEstimator};
 
@@ -22,6 +23,12 @@ use thrust::{EstimatorError, EstimatorSettings, ThrustEstimate, ThrustEstimator}
 pub struct Measurements {
     /// Tower-top fore-aft deflection [m].
     pub tower_top_deflection_m: f64,
+    /// Tower-top fore-aft acceleration [m/s²] (used if the calibration's model has it).
+    pub tower_top_acceleration_m_s2: f64,
+    /// Tower-base fore-aft bending moment [N·m] (used if the calibration's model has it).
+    pub tower_base_moment_n_m: f64,
+    /// Generator torque [N·m] (used if the calibration's model has it).
+    pub generator_torque_n_m: f64,
     /// Rotor speed ω [rad/s].
     pub rotor_speed_rad_s: f64,
     /// Collective blade pitch β [rad].
@@ -30,10 +37,24 @@ pub struct Measurements {
     pub air_density_kg_m3: f64,
 }
 
+impl Measurements {
+    /// The measured value of a tower signal, in SI units.
+    pub fn tower_signal(&self, s: TowerSignal) -> f64 {
+        match s {
+            TowerSignal::Deflection => self.tower_top_deflection_m,
+            TowerSignal::Acceleration => self.tower_top_acceleration_m_s2,
+            TowerSignal::Moment => self.tower_base_moment_n_m,
+        }
+    }
+}
+
 impl Default for Measurements {
     fn default() -> Self {
         Measurements {
             tower_top_deflection_m: 0.0,
+            tower_top_acceleration_m_s2: 0.0,
+            tower_base_moment_n_m: 0.0,
+            generator_torque_n_m: 0.0,
             rotor_speed_rad_s: 0.0,
             blade_pitch_rad: 0.0,
             air_density_kg_m3: 1.225,
@@ -71,6 +92,10 @@ pub struct WindSpeedEstimator {
     min_rotor_speed_rad_s: f64,
     initial: Estimates,
     last: Estimates,
+    /// The tower signals the model's outputs are, in order.
+    signals: Vec<TowerSignal>,
+    /// The measured outputs of the current step (preallocated, one per model output).
+    y: Vec<f64>,
 }
 
 /// Settings that may override the calibration's (the FMU's tuning parameters).
@@ -118,7 +143,13 @@ impl WindSpeedEstimator {
             deflection_prediction_m: cal.tower_model.output_offset[0],
             ..Estimates::default()
         };
+        let signals = cal
+            .tower_model
+            .output_signals()
+            .map_err(|_| EstimatorError::UnknownOutput)?;
         Ok(WindSpeedEstimator {
+            y: vec![0.0; signals.len()],
+            signals,
             thrust: ThrustEstimator::new(&cal.tower_model, &settings)?,
             inverter: cal.inverter.clone(),
             rotor_radius_m: cal.turbine.rotor_radius_m,
@@ -130,7 +161,10 @@ impl WindSpeedEstimator {
 
     /// Advance one sample. Allocates nothing.
     pub fn step(&mut self, m: &Measurements) -> Estimates {
-        let th: ThrustEstimate = self.thrust.step(&[m.tower_top_deflection_m]);
+        for (y, &s) in self.y.iter_mut().zip(&self.signals) {
+            *y = m.tower_signal(s);
+        }
+        let th: ThrustEstimate = self.thrust.step(&self.y);
         let w = m.rotor_speed_rad_s;
         let r = self.rotor_radius_m;
         let mut e = Estimates {
@@ -205,6 +239,11 @@ impl WindSpeedEstimator {
             deflection_prediction_m: tail[7],
         };
         true
+    }
+
+    /// The tower signals the estimator reads (the model's outputs), in order.
+    pub fn signals(&self) -> &[TowerSignal] {
+        &self.signals
     }
 
     /// Rotor radius R [m].

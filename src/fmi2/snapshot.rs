@@ -154,6 +154,7 @@ pub fn decode(bytes: &[u8]) -> Result<RawSnapshot, String> {
         rotor_speed_rad_s: r.f64()?,
         blade_pitch_rad: r.f64()?,
         air_density_kg_m3: r.f64()?,
+        ..Measurements::default()
     };
     let method = match r.i32()? {
         0 => None,

@@ -4,6 +4,7 @@
 use crate::io::IoError;
 use crate::io::Record;
 use crate::io::{ChannelMap, Role};
+use crate::model::TowerSignal;
 use std::path::{Path, PathBuf};
 
 /// The signals of one record, in SI units, uniformly sampled.
@@ -25,6 +26,22 @@ pub struct Signals {
     pub pitch_rad: Vec<f64>,
     /// Reference (rotor-averaged) wind [m/s].
     pub wind_m_s: Vec<f64>,
+    /// Tower-top fore-aft acceleration [m/s²], if the record has it (`YawBrTAxp`).
+    pub acceleration_m_s2: Option<Vec<f64>>,
+    /// Tower-base fore-aft bending moment [N·m], if the record has it (`TwrBsMyt`).
+    pub base_moment_n_m: Option<Vec<f64>>,
+    /// Generator torque [N·m], if the record has it (`GenTq`).
+    pub generator_torque_n_m: Option<Vec<f64>>,
+}
+
+/// The channel playing `role`, or `None` if the record has none (other errors, such as
+/// a wrong unit or a non-finite value, are errors).
+fn optional(rec: &Record, role: Role, map: &ChannelMap) -> Result<Option<Vec<f64>>, IoError> {
+    match rec.signal(role, map) {
+        Ok(v) => Ok(Some(v)),
+        Err(IoError::MissingChannel { .. }) => Ok(None),
+        Err(e) => Err(e),
+    }
 }
 
 impl Signals {
@@ -51,7 +68,19 @@ impl Signals {
             rotor_speed_rad_s: rec.signal(Role::RotorSpeed, map)?,
             pitch_rad: rec.signal(Role::BladePitch, map)?,
             wind_m_s: rec.signal(Role::WindReference, map)?,
+            acceleration_m_s2: optional(rec, Role::TowerTopAcceleration, map)?,
+            base_moment_n_m: optional(rec, Role::TowerBaseMoment, map)?,
+            generator_torque_n_m: optional(rec, Role::GeneratorTorque, map)?,
         })
+    }
+
+    /// The samples of a tower signal, if the record has it.
+    pub fn tower(&self, s: TowerSignal) -> Option<&[f64]> {
+        match s {
+            TowerSignal::Deflection => Some(&self.deflection_m),
+            TowerSignal::Acceleration => self.acceleration_m_s2.as_deref(),
+            TowerSignal::Moment => self.base_moment_n_m.as_deref(),
+        }
     }
 
     /// Number of samples.
@@ -74,7 +103,38 @@ impl Signals {
             deflection_m: self.deflection_m[range.clone()].to_vec(),
             rotor_speed_rad_s: self.rotor_speed_rad_s[range.clone()].to_vec(),
             pitch_rad: self.pitch_rad[range.clone()].to_vec(),
-            wind_m_s: self.wind_m_s[range].to_vec(),
+            wind_m_s: self.wind_m_s[range.clone()].to_vec(),
+            acceleration_m_s2: self
+                .acceleration_m_s2
+                .as_ref()
+                .map(|v| v[range.clone()].to_vec()),
+            base_moment_n_m: self
+                .base_moment_n_m
+                .as_ref()
+                .map(|v| v[range.clone()].to_vec()),
+            generator_torque_n_m: self
+                .generator_torque_n_m
+                .as_ref()
+                .map(|v| v[range].to_vec()),
+        }
+    }
+
+    /// Every `q`-th sample of every signal (no filtering), sample time `q dt`.
+    pub fn strided(&self, q: usize) -> Signals {
+        let q = q.max(1);
+        let st = |v: &[f64]| -> Vec<f64> { v.iter().step_by(q).copied().collect() };
+        Signals {
+            path: self.path.clone(),
+            dt_s: self.dt_s * q as f64,
+            t0_s: self.t0_s,
+            thrust_n: st(&self.thrust_n),
+            deflection_m: st(&self.deflection_m),
+            rotor_speed_rad_s: st(&self.rotor_speed_rad_s),
+            pitch_rad: st(&self.pitch_rad),
+            wind_m_s: st(&self.wind_m_s),
+            acceleration_m_s2: self.acceleration_m_s2.as_deref().map(st),
+            base_moment_n_m: self.base_moment_n_m.as_deref().map(st),
+            generator_torque_n_m: self.generator_torque_n_m.as_deref().map(st),
         }
     }
 

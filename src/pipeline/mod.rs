@@ -11,10 +11,13 @@
 //!    identification part;
 //! 6. run the complete estimator on the validation part and report its errors.
 
+pub mod crossval;
 pub mod data;
+pub mod fir;
 pub mod metrics;
 pub mod report;
 
+pub use crossval::{CrossRecord, Structure};
 pub use data::Signals;
 pub use metrics::Metrics;
 
@@ -25,7 +28,7 @@ use crate::calibration::{
 };
 use crate::estimator::{Measurements, Overrides, WindSpeedEstimator};
 use crate::inverter::{Domain, Inverter, TableInverter};
-use crate::model::TowerModel;
+use crate::model::{TowerModel, TowerSignal};
 use crate::sysid::{self, IdData, Identification, N4sidOptions};
 use crate::train::{self as tr, Dataset, DatasetOptions, Records, TrainOptions};
 use serde::{Deserialize, Serialize};
@@ -101,6 +104,11 @@ pub struct CalibrateOptions {
     /// Below this rotor speed the wind estimate is held [rad/s]; `None`: 60 % of the
     /// turbine's minimum rotor speed.
     pub min_rotor_speed_rad_s: Option<f64>,
+    /// The tower signals the model uses as outputs; empty: chosen by cross-record
+    /// validation among those every record holds (deflection alone with one record).
+    pub measurements: Vec<TowerSignal>,
+    /// Largest mean wind lag [s] a candidate may have to be chosen by wind RMSE.
+    pub lag_limit_s: f64,
 }
 
 impl Default for CalibrateOptions {
@@ -120,6 +128,8 @@ impl Default for CalibrateOptions {
             hidden: 10,
             seed: 1,
             min_rotor_speed_rad_s: None,
+            measurements: Vec::new(),
+            lag_limit_s: 0.3,
         }
     }
 }
@@ -158,8 +168,12 @@ pub fn run_estimator(
     let mut est = WindSpeedEstimator::new(cal, overrides)?;
     let mut out = EstimateSeries::default();
     for k in 0..s.len() {
+        let at = |v: &Option<Vec<f64>>| v.as_ref().map_or(0.0, |v| v[k]);
         let e = est.step(&Measurements {
             tower_top_deflection_m: s.deflection_m[k],
+            tower_top_acceleration_m_s2: at(&s.acceleration_m_s2),
+            tower_base_moment_n_m: at(&s.base_moment_n_m),
+            generator_torque_n_m: at(&s.generator_torque_n_m),
             rotor_speed_rad_s: s.rotor_speed_rad_s[k],
             blade_pitch_rad: s.pitch_rad[k],
             air_density_kg_m3,
@@ -235,6 +249,8 @@ pub struct Outcome {
     pub rbf: tr::RbfNetwork,
     /// The exact inverter of the BEM table.
     pub exact: TableInverter,
+    /// The leave-one-record-out validation (two records or more).
+    pub cross_record: Option<CrossRecord>,
 }
 
 /// The BEM table grid: λ 1..18 by 0.25, β from fine pitch to 30° by 0.5°.
@@ -274,7 +290,218 @@ fn union(a: &Domain, b: &Domain) -> Domain {
     d
 }
 
+/// What every fit of a calibration shares: the turbine's data, the BEM table's training
+/// set and the options. [`Fitting::identify`], [`Fitting::fit_inverter`] and
+/// [`Fitting::calibration`] are the steps one fold (or the final fit) runs.
+#[derive(Debug, Clone)]
+pub struct Fitting {
+    /// Air density [kg/m³].
+    pub air_density_kg_m3: f64,
+    /// Rotor radius [m].
+    pub rotor_radius_m: f64,
+    turbine_name: String,
+    min_rotor_speed_rad_s: f64,
+    record_filter: tr::RecordFilter,
+    table_ds: Dataset,
+    table_domain: Domain,
+    opts: CalibrateOptions,
+}
+
+/// Samples between two record rows the inverter trains on: at 80 Hz, 10 Hz is plenty
+/// for the (slow) operating point, and LM's cost grows with the rows.
+pub const INVERTER_RECORD_STRIDE: usize = 8;
+
+impl Fitting {
+    /// Prepare the fits of `turbine` with its BEM table.
+    pub fn new(
+        turbine: &Turbine,
+        rotor_table: &RotorTable,
+        opts: &CalibrateOptions,
+    ) -> Result<Fitting, CalibrateError> {
+        let ds_opts = DatasetOptions {
+            tsr_min: 1.5,
+            tsr_max: 17.0,
+            pitch_min_rad: Some(rotor_table.pitch_rad[0]),
+            pitch_max_rad: Some(rotor_table.pitch_rad[rotor_table.pitch_rad.len() - 1]),
+            ct_min: Some(0.0),
+            ..DatasetOptions::default()
+        };
+        let (table_ds, table_domain) = tr::dataset_from_table(rotor_table, &ds_opts)?;
+        Ok(Fitting {
+            air_density_kg_m3: turbine.environment.air_density_kg_m3,
+            rotor_radius_m: turbine.rotor.rotor_radius_m,
+            turbine_name: turbine.name.clone(),
+            min_rotor_speed_rad_s: opts
+                .min_rotor_speed_rad_s
+                .unwrap_or(0.6 * turbine.operation.min_rotor_speed_rad_s),
+            record_filter: tr::RecordFilter {
+                min_rotor_speed_rad_s: 0.5 * turbine.operation.min_rotor_speed_rad_s,
+                min_wind_m_s: 1.0,
+                tsr_min: ds_opts.tsr_min,
+                tsr_max: ds_opts.tsr_max,
+                domain: None,
+            },
+            table_ds,
+            table_domain,
+            opts: opts.clone(),
+        })
+    }
+
+    /// Train the inverter on the records `parts` (and the table, per the options):
+    /// the inverter, its training report and the data set it learnt from.
+    pub fn fit_inverter(
+        &self,
+        parts: &[Signals],
+    ) -> Result<(Inverter, tr::TrainReport, Dataset), CalibrateError> {
+        let strided: Vec<Signals> = parts
+            .iter()
+            .map(|s| s.strided(INVERTER_RECORD_STRIDE))
+            .collect();
+        let rec = records_of(&strided, self.air_density_kg_m3, self.rotor_radius_m);
+        let (ds, domain): (Dataset, Domain) = match self.opts.inverter_data {
+            InverterData::Table => (self.table_ds.clone(), self.table_domain.clone()),
+            InverterData::Records => {
+                let (d, _) = tr::dataset_from_records(&rec, &self.record_filter)?;
+                let dom = tr::domain_of_samples(&d, 0.5f64.to_radians())?;
+                (d, dom)
+            }
+            InverterData::Both => {
+                let (d, _) = tr::dataset_from_records(&rec, &self.record_filter)?;
+                let dom = tr::domain_of_samples(&d, 0.5f64.to_radians())?;
+                // The records carry the dynamic rotor's behaviour; weigh them as much as
+                // the whole table.
+                let w = self.table_ds.len() as f64 / d.len().max(1) as f64;
+                (
+                    Dataset::combine(&[(&self.table_ds, 1.0), (&d, w.max(1.0))])?,
+                    union(&self.table_domain, &dom),
+                )
+            }
+        };
+        let train_opts = TrainOptions {
+            hidden: self.opts.hidden,
+            seed: self.opts.seed,
+            ..TrainOptions::default()
+        };
+        let (network, training) = tr::train_mlp(&ds, &train_opts)?;
+        Ok((Inverter::Mlp { network, domain }, training, ds))
+    }
+
+    /// Identify the tower model of `structure` on the records `parts` (all of each).
+    pub fn identify(
+        &self,
+        parts: &[Signals],
+        structure: &Structure,
+    ) -> Result<Identification, CalibrateError> {
+        let data = id_data_of(parts, &structure.signals)?;
+        let opts = N4sidOptions {
+            order: structure.order,
+            validation_fraction: 0.0,
+            ..self.opts.sysid.clone()
+        };
+        Ok(sysid::identify(&data, &opts)?)
+    }
+
+    /// A validated calibration from a model, an inverter and the estimator settings.
+    pub fn calibration(
+        &self,
+        model: TowerModel,
+        inverter: Inverter,
+        initial_thrust_n: f64,
+        q_n2_per_s: f64,
+        gamma: f64,
+    ) -> Result<Calibration, CalibrateError> {
+        let mut cal = Calibration {
+            schema_version: SCHEMA_VERSION,
+            turbine: TurbineInfo {
+                name: self.turbine_name.clone(),
+                rotor_radius_m: self.rotor_radius_m,
+            },
+            tower_model: model,
+            thrust_estimator: ThrustEstimatorSettings {
+                method: self.opts.method,
+                forgetting_factor: gamma,
+                thrust_process_noise_n2_per_s: q_n2_per_s,
+                deflection_noise_std_m: self.opts.deflection_noise_std_m,
+                initial_thrust_n,
+                initial_thrust_std_n: initial_thrust_n.abs().max(1.0),
+            },
+            inverter,
+            limits: Limits {
+                min_rotor_speed_rad_s: self.min_rotor_speed_rad_s,
+            },
+            provenance: serde_json::Value::Null,
+        };
+        cal.validate()?;
+        Ok(cal)
+    }
+}
+
+/// Mean thrust over records [N].
+pub fn mean_thrust(parts: &[Signals]) -> f64 {
+    signal_mean(
+        &parts
+            .iter()
+            .flat_map(|s| s.thrust_n.iter().copied())
+            .collect::<Vec<_>>(),
+    )
+}
+
+/// Wind and thrust figures of an estimate, cheap enough for a search: after the
+/// settling time, on every fourth sample, lags searched up to 2 s.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct FastScore {
+    /// Thrust correlation [1].
+    pub thrust_corr: f64,
+    /// Wind RMSE [m/s].
+    pub wind_rmse: f64,
+    /// Wind correlation [1].
+    pub wind_corr: f64,
+    /// Wind lag [s].
+    pub wind_lag_s: f64,
+}
+
+impl FastScore {
+    /// Add `s / n` (for a mean over `n` records).
+    pub fn add(&mut self, s: &FastScore, n: usize) {
+        let n = n.max(1) as f64;
+        self.thrust_corr += s.thrust_corr / n;
+        self.wind_rmse += s.wind_rmse / n;
+        self.wind_corr += s.wind_corr / n;
+        self.wind_lag_s += s.wind_lag_s / n;
+    }
+}
+
+/// The [`FastScore`] of `e` against the truths of `s`.
+pub fn fast_score(e: &EstimateSeries, s: &Signals) -> Result<FastScore, CalibrateError> {
+    const STEP: usize = 4;
+    let k0 = ((SETTLE_S / s.dt_s) as usize).min(s.len() / 2);
+    let dec = |v: &[f64]| -> Vec<f64> { v[k0..].iter().step_by(STEP).copied().collect() };
+    let (we, wt) = (dec(&e.wind_m_s), dec(&s.wind_m_s));
+    let dt = s.dt_s * STEP as f64;
+    let max_lag = 2.0f64.min(0.5 * we.len() as f64 * dt - dt).max(0.0);
+    let score = FastScore {
+        thrust_corr: crate::signal::correlation(&dec(&e.thrust_n), &dec(&s.thrust_n))?,
+        wind_rmse: crate::signal::rmse(&we, &wt)?,
+        wind_corr: crate::signal::correlation(&we, &wt)?,
+        wind_lag_s: crate::signal::lag_s(&we, &wt, dt, max_lag)?,
+    };
+    Ok(if score.wind_rmse.is_finite() {
+        score
+    } else {
+        FastScore {
+            wind_rmse: f64::INFINITY,
+            ..score
+        }
+    })
+}
+
 /// Calibrate `turbine` from the signals `records` (already read).
+///
+/// With two records or more, the structure (signals, order) and the estimator settings
+/// are chosen by leave-one-record-out validation ([`crossval`]) and the shipped
+/// calibration is then fitted on all the records, whole. With one record, the tail
+/// `validation_fraction` is held out, the order is the identification's automatic
+/// choice, q is tuned on the head and the tail is the validation.
 pub fn calibrate(
     turbine: &Turbine,
     records: &[Signals],
@@ -294,105 +521,21 @@ pub fn calibrate(
             dt
         )));
     }
+    for m in &opts.measurements {
+        if let Some(s) = records.iter().find(|s| s.tower(*m).is_none()) {
+            return Err(CalibrateError::Invalid(format!(
+                "--measurement {}: {} has no {} channel",
+                m.name(),
+                s.path.display(),
+                m.channel()
+            )));
+        }
+    }
     let rho = turbine.environment.air_density_kg_m3;
     let radius = turbine.rotor.rotor_radius_m;
-    let (id_parts, val_parts): (Vec<Signals>, Vec<Signals>) = records
-        .iter()
-        .map(|s| s.split_tail(opts.validation_fraction))
-        .unzip();
-
-    // 1. Tower model.
-    progress("identifying the tower model (N4SID)");
-
-    let (id_data, val_data) = (id_data(&id_parts), id_data(&val_parts));
-    // The automatic order already refuses unstable and drift-mode orders (see
-    // `N4sidOptions::order_selection`); what is left is an error for the user.
-    let identification = sysid::identify_with_validation(&id_data, &val_data, &opts.sysid)?;
-    let model: TowerModel = identification.model.clone();
-
-    // 2. Rotor table.
     progress("computing the BEM rotor table");
     let rotor_table = rotor_table(turbine)?;
-
-    // 3. Inverter.
-    progress("training the inverter (Levenberg-Marquardt)");
-    let ds_opts = DatasetOptions {
-        tsr_min: 1.5,
-        tsr_max: 17.0,
-        pitch_min_rad: Some(rotor_table.pitch_rad[0]),
-        pitch_max_rad: Some(rotor_table.pitch_rad[rotor_table.pitch_rad.len() - 1]),
-        ct_min: Some(0.0),
-        ..DatasetOptions::default()
-    };
-    let (table_ds, table_domain) = tr::dataset_from_table(&rotor_table, &ds_opts)?;
-    let rec = records_of(&id_parts, rho, radius);
-    let filter = tr::RecordFilter {
-        min_rotor_speed_rad_s: 0.5 * turbine.operation.min_rotor_speed_rad_s,
-        min_wind_m_s: 1.0,
-        tsr_min: ds_opts.tsr_min,
-        tsr_max: ds_opts.tsr_max,
-        domain: None,
-    };
-    let (ds, domain): (Dataset, Domain) = match opts.inverter_data {
-        InverterData::Table => (table_ds, table_domain),
-        InverterData::Records => {
-            let (d, _) = tr::dataset_from_records(&rec, &filter)?;
-            let dom = tr::domain_of_samples(&d, 0.5f64.to_radians())?;
-            (d, dom)
-        }
-        InverterData::Both => {
-            let (d, _) = tr::dataset_from_records(&rec, &filter)?;
-            let dom = tr::domain_of_samples(&d, 0.5f64.to_radians())?;
-            // The records carry the dynamic rotor's behaviour; weigh them as much as the
-            // whole table.
-            let w = table_ds.len() as f64 / d.len().max(1) as f64;
-            (
-                Dataset::combine(&[(&table_ds, 1.0), (&d, w.max(1.0))])?,
-                union(&table_domain, &dom),
-            )
-        }
-    };
-    let train_opts = TrainOptions {
-        hidden: opts.hidden,
-        seed: opts.seed,
-        ..TrainOptions::default()
-    };
-    let (network, training) = tr::train_mlp(&ds, &train_opts)?;
-    let inverter = Inverter::Mlp { network, domain };
-
-    // 4. Estimator settings, tuned on the identification part.
-    progress("tuning the thrust estimator");
-    let min_w = opts
-        .min_rotor_speed_rad_s
-        .unwrap_or(0.6 * turbine.operation.min_rotor_speed_rad_s);
-    let mean_t = signal_mean(
-        &id_parts
-            .iter()
-            .flat_map(|s| s.thrust_n.iter().copied())
-            .collect::<Vec<_>>(),
-    );
-    let mut cal = Calibration {
-        schema_version: SCHEMA_VERSION,
-        turbine: TurbineInfo {
-            name: turbine.name.clone(),
-            rotor_radius_m: radius,
-        },
-        tower_model: model,
-        thrust_estimator: ThrustEstimatorSettings {
-            method: opts.method,
-            forgetting_factor: opts.forgetting_factor.unwrap_or(0.97),
-            thrust_process_noise_n2_per_s: opts.thrust_process_noise_n2_per_s.unwrap_or(1e9),
-            deflection_noise_std_m: opts.deflection_noise_std_m,
-            initial_thrust_n: mean_t,
-            initial_thrust_std_n: mean_t.abs().max(1.0),
-        },
-        inverter,
-        limits: Limits {
-            min_rotor_speed_rad_s: min_w,
-        },
-        provenance: serde_json::Value::Null,
-    };
-    cal.validate()?;
+    let fitting = Fitting::new(turbine, &rotor_table, opts)?;
     // What the FMU will measure: the records' deflection plus the sensor noise.
     let noisy = |parts: &[Signals], seed: u64| -> Result<Vec<Signals>, CalibrateError> {
         parts
@@ -401,15 +544,99 @@ pub fn calibrate(
             .map(|(k, s)| s.with_deflection_noise(opts.deflection_noise_std_m, seed + k as u64))
             .collect()
     };
-    let tuning = tune(&mut cal, &noisy(&id_parts, opts.seed)?, opts, rho)?;
 
-    // 5. Validation.
-    progress("validating on the held-out data");
-    let mut validation = Vec::new();
-    let val_parts = noisy(&val_parts, opts.seed + 1000)?;
-    for s in &val_parts {
-        validation.push(evaluate(&cal, &Overrides::default(), s, rho)?);
-    }
+    let (cal, identification, training, ds, validation, val_parts, tuning, cross) = if records.len()
+        >= 2
+    {
+        let cross = crossval::cross_record(
+            &fitting,
+            records,
+            &noisy(records, opts.seed + 1000)?,
+            opts,
+            progress,
+        )?;
+        progress(&format!(
+            "fitting the shipped calibration on all records ({})",
+            cross.structure.label()
+        ));
+        let identification = fitting.identify(records, &cross.structure)?;
+        let (inverter, training, ds) = fitting.fit_inverter(records)?;
+        let cal = fitting.calibration(
+            identification.model.clone(),
+            inverter,
+            mean_thrust(records),
+            cross.q_n2_per_s,
+            cross.gamma,
+        )?;
+        let validation: Vec<Evaluation> = cross.rows.iter().map(|r| r.estimator.clone()).collect();
+        let tuning = cross
+            .candidates
+            .iter()
+            .map(|c| {
+                (
+                    format!(
+                        "{}, q = {:.2e} N²/s, γ = {}: thrust corr {:.3}, wind corr {:.3}, lag {:.2} s",
+                        c.structure, c.q_n2_per_s, c.gamma, c.thrust_corr, c.wind_corr, c.wind_lag_s
+                    ),
+                    c.wind_rmse_m_s,
+                )
+            })
+            .collect();
+        (
+            cal,
+            identification,
+            training,
+            ds,
+            validation,
+            noisy(records, opts.seed + 1000)?,
+            tuning,
+            Some(cross),
+        )
+    } else {
+        let (id_parts, val_parts): (Vec<Signals>, Vec<Signals>) = records
+            .iter()
+            .map(|s| s.split_tail(opts.validation_fraction))
+            .unzip();
+        progress("identifying the tower model (N4SID)");
+        let signals = if opts.measurements.is_empty() {
+            vec![TowerSignal::Deflection]
+        } else {
+            opts.measurements.clone()
+        };
+        let (id_d, val_d) = (
+            id_data_of(&id_parts, &signals)?,
+            id_data_of(&val_parts, &signals)?,
+        );
+        let identification = sysid::identify_with_validation(&id_d, &val_d, &opts.sysid)?;
+        progress("training the inverter (Levenberg-Marquardt)");
+        let (inverter, training, ds) = fitting.fit_inverter(&id_parts)?;
+        let mut cal = fitting.calibration(
+            identification.model.clone(),
+            inverter,
+            mean_thrust(&id_parts),
+            opts.thrust_process_noise_n2_per_s.unwrap_or(1e9),
+            opts.forgetting_factor.unwrap_or(0.97),
+        )?;
+        progress("tuning the thrust estimator");
+        let tuning = tune(&mut cal, &noisy(&id_parts, opts.seed)?, opts, rho)?;
+        progress("validating on the held-out data");
+        let val_parts = noisy(&val_parts, opts.seed + 1000)?;
+        let mut validation = Vec::new();
+        for s in &val_parts {
+            validation.push(evaluate(&cal, &Overrides::default(), s, rho)?);
+        }
+        (
+            cal,
+            identification,
+            training,
+            ds,
+            validation,
+            val_parts,
+            tuning,
+            None,
+        )
+    };
+    let mut cal = cal;
     let exact = TableInverter::from_rotor_table(&rotor_table).map_err(CalibrateError::Invalid)?;
     let (rbf, _) = tr::train_rbf(
         &ds,
@@ -430,8 +657,16 @@ pub fn calibrate(
         "inverter_data": opts.inverter_data,
         "hidden_neurons": opts.hidden,
         "seed": opts.seed,
+        "inputs": cal.inputs(),
         "identified_modes": identification.report.modes,
-        "validation": validation,
+        "validation": if cross.is_some() { "leave-one-record-out" } else { "held-out tail" },
+        "validation_results": validation,
+        "cross_record": cross.as_ref().map(|c| serde_json::json!({
+            "structure": c.structure.label(),
+            "mean": c.mean(),
+            "fir_thrust_corr": c.fir_thrust_corr(),
+            "lag_limit_s": c.lag_limit_s,
+        })),
     });
     Ok(Outcome {
         calibration: cal,
@@ -445,6 +680,7 @@ pub fn calibrate(
         validation_signals: val_parts,
         rbf,
         exact,
+        cross_record: cross,
     })
 }
 
@@ -482,8 +718,38 @@ pub fn id_data(parts: &[Signals]) -> IdData {
         u: parts.iter().map(|s| s.thrust_n.clone()).collect(),
         y: parts.iter().map(|s| vec![s.deflection_m.clone()]).collect(),
         ts: parts.first().map_or(0.0, |s| s.dt_s),
-        output_channels: vec!["TTDspFA".into()],
+        output_channels: vec![TowerSignal::Deflection.channel().into()],
     }
+}
+
+/// Identification data from thrust to the tower `signals` (model outputs, in order);
+/// fails naming the record that lacks one.
+pub fn id_data_of(parts: &[Signals], signals: &[TowerSignal]) -> Result<IdData, CalibrateError> {
+    let mut y = Vec::new();
+    for s in parts {
+        let mut ys = Vec::new();
+        for &t in signals {
+            ys.push(
+                s.tower(t)
+                    .ok_or_else(|| {
+                        CalibrateError::Invalid(format!(
+                            "{} has no {} channel ({})",
+                            s.path.display(),
+                            t.name(),
+                            t.channel()
+                        ))
+                    })?
+                    .to_vec(),
+            );
+        }
+        y.push(ys);
+    }
+    Ok(IdData {
+        u: parts.iter().map(|s| s.thrust_n.clone()).collect(),
+        y,
+        ts: parts.first().map_or(0.0, |s| s.dt_s),
+        output_channels: signals.iter().map(|t| t.channel().to_string()).collect(),
+    })
 }
 
 fn signal_mean(x: &[f64]) -> f64 {

@@ -186,19 +186,24 @@ pub fn write(o: &Outcome, dir: &Path) -> Result<(), Box<dyn std::error::Error>> 
             .collect(),
     });
     rep.sections.push(s);
-    let mut s = Section::new("Thrust estimator tuning (identification data)");
-    s.tables.push(Table {
-        headers: vec!["setting".into(), "thrust RMSE [kN]".into()],
-        rows: o
-            .tuning
-            .iter()
-            .map(|(k, v)| vec![k.clone(), format!("{:.2}", v / 1e3)])
-            .collect(),
-    });
-    rep.sections.push(s);
-    let mut s = Section::new("Validation: the complete estimator on held-out data");
-    s.tables.push(evaluation_table(&o.validation));
-    rep.sections.push(s);
+    rep.sections.push(inputs_section(o));
+    if let Some(c) = &o.cross_record {
+        rep.sections.push(cross_record_section(c));
+    } else {
+        let mut s = Section::new("Thrust estimator tuning (identification data)");
+        s.tables.push(Table {
+            headers: vec!["setting".into(), "thrust RMSE [kN]".into()],
+            rows: o
+                .tuning
+                .iter()
+                .map(|(k, v)| vec![k.clone(), format!("{:.2}", v / 1e3)])
+                .collect(),
+        });
+        rep.sections.push(s);
+        let mut s = Section::new("Validation: the complete estimator on held-out data");
+        s.tables.push(evaluation_table(&o.validation));
+        rep.sections.push(s);
+    }
     if !o.unseen.is_empty() {
         let mut s = Section::new("The complete estimator on records not used for calibration");
         s.tables.push(evaluation_table(&o.unseen));
@@ -270,4 +275,133 @@ fn evaluation_table(evaluations: &[crate::pipeline::Evaluation]) -> Table {
             })
             .collect(),
     }
+}
+
+/// The FMU inputs the calibration reads.
+fn inputs_section(o: &Outcome) -> Section {
+    let mut s = Section::new("FMU inputs this calibration uses");
+    s.paragraphs.push(format!(
+        "{} (the tower model's outputs: {}). The FMU ignores its other inputs; an input in \
+         this list that was never set after initialisation makes `valid` false.",
+        o.calibration.inputs().join(", "),
+        o.calibration.tower_model.output_channels.join(", ")
+    ));
+    s
+}
+
+/// The leave-one-record-out table, the FIR reference and the candidates.
+fn cross_record_section(c: &super::CrossRecord) -> Section {
+    let mut s = Section::new("Cross-record validation (leave one record out)");
+    s.paragraphs.push(format!(
+        "Each record is scored by a calibration (tower model, inverter, estimator) fitted on \
+         the other records. Chosen: {}, q = {:.3e} N²/s, γ = {}: the lowest mean wind RMSE \
+         among the {} candidates whose mean wind lag is within {} s. The shipped calibration \
+         is then fitted on all records. Reference lines: a causal ridge FIR filter over the \
+         last {} s of {} (penalty {:.0e}, chosen by the same split), and the inverter fed \
+         the true thrust (the second stage alone).",
+        c.structure.label(),
+        c.q_n2_per_s,
+        c.gamma,
+        c.candidates.len(),
+        c.lag_limit_s,
+        super::fir::WINDOW_S,
+        c.fir_inputs.join(", "),
+        c.fir_penalty
+    ));
+    let n = c.rows.len().max(1) as f64;
+    let mut rows: Vec<Vec<String>> = c
+        .rows
+        .iter()
+        .map(|r| {
+            let e = &r.estimator;
+            vec![
+                e.record.clone(),
+                format!("{:.3}", e.thrust.correlation),
+                format!("{:.3}", e.wind.rmse),
+                format!("{:+.3}", e.wind.bias),
+                format!("{:.3}", e.wind.correlation),
+                format!("{:.2}", e.wind.lag_s),
+                format!("{:+.3}", r.inverter_bias_m_s),
+                format!("{:.3}", r.inverter_rmse_m_s),
+                format!("{:.3}", r.fir_thrust.correlation),
+                format!("{:.3}", r.fir_tower_thrust.correlation),
+                format!("{:.3}", r.fir_wind.rmse),
+            ]
+        })
+        .collect();
+    let m = c.mean();
+    let mean =
+        |f: &dyn Fn(&super::crossval::CrossRow) -> f64| c.rows.iter().map(f).sum::<f64>() / n;
+    rows.push(vec![
+        "mean".into(),
+        format!("{:.3}", m[0]),
+        format!("{:.3}", m[1]),
+        format!("{:+.3}", m[2]),
+        format!("{:.3}", m[3]),
+        format!("{:.2}", m[4]),
+        format!("{:+.3}", mean(&|r| r.inverter_bias_m_s)),
+        format!("{:.3}", mean(&|r| r.inverter_rmse_m_s)),
+        format!("{:.3}", mean(&|r| r.fir_thrust.correlation)),
+        format!("{:.3}", mean(&|r| r.fir_tower_thrust.correlation)),
+        format!("{:.3}", mean(&|r| r.fir_wind.rmse)),
+    ]);
+    s.tables.push(Table {
+        headers: [
+            "left-out record",
+            "thrust corr",
+            "wind RMSE [m/s]",
+            "wind bias [m/s]",
+            "wind corr",
+            "wind lag [s]",
+            "inverter on true thrust: bias [m/s]",
+            "inverter RMSE [m/s]",
+            "FIR thrust corr",
+            "FIR (tower only) thrust corr",
+            "FIR wind RMSE [m/s]",
+        ]
+        .iter()
+        .map(|h| h.to_string())
+        .collect(),
+        rows,
+    });
+    s.paragraphs.push(format!(
+        "The best candidates (of {}; mean over the left-out records, fast figures: every \
+         fourth sample):",
+        c.candidates.len()
+    ));
+    s.tables.push(Table {
+        headers: [
+            "structure",
+            "q [N²/s]",
+            "γ",
+            "thrust corr",
+            "wind RMSE [m/s]",
+            "wind corr",
+            "wind lag [s]",
+        ]
+        .iter()
+        .map(|h| h.to_string())
+        .collect(),
+        rows: c
+            .candidates
+            .iter()
+            .take(30)
+            .map(|k| {
+                vec![
+                    k.structure.clone(),
+                    format!("{:.2e}", k.q_n2_per_s),
+                    format!("{}", k.gamma),
+                    format!("{:.3}", k.thrust_corr),
+                    format!("{:.3}", k.wind_rmse_m_s),
+                    format!("{:.3}", k.wind_corr),
+                    format!("{:.2}", k.wind_lag_s),
+                ]
+            })
+            .collect(),
+    });
+    if !c.refused.is_empty() {
+        s.paragraphs
+            .push(format!("Structures refused: {}", c.refused.join("; ")));
+    }
+    s
 }

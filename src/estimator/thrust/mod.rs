@@ -31,7 +31,7 @@ pub struct EstimatorSettings {
     /// Thrust random-walk intensity (`akf`) [N²/s].
     pub thrust_process_noise_n2_per_s: f64,
     /// Standard deviation of the deflection sensor's noise [m], added to the identified
-    /// innovation covariance of the first output: models identified on noise-free
+    /// innovation covariance of the deflection output (if the model has one): models identified on noise-free
     /// simulation records otherwise trust the measurement completely. 0 = the identified
     /// noise only.
     pub deflection_noise_std_m: f64,
@@ -57,14 +57,17 @@ pub enum EstimatorError {
     /// The augmented filter's Riccati equation has no stabilising solution.
     #[error("the augmented Kalman filter gain could not be computed: {0}")]
     Riccati(#[from] RiccatiError),
+    /// A model output is not a tower signal the estimator can read.
+    #[error("the tower model has an output that is not a known tower signal (TTDspFA, YawBrTAxp or TwrBsMyt)")]
+    UnknownOutput,
     /// The innovation covariance is singular.
     #[error("the innovation covariance of the tower model is singular")]
     SingularInnovation,
 }
 
 /// Noise covariances of the innovation model `x+ = A x + B u + K e`, `y = C x + e + v`
-/// with sensor noise `v` (variance σ² on the first output, none on the others), in scaled
-/// units: `Q = K Re K'`, `S = K Re`, `R = Re + diag(σ² / scale², 0, ...)`.
+/// with sensor noise `v` (variance σ² on the deflection output, none on the others), in
+/// scaled units: `Q = K Re K'`, `S = K Re`, `R = Re + diag(σ² / scale²)` at the deflection.
 pub(crate) struct NoiseCovariances {
     /// Process noise covariance Q (n×n).
     pub q: DMatrix<f64>,
@@ -87,7 +90,9 @@ impl NoiseCovariances {
         }
         let re = &model.innovation_covariance;
         let mut r = re.clone();
-        r[(0, 0)] += (sigma / model.output_scale[0]).powi(2);
+        if let Some(i) = model.deflection_output() {
+            r[(i, i)] += (sigma / model.output_scale[i]).powi(2);
+        }
         Ok(Self {
             q: &model.k * re * model.k.transpose(),
             s: &model.k * re,
