@@ -52,6 +52,8 @@ pub struct Measurements {
     pub tower_top_m: f64,
     /// Tower-top fore-aft acceleration of the last step [m/s²].
     pub tower_top_acceleration_m_s2: f64,
+    /// Tower-base fore-aft bending moment [N m].
+    pub tower_base_moment_n_m: f64,
     /// Azimuth of blade 1 [rad].
     pub azimuth_rad: f64,
     /// Rotor thrust [N].

@@ -299,6 +299,7 @@ impl Plant {
             hub_wind_m_s: wind.hub_speed(t),
             tower_top_m: s.tower_top_m,
             tower_top_acceleration_m_s2: s.tower_top_acceleration_m_s2,
+            tower_base_moment_n_m: self.base_moment_per_m * s.tower_top_m,
             azimuth_rad: s.azimuth_rad.rem_euclid(2.0 * PI),
             thrust_n: loads.thrust_n,
             root_oop_moment_n_m: loads.root_oop_moment_n_m,

@@ -135,6 +135,9 @@ impl<C: TurbineControl> TurbineControl for EstimateFeed<C> {
         if m.time_s + 1e-9 >= self.next_sample_s {
             let e = self.estimator.step(&EstimatorInput {
                 tower_top_deflection_m: m.tower_top_m,
+                tower_top_acceleration_m_s2: m.tower_top_acceleration_m_s2,
+                tower_base_moment_n_m: m.tower_base_moment_n_m,
+                generator_torque_n_m: m.generator_torque_n_m,
                 rotor_speed_rad_s: m.rotor_speed_rad_s,
                 blade_pitch_rad: m.pitch_rad.iter().sum::<f64>() / 3.0,
                 air_density_kg_m3: self.air_density_kg_m3,
