@@ -1,7 +1,9 @@
 //! One `fmi2DoStep` through the C ABI of the FMU's shared library, loaded with
 //! `libloading` as a master would, for tower models of order 2, 4 and 8 and both thrust
 //! estimators; and one full communication step (`fmi2SetReal` of the three inputs,
-//! `fmi2DoStep`, `fmi2GetReal` of four outputs) on the synthetic case.
+//! `fmi2DoStep`, `fmi2GetReal` of four outputs) on the synthetic case, beside the same
+//! cycle on a trivial FMU (`y = k u`, `benches/support/trivial_fmu.c`, compiled here with
+//! `cc -O2`): the reference the estimator's cycle is compared with.
 //!
 //! Models of order 4 and 8 add stable, lightly damped modes (2.9, 4.5, 7.0 Hz) to the
 //! synthetic 0.4 Hz mode: block-diagonal `A`, the deflection the sum of the modal
@@ -167,9 +169,11 @@ impl Api {
 struct Fmu<'a> {
     api: &'a Api,
     c: fmi2Component,
-    _resources: tempfile::TempDir,
+    _resources: Option<tempfile::TempDir>,
     ts: f64,
     t: f64,
+    inputs: [u32; 3],
+    outputs: [u32; 4],
 }
 
 impl<'a> Fmu<'a> {
@@ -213,16 +217,62 @@ impl<'a> Fmu<'a> {
         let mut f = Fmu {
             api,
             c,
-            _resources: dir,
+            _resources: Some(dir),
             ts: cal.tower_model.sample_time_s,
             t: 0.0,
+            inputs: [vr::TOWER_TOP_DEFLECTION, vr::ROTOR_SPEED, vr::BLADE_PITCH],
+            outputs: [
+                vr::THRUST,
+                vr::THRUST_STD,
+                vr::WIND_SPEED,
+                vr::TIP_SPEED_RATIO,
+            ],
         };
         f.set_inputs(cal.tower_model.output_offset[0], 2.0, 0.02);
         f
     }
 
+    /// An initialised instance of the trivial reference FMU.
+    fn trivial(api: &'a Api) -> Fmu<'a> {
+        let callbacks = fmi2CallbackFunctions {
+            logger: None,
+            allocateMemory: None,
+            freeMemory: None,
+            stepFinished: None,
+            componentEnvironment: std::ptr::null_mut(),
+        };
+        // SAFETY: valid C strings and callbacks; the instance is freed in Drop.
+        let c = unsafe {
+            (api.instantiate)(
+                c"trivial".as_ptr(),
+                fmi2Type_fmi2CoSimulation,
+                c"".as_ptr(),
+                c"".as_ptr(),
+                &callbacks,
+                0,
+                0,
+            )
+        };
+        assert!(!c.is_null(), "instantiation failed");
+        // SAFETY: a live instance.
+        unsafe {
+            assert_eq!((api.setup)(c, 0, 0.0, 0.0, 0, 0.0), 0);
+            assert_eq!((api.enter)(c), 0);
+            assert_eq!((api.exit)(c), 0);
+        }
+        Fmu {
+            api,
+            c,
+            _resources: None,
+            ts: 0.0125,
+            t: 0.0,
+            inputs: [0, 1, 2],
+            outputs: [0, 1, 2, 3],
+        }
+    }
+
     fn set_inputs(&mut self, deflection: f64, omega: f64, pitch: f64) {
-        let vrs = [vr::TOWER_TOP_DEFLECTION, vr::ROTOR_SPEED, vr::BLADE_PITCH];
+        let vrs = self.inputs;
         let u = [deflection, omega, pitch];
         // SAFETY: a live instance and arrays of length 3.
         let s = unsafe { (self.api.set_real)(self.c, vrs.as_ptr(), 3, u.as_ptr()) };
@@ -237,12 +287,7 @@ impl<'a> Fmu<'a> {
     }
 
     fn outputs(&mut self, out: &mut [f64; 4]) {
-        let vrs = [
-            vr::THRUST,
-            vr::THRUST_STD,
-            vr::WIND_SPEED,
-            vr::TIP_SPEED_RATIO,
-        ];
+        let vrs = self.outputs;
         // SAFETY: a live instance and arrays of length 4.
         let s = unsafe { (self.api.get_real)(self.c, vrs.as_ptr(), 4, out.as_mut_ptr()) };
         debug_assert_eq!(s, 0);
@@ -254,6 +299,20 @@ impl Drop for Fmu<'_> {
         // SAFETY: a live instance, freed once.
         unsafe { (self.api.free)(self.c) };
     }
+}
+
+/// Compile the trivial reference FMU into `dir` with the system C compiler.
+fn trivial_library(dir: &Path) -> std::path::PathBuf {
+    let src = Path::new(env!("CARGO_MANIFEST_DIR")).join("benches/support/trivial_fmu.c");
+    let out = dir.join("libtrivial_fmu.so");
+    let status = std::process::Command::new(std::env::var("CC").unwrap_or_else(|_| "cc".into()))
+        .args(["-O2", "-shared", "-fPIC", "-o"])
+        .arg(&out)
+        .arg(&src)
+        .status()
+        .expect("a C compiler (`cc`, or $CC) builds the trivial reference FMU");
+    assert!(status.success(), "cc failed on {}", src.display());
+    out
 }
 
 fn bench(c: &mut Criterion) {
@@ -278,12 +337,22 @@ fn bench(c: &mut Criterion) {
     g.finish();
 
     let case = synthetic::case(60.0, 5);
+    let trivial_dir = tempfile::tempdir().expect("a temporary folder");
+    let trivial_api = Api::load(&trivial_library(trivial_dir.path()));
     let mut g = c.benchmark_group("SetReal+DoStep+GetReal");
-    for method in methods {
-        let mut fmu = Fmu::new(&api, 2, method, Inv::Table);
+    for method in [None, Some(ThrustMethod::Akf), Some(ThrustMethod::KfRls)] {
+        let (mut fmu, id) = match method {
+            None => (
+                Fmu::trivial(&trivial_api),
+                BenchmarkId::new("trivial-y=ku", 1),
+            ),
+            Some(m) => (
+                Fmu::new(&api, 2, m, Inv::Table),
+                BenchmarkId::new(format!("{}/table", m.name()), 2),
+            ),
+        };
         let mut k = 0;
         let mut out = [0.0; 4];
-        let id = BenchmarkId::new(format!("{}/table", method.name()), 2);
         g.bench_function(id, |b| {
             b.iter(|| {
                 let i = k % case.deflection_m.len();

@@ -3,6 +3,7 @@ callback, and the host (this pytest process) keeps running: after every test a f
 instance is created and stepped."""
 
 import copy
+import math
 import json
 import re
 from pathlib import Path
@@ -254,6 +255,20 @@ CORRUPTIONS = {
         lambda c: _set(c, "inverter", MLP_BAD_LAYERS),
         ["inverter", "network", "hidden_weights has 3 rows but hidden_biases has 4 neurons"],
     ),
+    "rotor radius 1e308": (
+        lambda c: _set(c, "turbine.rotor_radius_m", 1e308),
+        ["turbine.rotor_radius_m", "is 1e308", "plausible range [0.5, 300] m"],
+    ),
+    "sample time 1e308": (
+        lambda c: _set(c, "tower_model.sample_time_s", 1e308),
+        ["tower_model.sample_time_s", "is 1e308", "plausible range [1e-5, 1] s"],
+    ),
+    "akf without thrust process noise": (
+        lambda c: (_set(c, "thrust_estimator.method", "akf"),
+                   _set(c, "thrust_estimator.thrust_process_noise_n2_per_s", 0.0)),
+        ["thrust estimator akf", "thrust_process_noise = 0", "> 0",
+         "thrust_estimator.thrust_process_noise_n2_per_s"],
+    ),
     "wrong schema version": (
         lambda c: _set(c, "schema_version", 99),
         ["schema_version", "is 99"],
@@ -293,11 +308,6 @@ def test_corrupt_calibration_fails_instantiation(fmu, calibration, tmp_path, wha
         assert int(m.group(1)) == _line_of(text, '"initial_thrust_n"')
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="serde_json type errors give the line and column but not the field path "
-    "(src/calibration parses without serde_path_to_error)",
-)
 @pytest.mark.parametrize("what, field", [("string for a number", "turbine.rotor_radius_m"),
                                          ("huge number", "thrust_estimator.initial_thrust_n")])
 def test_type_errors_name_the_field(fmu, calibration, tmp_path, what, field):
@@ -310,7 +320,7 @@ def test_type_errors_name_the_field(fmu, calibration, tmp_path, what, field):
     with pytest.raises(Exception, match="Failed to instantiate"):
         helpers.Slave(unzipped, name=name)
     (msg,) = helpers.messages(name, ERROR)
-    assert field in msg or field.split(".")[-1] in msg, msg
+    assert f"{field}: " in msg, msg
 
 
 def test_missing_calibration_fails_instantiation(fmu, tmp_path):
@@ -338,3 +348,37 @@ def test_resources_path_with_a_space_and_a_percent(fmu, tmp_path):
         s.fmu.doStep(0.0, s.ts)
         assert errors(s) == []
         assert any("initialised: turbine synthetic" in m for m in s.log())
+
+
+# ---------------------------------------------------------------------------------------
+# Non-finite estimates
+
+
+def test_outputs_stay_finite_hold_and_log_once(unzipped):
+    """An air density of 1e-320 kg/m3 (accepted: > 0) overflows the normalised thrust
+    T / (0.5 rho pi R^4 omega^2): the outputs hold their last finite values, valid is
+    false, and one warning says so, however many steps it lasts."""
+    from fmpy.fmi2 import fmi2Warning
+    names = ["thrust", "thrust_std", "wind_speed", "tip_speed_ratio", "deflection_innovation",
+             "normalised_thrust", "deflection_prediction"]
+    with helpers.slave(unzipped, logging_on=True) as s:
+        s.initialise()
+        t = 0.0
+        for _ in range(200):
+            s.set_inputs(0.3, 2.0, 0.02)
+            s.fmu.doStep(t, s.ts)
+            t += s.ts
+        before = s.get(*names)
+        assert all(math.isfinite(v) for v in before)
+        assert s.get("normalised_thrust")[0] > 0
+        s.fmu.setReal([s.vr["air_density"]], [1e-320])
+        for _ in range(50):
+            s.fmu.doStep(t, s.ts)
+            t += s.ts
+            out = s.get(*names)
+            assert all(math.isfinite(v) for v in out), out
+            assert not s.fmu.getBoolean([s.vr["valid"]])[0]
+        assert s.get("normalised_thrust") == before[5:6]
+        warnings = [m for m in s.log(fmi2Warning) if "not finite" in m]
+        assert len(warnings) == 1, warnings
+        assert "valid = false" in warnings[0] and "air density 1e-320" in warnings[0]

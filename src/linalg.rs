@@ -124,6 +124,51 @@ pub fn dare(
     Err(RiccatiError::NoConvergence(MAX_DOUBLINGS))
 }
 
+/// Steady-state gains of the Kalman filter for `x[k+1] = A x + w`, `y = C x + v`
+/// (`E[w w'] = Q`, `E[v v'] = R`, `E[w v'] = S`) from the predicted covariance `P` that
+/// solves the Riccati equation ([`dare`]).
+#[derive(Debug, Clone, PartialEq)]
+pub struct KalmanGains {
+    /// Predictor gain `Kp = (A P C' + S) Re⁻¹`: `x(k+1|k) = A x(k|k-1) + Kp z(k)`.
+    pub predictor: DMatrix<f64>,
+    /// Filter gain `L = P C' Re⁻¹`: `x(k|k) = x(k|k-1) + L z(k)`.
+    pub filter: DMatrix<f64>,
+    /// Innovation covariance `Re = C P C' + R` (symmetrised).
+    pub innovation_covariance: DMatrix<f64>,
+}
+
+/// The Kalman gains for the Riccati solution `p` (see [`KalmanGains`]).
+pub fn kalman_gains(
+    a: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    p: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    s: &DMatrix<f64>,
+) -> Result<KalmanGains, RiccatiError> {
+    let re = c * p * c.transpose() + r;
+    let re = (&re + re.transpose()) * 0.5;
+    let re_inv = re.clone().try_inverse().ok_or(RiccatiError::Singular)?;
+    let pct = p * c.transpose();
+    Ok(KalmanGains {
+        predictor: (a * &pct + s) * &re_inv,
+        filter: pct * re_inv,
+        innovation_covariance: re,
+    })
+}
+
+/// Solve the Riccati equation ([`dare`]) and return its solution `P` with the gains.
+pub fn steady_state_kalman(
+    a: &DMatrix<f64>,
+    c: &DMatrix<f64>,
+    q: &DMatrix<f64>,
+    r: &DMatrix<f64>,
+    s: &DMatrix<f64>,
+) -> Result<(DMatrix<f64>, KalmanGains), RiccatiError> {
+    let p = dare(a, c, q, r, s)?;
+    let g = kalman_gains(a, c, &p, r, s)?;
+    Ok((p, g))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -148,14 +193,14 @@ mod tests {
         let re = DMatrix::from_element(1, 1, 0.04);
         let q = &k * &re * k.transpose();
         let s = &k * &re;
-        let p = dare(&a, &c, &q, &re, &s).unwrap();
+        let (p, g) = steady_state_kalman(&a, &c, &q, &re, &s).unwrap();
         let apc = &a * &p * c.transpose() + &s;
         let sinv = (&c * &p * c.transpose() + &re).try_inverse().unwrap();
         let rhs = &a * &p * a.transpose() + &q - &apc * sinv * apc.transpose();
         assert!((&rhs - &p).norm() < 1e-12);
         // For an innovation model the predictor gain is K itself, and P is then 0.
-        let gain = apc * (&c * &p * c.transpose() + &re).try_inverse().unwrap();
-        assert_relative_eq!(gain, k, epsilon = 1e-9);
+        assert_relative_eq!(g.predictor, k, epsilon = 1e-9);
+        assert_relative_eq!(g.innovation_covariance, re, epsilon = 1e-12);
     }
 
     #[test]
@@ -165,7 +210,7 @@ mod tests {
         let q = DMatrix::from_row_slice(3, 3, &[0.2, 0.05, 0.0, 0.05, 0.1, 0.0, 0.0, 0.0, 0.01]);
         let r = DMatrix::from_element(1, 1, 0.04);
         let s = DMatrix::from_row_slice(3, 1, &[0.01, 0.0, 0.0]);
-        let p = dare(&a, &c, &q, &r, &s).unwrap();
+        let (p, g) = steady_state_kalman(&a, &c, &q, &r, &s).unwrap();
         let apc = &a * &p * c.transpose() + &s;
         let sinv = (&c * &p * c.transpose() + &r).try_inverse().unwrap();
         let rhs = &a * &p * a.transpose() + &q - &apc * &sinv * apc.transpose();
@@ -174,8 +219,10 @@ mod tests {
             "residual {}",
             (&rhs - &p).norm()
         );
-        // The closed loop A - K C is stable.
-        let k = apc * sinv;
+        // The closed loop A - K C is stable, and the gains are the formulas'.
+        let k = &apc * &sinv;
+        assert_relative_eq!(g.predictor, k, epsilon = 1e-12);
+        assert_relative_eq!(g.filter, &p * c.transpose() * &sinv, epsilon = 1e-12);
         assert!(spectral_radius(&(&a - &k * &c)) < 1.0);
     }
 

@@ -16,7 +16,6 @@ use crate::calibration::{
     Calibration, Limits, ThrustEstimatorSettings, ThrustMethod, TurbineInfo, SCHEMA_VERSION,
 };
 use crate::inverter::{Inverter, TableInverter};
-use crate::linalg::dare;
 use crate::model::TowerModel;
 use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
@@ -113,9 +112,9 @@ impl SyntheticTower {
         let q = &b * b.transpose() * q_u;
         let r = DMatrix::from_element(1, 1, (noise_m / y_scale).powi(2));
         let s = DMatrix::zeros(2, 1);
-        let p = dare(&a, &c, &q, &r, &s).expect("a stable, observable mode has a Riccati solution");
-        let re = &c * &p * c.transpose() + &r;
-        let k = &a * &p * c.transpose() * re.clone().try_inverse().expect("Re > 0");
+        let (_, g) = crate::linalg::steady_state_kalman(&a, &c, &q, &r, &s)
+            .expect("a stable, observable mode has a Riccati solution");
+        let (k, re) = (g.predictor, g.innovation_covariance);
         TowerModel {
             sample_time_s: self.sample_time_s,
             a,

@@ -7,6 +7,7 @@
 //! non-finite numbers, an unstable `A`, an innovation covariance that is not positive
 //! semi-definite, a forgetting factor outside (0, 1], a network whose layers disagree.
 
+pub mod bounds;
 mod error;
 pub use error::CalibrationError;
 
@@ -140,7 +141,10 @@ impl Calibration {
                 ))
             }
         }
-        let mut cal: Calibration = serde_json::from_str(text).map_err(CalibrationError::parse)?;
+        let mut de = serde_json::Deserializer::from_str(text);
+        let mut cal: Calibration =
+            serde_path_to_error::deserialize(&mut de).map_err(CalibrationError::parse_at)?;
+        de.end().map_err(CalibrationError::parse)?;
         cal.validate()?;
         Ok(cal)
     }
@@ -173,6 +177,11 @@ impl Calibration {
             ));
         }
         positive("turbine.rotor_radius_m", self.turbine.rotor_radius_m)?;
+        plausible(
+            "turbine.rotor_radius_m",
+            self.turbine.rotor_radius_m,
+            &bounds::ROTOR_RADIUS_M,
+        )?;
         validate_model(&self.tower_model)?;
         let t = &self.thrust_estimator;
         let g = t.forgetting_factor;
@@ -199,6 +208,35 @@ impl Calibration {
             "limits.min_rotor_speed_rad_s",
             self.limits.min_rotor_speed_rad_s,
         )?;
+        for (field, v, b) in [
+            (
+                "thrust_estimator.thrust_process_noise_n2_per_s",
+                t.thrust_process_noise_n2_per_s,
+                &bounds::THRUST_PROCESS_NOISE_N2_PER_S,
+            ),
+            (
+                "thrust_estimator.deflection_noise_std_m",
+                t.deflection_noise_std_m,
+                &bounds::DEFLECTION_NOISE_STD_M,
+            ),
+            (
+                "thrust_estimator.initial_thrust_n",
+                t.initial_thrust_n,
+                &bounds::THRUST_N,
+            ),
+            (
+                "thrust_estimator.initial_thrust_std_n",
+                t.initial_thrust_std_n,
+                &bounds::THRUST_N,
+            ),
+            (
+                "limits.min_rotor_speed_rad_s",
+                self.limits.min_rotor_speed_rad_s,
+                &bounds::MIN_ROTOR_SPEED_RAD_S,
+            ),
+        ] {
+            plausible(field, v, b)?;
+        }
         self.inverter
             .prepare()
             .map_err(|m| E::invalid("inverter", m))?;
@@ -214,6 +252,14 @@ fn finite(field: &str, v: f64) -> Result<(), CalibrationError> {
             field,
             format!("is {v}, must be finite"),
         ))
+    }
+}
+
+fn plausible(field: &str, v: f64, b: &bounds::Bound) -> Result<(), CalibrationError> {
+    if b.holds(v) {
+        Ok(())
+    } else {
+        Err(CalibrationError::implausible(field, v, b))
     }
 }
 
@@ -312,6 +358,35 @@ pub fn validate_model(m: &TowerModel) -> Result<(), CalibrationError> {
     }
     positive("tower_model.input_scale_n", m.input_scale_n)?;
     finite("tower_model.input_offset_n", m.input_offset_n)?;
+    plausible(
+        "tower_model.sample_time_s",
+        m.sample_time_s,
+        &bounds::SAMPLE_TIME_S,
+    )?;
+    plausible(
+        "tower_model.input_scale_n",
+        m.input_scale_n,
+        &bounds::INPUT_SCALE_N,
+    )?;
+    plausible(
+        "tower_model.input_offset_n",
+        m.input_offset_n,
+        &bounds::INPUT_OFFSET_N,
+    )?;
+    for (i, &s) in m.output_scale.iter().enumerate() {
+        plausible(
+            &format!("tower_model.output_scale[{i}]"),
+            s,
+            &bounds::OUTPUT_SCALE,
+        )?;
+    }
+    for (i, &s) in m.output_offset.iter().enumerate() {
+        plausible(
+            &format!("tower_model.output_offset[{i}]"),
+            s,
+            &bounds::OUTPUT_OFFSET,
+        )?;
+    }
     let rho = linalg::spectral_radius(&m.a);
     if rho.is_nan() || rho >= 1.0 {
         return Err(E::invalid(

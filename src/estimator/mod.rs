@@ -62,6 +62,38 @@ pub struct Estimates {
     pub deflection_prediction_m: f64,
 }
 
+impl Estimates {
+    /// Replace every non-finite value by the last one (`held`), and clear `valid` if
+    /// any was replaced. Returns true if any was.
+    fn hold_nonfinite(&mut self, held: &Estimates) -> bool {
+        let mut any = false;
+        for (x, h) in [
+            (&mut self.thrust_n, held.thrust_n),
+            (&mut self.thrust_std_n, held.thrust_std_n),
+            (&mut self.wind_speed_m_s, held.wind_speed_m_s),
+            (&mut self.tip_speed_ratio, held.tip_speed_ratio),
+            (&mut self.normalised_thrust, held.normalised_thrust),
+            (
+                &mut self.deflection_innovation_m,
+                held.deflection_innovation_m,
+            ),
+            (
+                &mut self.deflection_prediction_m,
+                held.deflection_prediction_m,
+            ),
+        ] {
+            if !x.is_finite() {
+                *x = h;
+                any = true;
+            }
+        }
+        if any {
+            self.valid = false;
+        }
+        any
+    }
+}
+
 /// The complete online estimator.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WindSpeedEstimator {
@@ -71,6 +103,8 @@ pub struct WindSpeedEstimator {
     min_rotor_speed_rad_s: f64,
     initial: Estimates,
     last: Estimates,
+    /// Steps in which a non-finite estimate was replaced by the last finite one.
+    held_nonfinite: u64,
 }
 
 /// Settings that may override the calibration's (the FMU's tuning parameters).
@@ -125,10 +159,12 @@ impl WindSpeedEstimator {
             min_rotor_speed_rad_s: min_w,
             initial,
             last: initial,
+            held_nonfinite: 0,
         })
     }
 
-    /// Advance one sample. Allocates nothing.
+    /// Advance one sample. Allocates nothing. Every estimate is finite: a non-finite
+    /// one (overflow on absurd inputs) is held at its last value and `valid` is false.
     pub fn step(&mut self, m: &Measurements) -> Estimates {
         let th: ThrustEstimate = self.thrust.step(&[m.tower_top_deflection_m]);
         let w = m.rotor_speed_rad_s;
@@ -152,8 +188,18 @@ impl WindSpeedEstimator {
             e.normalised_thrust = 0.0;
             e.valid = false;
         }
+        // Outputs are never non-finite: hold the last finite value, flag invalid.
+        if e.hold_nonfinite(&self.last) {
+            self.held_nonfinite = self.held_nonfinite.saturating_add(1);
+        }
         self.last = e;
         e
+    }
+
+    /// Number of steps in which a non-finite estimate was held at its last finite
+    /// value (and `valid` cleared) since construction or [`WindSpeedEstimator::reset`].
+    pub fn held_nonfinite(&self) -> u64 {
+        self.held_nonfinite
     }
 
     /// The estimates of the last step (the initial values before the first).
@@ -165,6 +211,7 @@ impl WindSpeedEstimator {
     pub fn reset(&mut self) {
         self.thrust.reset();
         self.last = self.initial;
+        self.held_nonfinite = 0;
     }
 
     /// The whole dynamic state as a flat vector.

@@ -89,22 +89,40 @@ pub fn admit(cal: &Calibration) -> Result<Calibration, AdmissionError> {
     Ok(read)
 }
 
+/// Load the calibration named by the `calibration` parameter and build its estimator
+/// with `overrides`; an error names the file.
+pub fn open(
+    resources: Option<&Path>,
+    name: &str,
+    overrides: &Overrides,
+) -> Result<(Calibration, WindSpeedEstimator), AdmissionError> {
+    let cal = load(resources, name)?;
+    match estimator(&cal, overrides) {
+        Ok(e) => Ok((cal, e)),
+        Err(e) => Err(AdmissionError::InFile {
+            path: full_path(resources, name)?,
+            source: Box::new(e),
+        }),
+    }
+}
+
+fn full_path(resources: Option<&Path>, name: &str) -> Result<PathBuf, AdmissionError> {
+    let path = Path::new(name);
+    if path.is_absolute() {
+        return Ok(path.to_path_buf());
+    }
+    match resources {
+        Some(r) => Ok(r.join(path)),
+        None => Err(AdmissionError::Relative {
+            name: name.to_string(),
+        }),
+    }
+}
+
 /// Load a calibration named by the `calibration` parameter: an absolute path, or a
 /// name inside `resources`.
 pub fn load(resources: Option<&Path>, name: &str) -> Result<Calibration, AdmissionError> {
-    let path = Path::new(name);
-    let full = if path.is_absolute() {
-        path.to_path_buf()
-    } else {
-        match resources {
-            Some(r) => r.join(path),
-            None => {
-                return Err(AdmissionError::Relative {
-                    name: name.to_string(),
-                })
-            }
-        }
-    };
+    let full = full_path(resources, name)?;
     let cal = Calibration::load(&full)?;
     if cal.tower_model.outputs() != 1 {
         return Err(AdmissionError::InFile {

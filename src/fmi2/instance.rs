@@ -52,6 +52,8 @@ pub struct Instance {
     pub(super) estimator: WindSpeedEstimator,
     pub(super) inputs: Measurements,
     pub(super) time: f64,
+    /// True once a held non-finite estimate has been logged.
+    nonfinite_logged: bool,
 }
 
 /// The variables of checked value references (see `Instance::lookup`).
@@ -66,19 +68,13 @@ impl Instance {
         logging_on: bool,
         resources: Option<PathBuf>,
     ) -> Result<Self, (Box<dyn Logger>, AdmissionError)> {
-        let calibration = match load(resources.as_deref(), DEFAULT_CALIBRATION) {
+        let (calibration, estimator) = match admission::open(
+            resources.as_deref(),
+            DEFAULT_CALIBRATION,
+            &Overrides::default(),
+        ) {
             Ok(c) => c,
             Err(e) => return Err((logger, e)),
-        };
-        let estimator = match admission::estimator(&calibration, &Overrides::default()) {
-            Ok(e) => e,
-            Err(e) => {
-                let e = AdmissionError::InFile {
-                    path: DEFAULT_CALIBRATION.into(),
-                    source: Box::new(e),
-                };
-                return Err((logger, e));
-            }
         };
         Ok(Instance {
             logger,
@@ -92,6 +88,7 @@ impl Instance {
             estimator,
             inputs: Measurements::default(),
             time: 0.0,
+            nonfinite_logged: false,
         })
     }
 
@@ -266,6 +263,7 @@ impl Instance {
         }
         self.inputs = Measurements::default();
         self.time = 0.0;
+        self.nonfinite_logged = false;
         self.state = State::Instantiated;
         self.log(Status::Ok, "logEvents", "reset");
         Status::Ok
@@ -403,14 +401,11 @@ impl Instance {
             if !self.check_settable(F, v) {
                 return Status::Error;
             }
-            let cal = match load(self.resources.as_deref(), s) {
-                Ok(c) => c,
-                Err(e) => return self.error(F, &e.to_string()),
-            };
-            let estimator = match admission::estimator(&cal, &self.overrides) {
-                Ok(e) => e,
-                Err(e) => return self.error(F, &format!("calibration `{s}`: {e}")),
-            };
+            let (cal, estimator) =
+                match admission::open(self.resources.as_deref(), s, &self.overrides) {
+                    Ok(c) => c,
+                    Err(e) => return self.error(F, &e.to_string()),
+                };
             let Ok(name) = CString::new(s) else {
                 return self.error(F, "the calibration name contains a NUL byte");
             };
@@ -454,6 +449,17 @@ impl Instance {
             self.estimator.step(&self.inputs);
         }
         self.time = t + h;
+        if !self.nonfinite_logged && self.estimator.held_nonfinite() > 0 {
+            self.nonfinite_logged = true;
+            let m = format!(
+                "{F}: at t = {t} s an estimate was not finite (inputs: deflection {:?} m, rotor speed {:?} rad/s, pitch {:?} rad, air density {:?} kg/m3); outputs hold their last finite values and valid = false while this lasts (logged once)",
+                self.inputs.tower_top_deflection_m,
+                self.inputs.rotor_speed_rad_s,
+                self.inputs.blade_pitch_rad,
+                self.inputs.air_density_kg_m3
+            );
+            self.log(Status::Warning, "logStatusWarning", &m);
+        }
         Status::Ok
     }
 

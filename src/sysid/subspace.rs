@@ -29,7 +29,7 @@ use super::options::{Algorithm, GainMethod, N4sidOptions, OrderSelection, Stabil
 use super::order::order_by_largest_gap;
 use super::output_error::fit_b_d;
 use super::stabilise::reflect_unstable;
-use crate::linalg::{dare, spectral_radius};
+use crate::linalg::spectral_radius;
 use nalgebra::{DMatrix, SVD};
 
 /// A discrete innovation-form model with m inputs and p outputs (scaled units):
@@ -610,15 +610,8 @@ fn kalman_gain(
     let r = cov.view((n, n), (p, p)).into_owned();
     match method {
         GainMethod::Riccati => {
-            let pm = dare(a, c, &q, &r, &s)?;
-            let re = c * &pm * c.transpose() + &r;
-            let re = (&re + re.transpose()) * 0.5;
-            let re_inv = re
-                .clone()
-                .try_inverse()
-                .ok_or(crate::linalg::RiccatiError::Singular)?;
-            let k = (a * &pm * c.transpose() + &s) * re_inv;
-            Ok((k, re))
+            let (_, g) = crate::linalg::steady_state_kalman(a, c, &q, &r, &s)?;
+            Ok((g.predictor, g.innovation_covariance))
         }
         GainMethod::Residuals => {
             let r_inv = r

@@ -10,13 +10,13 @@
 //! `R = Re + diag(σ², 0, ...)` (scaled) in place of Re.
 //!
 //! The steady-state predicted covariance Pa solves the Riccati equation
-//! ([`crate::linalg::dare`]); the predictor gain is `Kp = (Aa Pa Ca' + Sa) S⁻¹` and the
+//! ([`crate::linalg::dare`]); [`crate::linalg::kalman_gains`] gives the predictor gain is `Kp = (Aa Pa Ca' + Sa) S⁻¹` and the
 //! filter gain `L = Pa Ca' S⁻¹` with `S = Ca Pa Ca' + Re`. Each step reports the
 //! filtered thrust `u(k|k) = u(k|k-1) + L_u z(k)` and its standard deviation from
 //! `P(k|k) = Pa - L Ca Pa`.
 
 use super::{scale_outputs, EstimatorError, EstimatorSettings, NoiseCovariances, ThrustEstimate};
-use crate::linalg::dare;
+use crate::linalg::steady_state_kalman;
 use crate::model::TowerModel;
 use nalgebra::{DMatrix, DVector};
 
@@ -67,13 +67,8 @@ impl Akf {
         qa[(n, n)] = q * model.sample_time_s / model.input_scale_n.powi(2);
         let mut sa = DMatrix::zeros(na, p);
         sa.view_mut((0, 0), (n, p)).copy_from(&noise.s);
-        let pa = dare(&aa, &ca, &qa, re, &sa)?;
-        let s_mat = &ca * &pa * ca.transpose() + re;
-        let s_inv = s_mat
-            .try_inverse()
-            .ok_or(EstimatorError::SingularInnovation)?;
-        let kp = (&aa * &pa * ca.transpose() + &sa) * &s_inv;
-        let l = &pa * ca.transpose() * &s_inv;
+        let (pa, gains) = steady_state_kalman(&aa, &ca, &qa, re, &sa)?;
+        let (kp, l) = (gains.predictor, gains.filter);
         let pf = &pa - &l * &ca * &pa;
         let l_u = l.row(n).transpose().into_owned();
         let mut e = Akf {

@@ -38,7 +38,7 @@
 //! steady-state gain the predictor form needs one product fewer.
 
 use super::{scale_outputs, EstimatorError, EstimatorSettings, NoiseCovariances, ThrustEstimate};
-use crate::linalg::dare;
+use crate::linalg::steady_state_kalman;
 use crate::model::TowerModel;
 use nalgebra::{DMatrix, DVector};
 
@@ -99,16 +99,8 @@ impl KfRls {
         let (kf, innovation_cov) = if q > 0.0 || NoiseCovariances::has_sensor_noise(s) {
             let q_u = q * model.sample_time_s / model.input_scale_n.powi(2);
             let qx = &noise.q + &model.b * model.b.transpose() * q_u;
-            let pp = dare(&model.a, &model.c, &qx, &noise.r, &noise.s)?;
-            let s_mat = &model.c * &pp * model.c.transpose() + &noise.r;
-            let s_inv = s_mat
-                .clone()
-                .try_inverse()
-                .ok_or(EstimatorError::SingularInnovation)?;
-            (
-                (&model.a * &pp * model.c.transpose() + &noise.s) * s_inv,
-                s_mat,
-            )
+            let (_, g) = steady_state_kalman(&model.a, &model.c, &qx, &noise.r, &noise.s)?;
+            (g.predictor, g.innovation_covariance)
         } else {
             (model.k.clone(), model.innovation_covariance.clone())
         };
