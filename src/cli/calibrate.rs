@@ -111,7 +111,12 @@ pub struct CalibrateArgs {
 
 /// Print a progress line.
 pub fn step(msg: &str) {
-    eprintln!("  - {msg}");
+    static START: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
+    let t = START
+        .get_or_init(std::time::Instant::now)
+        .elapsed()
+        .as_secs_f64();
+    eprintln!("  - [{t:6.1} s] {msg}");
 }
 
 /// Run `calibrate`.

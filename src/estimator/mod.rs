@@ -98,6 +98,9 @@ pub struct WindSpeedEstimator {
     signals: Vec<TowerSignal>,
     /// The measured outputs of the current step (preallocated, one per model output).
     y: Vec<f64>,
+    /// An input the calibration needs has not been provided: every estimate is flagged
+    /// invalid (see [`WindSpeedEstimator::set_inputs_missing`]).
+    inputs_missing: bool,
 }
 
 /// Settings that may override the calibration's (the FMU's tuning parameters).
@@ -152,6 +155,7 @@ impl WindSpeedEstimator {
         Ok(WindSpeedEstimator {
             y: vec![0.0; signals.len()],
             signals,
+            inputs_missing: false,
             thrust: ThrustEstimator::new(&cal.tower_model, &settings)?,
             inverter: cal.inverter.clone(),
             rotor_radius_m: cal.turbine.rotor_radius_m,
@@ -182,7 +186,7 @@ impl WindSpeedEstimator {
             e.normalised_thrust = ratio;
             e.tip_speed_ratio = inv.tip_speed_ratio;
             e.wind_speed_m_s = w * r / inv.tip_speed_ratio;
-            e.valid = inv.inside && e.wind_speed_m_s.is_finite();
+            e.valid = inv.inside && e.wind_speed_m_s.is_finite() && !self.inputs_missing;
         } else {
             // Held: keep the last wind speed and tip-speed ratio.
             e.normalised_thrust = 0.0;
@@ -241,6 +245,12 @@ impl WindSpeedEstimator {
             deflection_prediction_m: tail[7],
         };
         true
+    }
+
+    /// Say whether an input the calibration needs is missing (for example an FMU input
+    /// never set): while it is, every step reports `valid = false`.
+    pub fn set_inputs_missing(&mut self, missing: bool) {
+        self.inputs_missing = missing;
     }
 
     /// The tower signals the estimator reads (the model's outputs), in order.

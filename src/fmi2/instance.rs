@@ -11,6 +11,7 @@ use super::snapshot::Snapshot;
 use super::variables::{self, Causality, Kind, Settable, Value, View, CATEGORIES};
 use crate::calibration::{Calibration, ThrustMethod};
 use crate::estimator::{Measurements, Overrides, WindSpeedEstimator};
+use crate::model::TowerSignal;
 use std::ffi::CString;
 use std::path::PathBuf;
 
@@ -52,6 +53,21 @@ pub struct Instance {
     pub(super) estimator: WindSpeedEstimator,
     pub(super) inputs: Measurements,
     pub(super) time: f64,
+    /// Bit i: the tower-signal input `TowerSignal::ALL[i]` was set since instantiation
+    /// (or the last reset).
+    inputs_set: u8,
+    /// The warning about a needed input never set has been logged.
+    warned_unset: bool,
+}
+
+/// Bit mask of the tower-signal inputs a calibration's model reads. Allocates nothing.
+fn needed_inputs(cal: &Calibration) -> u8 {
+    cal.tower_model
+        .output_channels
+        .iter()
+        .filter_map(|c| TowerSignal::from_channel(c))
+        .filter_map(|s| TowerSignal::ALL.iter().position(|&t| t == s))
+        .fold(0, |m, i| m | (1 << i))
 }
 
 /// The variables of checked value references (see `Instance::lookup`).
@@ -92,6 +108,8 @@ impl Instance {
             estimator,
             inputs: Measurements::default(),
             time: 0.0,
+            inputs_set: 0,
+            warned_unset: false,
         })
     }
 
@@ -265,6 +283,8 @@ impl Instance {
             Err(e) => return self.error(F, &e.to_string()),
         }
         self.inputs = Measurements::default();
+        self.inputs_set = 0;
+        self.warned_unset = false;
         self.time = 0.0;
         self.state = State::Instantiated;
         self.log(Status::Ok, "logEvents", "reset");
@@ -358,6 +378,14 @@ impl Instance {
         for (&r, &c) in vrs.iter().zip(values) {
             T::set(&mut s, r, T::from_c(c));
         }
+        for v in resolve(vrs, T::KIND) {
+            if let Some(i) = TowerSignal::ALL
+                .iter()
+                .position(|t| t.fmu_input() == v.name)
+            {
+                self.inputs_set |= 1 << i;
+            }
+        }
         Status::Ok
     }
 
@@ -450,6 +478,22 @@ impl Instance {
             );
             return self.error(F, &m);
         }
+        let missing = needed_inputs(&self.calibration) & !self.inputs_set;
+        if missing != 0 && !self.warned_unset {
+            self.warned_unset = true;
+            let names: Vec<&str> = TowerSignal::ALL
+                .iter()
+                .enumerate()
+                .filter(|(i, _)| missing & (1 << i) != 0)
+                .map(|(_, s)| s.fmu_input())
+                .collect();
+            let m = format!(
+                "the calibration reads the input(s) {} but they were never set: `valid` stays false until they are",
+                names.join(", ")
+            );
+            self.log(Status::Warning, "logStatusWarning", &m);
+        }
+        self.estimator.set_inputs_missing(missing != 0);
         for _ in 0..k as u64 {
             self.estimator.step(&self.inputs);
         }

@@ -201,6 +201,9 @@ fn documentation(cal: &Calibration) -> String {
          <code>valid</code> is false below <code>min_rotor_speed</code> (wind held) and outside the inverter's \
          domain (inputs clamped).</p>\n\
          <table border=\"1\"><tr><th>variable</th><th>value reference</th><th>type</th><th>causality</th></tr>\n{rows}</table>\n\
+         <h2>Inputs this calibration reads</h2><p>{inputs}. The FMU ignores its other inputs. If one of these \
+         was never set after instantiation, the FMU logs a warning once naming it and reports <code>valid</code> = false \
+         until it is set.</p>\n\
          <h2>Calibration provenance</h2><pre>{prov}</pre>\n</body></html>\n",
         ver = env!("CARGO_PKG_VERSION"),
         turbine = html_escape(&cal.turbine.name),
@@ -209,6 +212,12 @@ fn documentation(cal: &Calibration) -> String {
         ts = cal.tower_model.sample_time_s,
         modes = modes.join(", "),
         method = cal.thrust_estimator.method.name(),
+        inputs = cal
+            .inputs()
+            .iter()
+            .map(|i| format!("<code>{i}</code>"))
+            .collect::<Vec<_>>()
+            .join(", "),
         prov = html_escape(&serde_json::to_string_pretty(&cal.provenance).unwrap_or_default()),
     )
 }

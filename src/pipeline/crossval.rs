@@ -134,7 +134,8 @@ impl CrossRecord {
 }
 
 /// The candidate structures: the given signal set, or every non-empty subset of the
-/// tower signals all records hold; the given order, or automatic and 2 to `max_order`.
+/// tower signals all records hold; the given order, or automatic and the even orders 2
+/// to `max_order`.
 pub fn structures(records: &[Signals], opts: &CalibrateOptions) -> Vec<Structure> {
     let sets: Vec<Vec<TowerSignal>> = if opts.measurements.is_empty() {
         let avail: Vec<TowerSignal> = TowerSignal::ALL
@@ -156,8 +157,9 @@ pub fn structures(records: &[Signals], opts: &CalibrateOptions) -> Vec<Structure
     };
     let orders: Vec<Option<usize>> = match opts.sysid.order {
         Some(n) => vec![Some(n)],
+        // Even orders (pairs of modes); the automatic choice covers odd ones.
         None => std::iter::once(None)
-            .chain((2..=opts.sysid.max_order).map(Some))
+            .chain((2..=opts.sysid.max_order).step_by(2).map(Some))
             .collect(),
     };
     sets.iter()
@@ -368,8 +370,11 @@ pub fn cross_record(
                     let cal =
                         fitting.calibration(model.clone(), inverters[f].clone(), means[f], q, g)?;
                     let o = Overrides::default();
-                    match run_estimator(&cal, &o, &noisy[i], rho) {
-                        Ok(e) => acc.add(&fast_score(&e, &noisy[i])?, nrec),
+                    // A setting whose estimate fails or diverges (non-finite) is dropped.
+                    match run_estimator(&cal, &o, &noisy[i], rho)
+                        .and_then(|e| fast_score(&e, &noisy[i]))
+                    {
+                        Ok(f) => acc.add(&f, nrec),
                         Err(_) => {
                             ok = false;
                             break;

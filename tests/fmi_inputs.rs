@@ -1,0 +1,124 @@
+//! The FMU reads the tower signals its calibration's model uses, ignores the others, and
+//! flags `valid = false` (with one warning naming it) while a needed input was never set.
+
+use std::cell::RefCell;
+use std::rc::Rc;
+use towerwse::calibration::ThrustMethod;
+use towerwse::fmi2::instance::{Instance, Logger, Status};
+use towerwse::fmi2::variables::vr;
+use towerwse::synthetic;
+
+#[derive(Clone, Default)]
+struct Recorder(Rc<RefCell<Vec<(Status, String)>>>);
+impl Logger for Recorder {
+    fn log(&self, status: Status, _category: &str, message: &str) {
+        self.0.borrow_mut().push((status, message.to_string()));
+    }
+}
+
+/// The synthetic calibration with its one output renamed to `channel`: the same model,
+/// read from another input.
+fn instance(channel: &str, log: &Recorder) -> (Instance, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cal = synthetic::calibration(ThrustMethod::Akf);
+    cal.tower_model.output_channels = vec![channel.to_string()];
+    cal.save(&dir.path().join("calibration.json")).unwrap();
+    let mut inst = Instance::new(Box::new(log.clone()), true, Some(dir.path().to_path_buf()))
+        .map_err(|(_, e)| e)
+        .unwrap();
+    assert_eq!(inst.setup_experiment(0.0), Status::Ok);
+    assert_eq!(inst.enter_initialization_mode(), Status::Ok);
+    assert_eq!(inst.exit_initialization_mode(), Status::Ok);
+    (inst, dir)
+}
+
+/// Run the synthetic case, feeding its deflection to `input` (or to nothing) and a
+/// constant 7 to every other tower input; returns (thrust, valid) per step.
+fn run(inst: &mut Instance, input: Option<u32>, start: usize, steps: usize) -> Vec<(f64, bool)> {
+    let case = synthetic::case(30.0, 3);
+    let ts = inst.calibration().tower_model.sample_time_s;
+    let tower = [
+        vr::TOWER_TOP_DEFLECTION,
+        vr::TOWER_TOP_ACCELERATION,
+        vr::TOWER_BASE_MOMENT,
+    ];
+    let mut out = Vec::new();
+    for k in start..start + steps {
+        for &r in &tower {
+            if Some(r) == input {
+                assert_eq!(inst.set::<f64>(&[r], &[case.deflection_m[k]]), Status::Ok);
+            } else if input.is_some() {
+                assert_eq!(inst.set::<f64>(&[r], &[7.0]), Status::Ok);
+            }
+        }
+        let s = inst.set::<f64>(
+            &[vr::ROTOR_SPEED, vr::BLADE_PITCH],
+            &[case.rotor_speed_rad_s[k], case.pitch_rad[k]],
+        );
+        assert_eq!(s, Status::Ok);
+        assert_eq!(inst.do_step(k as f64 * ts, ts), Status::Ok);
+        let mut t = [0.0];
+        let mut v = [0];
+        assert_eq!(inst.get::<f64>(&[vr::THRUST], &mut t), Status::Ok);
+        assert_eq!(inst.get::<bool>(&[vr::VALID], &mut v), Status::Ok);
+        out.push((t[0], v[0] != 0));
+    }
+    out
+}
+
+#[test]
+fn the_fmu_reads_the_input_its_model_uses_and_ignores_the_others() {
+    let steps = 1600;
+    let log = Recorder::default();
+    let (mut by_deflection, _d1) = instance("TTDspFA", &log);
+    let reference = run(&mut by_deflection, Some(vr::TOWER_TOP_DEFLECTION), 0, steps);
+    for (channel, input) in [
+        ("YawBrTAxp", vr::TOWER_TOP_ACCELERATION),
+        ("TwrBsMyt", vr::TOWER_BASE_MOMENT),
+    ] {
+        let (mut inst, _d) = instance(channel, &log);
+        let out = run(&mut inst, Some(input), 0, steps);
+        // The same model fed the same numbers through another input gives the same
+        // estimates bit for bit; the constant on the other inputs changes nothing.
+        for (k, (a, b)) in reference.iter().zip(&out).enumerate() {
+            assert_eq!(a.0.to_bits(), b.0.to_bits(), "{channel}, step {k}");
+            assert_eq!(a.1, b.1, "{channel}, step {k}");
+        }
+    }
+    assert!(reference[steps - 1].1, "the reference run ends valid");
+    assert!(log.0.borrow().iter().all(|(s, _)| *s < Status::Warning));
+}
+
+#[test]
+fn a_needed_input_never_set_makes_valid_false_and_warns_once() {
+    let log = Recorder::default();
+    let (mut inst, _d) = instance("YawBrTAxp", &log);
+    let out = run(&mut inst, None, 0, 400);
+    assert!(
+        out.iter().all(|&(_, v)| !v),
+        "valid while the input was never set"
+    );
+    let warnings: Vec<String> = log
+        .0
+        .borrow()
+        .iter()
+        .filter(|(s, _)| *s == Status::Warning)
+        .map(|(_, m)| m.clone())
+        .collect();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(
+        warnings[0].contains("tower_top_acceleration"),
+        "{}",
+        warnings[0]
+    );
+    // Once set, the estimates become valid again, with no further warning.
+    let set = run(&mut inst, Some(vr::TOWER_TOP_ACCELERATION), 400, 1600);
+    assert!(set[1599].1, "valid once the input is set");
+    let n = log
+        .0
+        .borrow()
+        .iter()
+        .filter(|(s, _)| *s == Status::Warning)
+        .count();
+    assert_eq!(n, 1);
+}
