@@ -128,6 +128,8 @@ pub struct WindSpeedEstimator {
     last: Estimates,
     /// Steps in which a non-finite estimate was replaced by the last finite one.
     held_nonfinite: u64,
+    /// ½ π R⁴ [m⁴], the normalised thrust's denominator without ρ ω².
+    half_pi_r4_m4: f64,
     /// The tower signals the model's outputs are, in order.
     signals: Vec<TowerSignal>,
     /// The measured outputs of the current step (preallocated, one per model output).
@@ -193,6 +195,7 @@ impl WindSpeedEstimator {
             initial,
             last: initial,
             held_nonfinite: 0,
+            half_pi_r4_m4: 0.5 * PI * cal.turbine.rotor_radius_m.powi(4),
         })
     }
 
@@ -213,7 +216,7 @@ impl WindSpeedEstimator {
             ..self.last
         };
         if w.is_finite() && w >= self.min_rotor_speed_rad_s && w > 0.0 {
-            let ratio = th.thrust_n / (0.5 * m.air_density_kg_m3 * PI * r.powi(4) * w * w);
+            let ratio = th.thrust_n / (self.half_pi_r4_m4 * m.air_density_kg_m3 * w * w);
             let inv = self.inverter.invert(ratio, m.blade_pitch_rad);
             e.normalised_thrust = ratio;
             e.tip_speed_ratio = inv.tip_speed_ratio;

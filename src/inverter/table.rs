@@ -213,10 +213,11 @@ impl TableInverter {
         // Blended Ct at grid point k, as `ct_at` gives it there.
         let c = |k: usize| (1.0 - t) * r0[k] + t * r1[k];
         let f = |k: usize| c(k) / (l[k] * l[k]) - ratio;
-        if !ratio.is_finite() || self.ct_at(l[a], (i0, i1, t)) / (l[a] * l[a]) - ratio < 0.0 {
+        // At the branch's ends, grid points: the blended Ct there, without a search.
+        if !ratio.is_finite() || f(a) < 0.0 {
             return (l[a], ratio, false);
         }
-        if self.ct_at(l[b], (i0, i1, t)) / (l[b] * l[b]) - ratio > 0.0 {
+        if f(b) > 0.0 {
             return (l[b], ratio, false);
         }
         while b - a > 1 {
