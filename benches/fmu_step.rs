@@ -25,7 +25,10 @@ use towerwse::fmi2::variables::{vr, GUID};
 use towerwse::inverter::{Domain, Inverter, Mlp};
 use towerwse::linalg::dare;
 use towerwse::model::TowerModel;
-use towerwse::synthetic::{self, SyntheticTower};
+#[allow(dead_code)]
+#[path = "../tests/support/synthetic.rs"]
+mod synthetic;
+use synthetic::SyntheticTower;
 
 /// A tower model with the synthetic mode and `order / 2 - 1` further modes.
 fn tower_model(order: usize) -> TowerModel {

@@ -31,6 +31,8 @@ pub mod aero;
 #[cfg(feature = "offline")]
 pub mod cli;
 #[cfg(feature = "offline")]
+pub mod defaults;
+#[cfg(feature = "offline")]
 pub mod demo;
 #[cfg(feature = "offline")]
 pub mod io;
@@ -42,8 +44,6 @@ pub mod report;
 pub mod signal;
 #[cfg(feature = "offline")]
 pub mod sim;
-#[cfg(feature = "offline")]
-pub mod synthetic;
 #[cfg(feature = "offline")]
 pub mod sysid;
 #[cfg(feature = "offline")]

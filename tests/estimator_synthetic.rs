@@ -1,9 +1,11 @@
 //! The online estimator on the synthetic single-mode tower: thrust tracks the truth,
 //! and with the exact inverter the wind does too.
 
+mod support;
+use support::synthetic;
+
 use towerwse::calibration::ThrustMethod;
 use towerwse::estimator::{Measurements, Overrides, WindSpeedEstimator};
-use towerwse::synthetic;
 
 use towerwse::signal;
 

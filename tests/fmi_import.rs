@@ -5,6 +5,9 @@
 //! `cargo test` builds the crate's cdylib next to the rlib (`target/<profile>/`), where
 //! [`towerwse::fmi2::package::find_library`] finds it from the test binary in `deps/`.
 
+mod support;
+use support::synthetic;
+
 use fmi::fmi2::import::Fmi2Import;
 use fmi::schema::fmi2::{Causality as XmlCausality, ScalarVariableElement};
 use fmi::traits::FmiImport;
@@ -13,7 +16,6 @@ use towerwse::calibration::ThrustMethod;
 use towerwse::demo::runner::{self, Inputs};
 use towerwse::fmi2::package;
 use towerwse::fmi2::variables::{self, Causality, Kind, VARIABLES};
-use towerwse::synthetic;
 
 fn build(dir: &Path, method: ThrustMethod) -> PathBuf {
     let lib = package::find_library().expect("cargo test builds the cdylib next to the tests");

@@ -5,6 +5,9 @@
 //!
 //! The C functions are the crate's `#[no_mangle]` exports, linked from the rlib.
 
+mod support;
+use support::synthetic;
+
 use fmi_sys::fmi2::*;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
@@ -13,7 +16,6 @@ use towerwse::calibration::ThrustMethod;
 use towerwse::estimator::{Measurements, Overrides, WindSpeedEstimator};
 use towerwse::fmi2::instance::{Instance, Logger, Status};
 use towerwse::fmi2::variables::{vr, GUID};
-use towerwse::synthetic;
 
 struct Counting;
 

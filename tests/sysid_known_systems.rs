@@ -126,7 +126,7 @@ fn moesp_and_cva_weightings_recover_the_mode() {
 
 #[test]
 fn state_regression_algorithm_recovers_the_mode() {
-    // Van Overschee & De Moor's Algorithm 1 (METHOD.md step 5 as written).
+    // Van Overschee & De Moor's Algorithm 1 (docs/method.md §3, the paper's form).
     let (u, y) = simulate_record(&one_mode(), GOOD_SNR, 16000, 3.0, 7);
     let opts = N4sidOptions {
         algorithm: Algorithm::StateRegression,

@@ -1,15 +1,19 @@
 //! `towerwse build-fmu`.
 
-use crate::calibration::{Calibration, ThrustMethod};
+use crate::calibration::Calibration;
 use crate::fmi2::package;
 use std::path::PathBuf;
 
 /// Arguments of `build-fmu`.
 #[derive(Debug, clap::Args)]
 pub struct Args {
-    /// Calibration file (default: the built-in default calibration).
-    #[arg(long)]
+    /// Calibration file (default: the shipped default calibration of `--turbine`).
+    #[arg(long, conflicts_with = "turbine")]
     calibration: Option<PathBuf>,
+    /// Built-in turbine whose default calibration (`calibrations/<turbine>.json`,
+    /// embedded) is packaged when no `--calibration` is given.
+    #[arg(long, default_value = "windpact-1.5mw")]
+    turbine: String,
     /// Output FMU file.
     #[arg(long, default_value = "TowerWSE.fmu")]
     out: PathBuf,
@@ -18,16 +22,11 @@ pub struct Args {
     library: Option<PathBuf>,
 }
 
-/// The calibration packaged when none is given.
-pub fn default_calibration() -> Calibration {
-    crate::synthetic::calibration(ThrustMethod::Akf)
-}
-
 /// Run `build-fmu`.
 pub fn run(a: Args) -> Result<(), super::CliError> {
     let cal = match &a.calibration {
         Some(p) => Calibration::load(p)?,
-        None => default_calibration(),
+        None => crate::defaults::calibration(&a.turbine)?,
     };
     let lib = match a.library {
         Some(l) => l,

@@ -31,6 +31,28 @@ pub struct DataArgs {
     /// Tail fraction of each record held out for validation.
     #[arg(long, default_value_t = 0.25)]
     validation_fraction: f64,
+    /// What to do with an identified model that is unstable (spectral radius >= 1):
+    /// refuse it, or reflect its unstable poles into the unit circle (same frequency).
+    #[arg(long, value_enum, default_value = "error")]
+    stability: StabilityArg,
+}
+
+/// `--stability`: see [`sysid::Stability`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum StabilityArg {
+    /// Refuse an unstable model.
+    Error,
+    /// Reflect unstable poles `z` to `z/|z|²`.
+    Reflect,
+}
+
+impl From<StabilityArg> for sysid::Stability {
+    fn from(s: StabilityArg) -> Self {
+        match s {
+            StabilityArg::Error => sysid::Stability::Error,
+            StabilityArg::Reflect => sysid::Stability::Reflect,
+        }
+    }
 }
 
 impl DataArgs {
@@ -43,7 +65,15 @@ impl DataArgs {
         let map = ChannelMap::with_overrides(&self.channel)?;
         let mut out = Vec::new();
         for p in files {
-            out.push(Signals::read(p, &map, self.skip_start)?);
+            let s = Signals::read(p, &map, self.skip_start)?;
+            // The step used (a printed time column is taken at its printed precision).
+            step(&format!(
+                "read {}: {} samples at a step of {} s",
+                p.display(),
+                s.len(),
+                s.dt_s
+            ));
+            out.push(s);
         }
         Ok(out)
     }
@@ -54,6 +84,7 @@ impl DataArgs {
             order: self.order,
             decimation: self.decimation,
             validation_fraction: 0.0,
+            stability: self.stability.into(),
             ..N4sidOptions::default()
         }
     }
@@ -247,13 +278,37 @@ pub struct RotorTableArgs {
     /// Output: `.csv` for CSV, anything else ROSCO's `Cp_Ct_Cq` text format.
     #[arg(long, default_value = "Cp_Ct_Cq.txt")]
     out: PathBuf,
+    /// BEM settings: `aerodyn` (AeroDyn-like: uniform inflow, linear polars, tip-radius
+    /// normalisation; what the calibration uses) or `rosco` (the ROSCO toolbox's CCBlade
+    /// settings, which reproduce ROSCO's published tables).
+    #[arg(long, value_enum, default_value = "aerodyn")]
+    settings: BemSettings,
+}
+
+/// `rotor-table --settings`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BemSettings {
+    /// [`crate::aero::bem::BemOptions::default`].
+    Aerodyn,
+    /// [`crate::aero::bem::BemOptions::rosco_ccblade`].
+    Rosco,
+}
+
+impl BemSettings {
+    /// The BEM options for `turbine`.
+    pub fn options(self, turbine: &Turbine) -> crate::aero::bem::BemOptions {
+        match self {
+            BemSettings::Aerodyn => crate::aero::bem::BemOptions::default(),
+            BemSettings::Rosco => crate::aero::bem::BemOptions::rosco_ccblade(turbine),
+        }
+    }
 }
 
 /// Run `rotor-table`.
 pub fn run_rotor_table(a: RotorTableArgs) -> Result<(), super::CliError> {
     let turbine = Turbine::load(&a.turbine)?;
     step("computing the BEM rotor table");
-    let table = pipeline::rotor_table(&turbine)?;
+    let table = pipeline::rotor_table_with(&turbine, a.settings.options(&turbine))?;
     if a.out.extension().is_some_and(|e| e == "csv") {
         crate::aero::rosco_format::write_csv(&table, &a.out)?;
     } else {
@@ -268,8 +323,9 @@ pub fn run_rotor_table(a: RotorTableArgs) -> Result<(), super::CliError> {
         .unwrap_or((0, f64::NAN));
     let (ip, it) = (i / table.tsr.len(), i % table.tsr.len());
     println!(
-        "{}: peak Cp {cp:.4} at λ = {} and β = {:.1}°; wrote {}",
+        "{} ({:?} settings): peak Cp {cp:.4} at λ = {} and β = {:.1}°; wrote {}",
         turbine.name,
+        a.settings,
         table.tsr[it],
         table.pitch_rad[ip].to_degrees(),
         a.out.display()

@@ -3,6 +3,7 @@
 mod build_fmu;
 pub mod calibrate;
 mod demo;
+mod make_defaults;
 mod simulate;
 mod validate_sim;
 
@@ -33,6 +34,8 @@ enum Command {
     ValidateSim(validate_sim::Args),
     /// Build the default FMU and run it through its C ABI on a built-in case.
     Demo(demo::Args),
+    /// Make the shipped default calibrations (`calibrations/`) from the built-in simulator.
+    MakeDefaults(make_defaults::Args),
 }
 
 /// Run the command line; errors are printed with their causes.
@@ -41,6 +44,7 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::BuildFmu(a) => build_fmu::run(a),
         Command::Demo(a) => demo::run(a),
+        Command::MakeDefaults(a) => make_defaults::run(a),
         Command::Calibrate(a) => calibrate::run_calibrate(a),
         Command::Identify(a) => calibrate::run_identify(a),
         Command::RotorTable(a) => calibrate::run_rotor_table(a),

@@ -4,7 +4,7 @@ use crate::aero::turbine::Turbine;
 use crate::demo::runner::{self, Inputs};
 use crate::io::ChannelMap;
 use crate::io::Record;
-use crate::pipeline::{self, Metrics, Outcome, Signals};
+use crate::pipeline::{self, Metrics, Signals};
 use crate::sim::SimOptions;
 use crate::wind::iec::IecTurbulenceClass;
 use crate::wind::source::WindSource;
@@ -182,7 +182,7 @@ pub struct CaseResult {
 /// standard deviation `noise_std_m` [m] added), and compute the figures.
 pub fn run_case(
     turbine: &Turbine,
-    outcome: &Outcome,
+    refs: &super::References,
     fmu: &Path,
     t: &TestCase,
     noise_std_m: f64,
@@ -220,17 +220,17 @@ pub fn run_case(
     let mut hub_sig = sig_tail.clone();
     hub_sig.wind_m_s = tail(&hub);
     let radius = turbine.rotor.rotor_radius_m;
-    let cal = &outcome.calibration;
+    let cal = &refs.calibration;
     let inv_hub = pipeline::compare_inverters(
         cal,
-        &outcome.exact,
-        &outcome.rbf,
+        &refs.exact,
+        &refs.rbf,
         &pipeline::records_for(&[hub_sig], rho, radius),
     )?;
     let inv_avg = pipeline::compare_inverters(
         cal,
-        &outcome.exact,
-        &outcome.rbf,
+        &refs.exact,
+        &refs.rbf,
         &pipeline::records_for(&[sig_tail], rho, radius),
     )?;
     let res = CaseResult {

@@ -1,7 +1,7 @@
 //! The demo's figures (the paper's Figures 4, 7, 8, 9 and 10) and its report.
 
 use super::cases::{CaseResult, DT_S};
-use crate::pipeline::Outcome;
+use crate::calibration::Calibration;
 use crate::report::{heatmap, HeatmapSpec};
 use crate::report::{line_plot, stacked_plots, PlotSpec, Series};
 use crate::report::{Figure, Report, Section, Table};
@@ -17,11 +17,7 @@ fn series(name: &str, t: &[f64], y: &[f64], colour: usize) -> Series {
 }
 
 /// Write all figures into `dir/figures/`.
-pub fn write_all(
-    results: &[CaseResult],
-    _outcome: &Outcome,
-    dir: &Path,
-) -> Result<(), super::DemoError> {
+pub fn write_all(results: &[CaseResult], dir: &Path) -> Result<(), super::DemoError> {
     let fig = dir.join("figures");
     std::fs::create_dir_all(&fig)?;
     for r in results {
@@ -148,30 +144,39 @@ fn f3(v: f64) -> String {
 /// Write `dir/report.md` and `dir/report.html`.
 pub fn write_report(
     results: &[CaseResult],
-    outcome: &Outcome,
+    cal: &Calibration,
     dir: &Path,
 ) -> Result<(), super::DemoError> {
     let mut rep = Report {
         title: "towerwse demo: wind speed from tower deflection".into(),
         sections: Vec::new(),
     };
-    let cal = &outcome.calibration;
     let mut s = Section::new("Calibration");
+    let modes = cal
+        .tower_model
+        .modes()
+        .iter()
+        .filter(|m| m.frequency_hz > 0.0)
+        .map(|m| {
+            format!(
+                "{:.3} Hz, ζ {:.1} %",
+                m.frequency_hz,
+                100.0 * m.damping_ratio
+            )
+        })
+        .collect::<Vec<_>>()
+        .join("; ");
     s.paragraphs.push(format!(
-        "Turbine {}; tower model of order {} identified from {} simulated records ({}); thrust estimator {} with q = {:.3e} N²/s; inverter trained on the BEM table and the records. The calibration report is in calibration-report/report.html.",
+        "The shipped default calibration of {} (calibrations/{}.json, made by `{}` from the built-in simulator; the FMU `build-fmu --turbine {}` packages): tower model of order {} ({}); thrust estimator {} with q = {:.3e} N²/s, deflection sensor noise {} m.",
+        cal.turbine.name,
+        cal.turbine.name,
+        crate::defaults::recipe::COMMAND,
         cal.turbine.name,
         cal.tower_model.order(),
-        outcome.validation.len(),
-        outcome
-            .identification
-            .report
-            .modes
-            .iter()
-            .map(|m| format!("{:.3} Hz, ζ {:.1} %", m.frequency_hz, 100.0 * m.damping_ratio))
-            .collect::<Vec<_>>()
-            .join("; "),
+        modes,
         cal.thrust_estimator.method.name(),
-        cal.thrust_estimator.thrust_process_noise_n2_per_s
+        cal.thrust_estimator.thrust_process_noise_n2_per_s,
+        cal.thrust_estimator.deflection_noise_std_m
     ));
     rep.sections.push(s);
 

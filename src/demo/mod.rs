@@ -1,8 +1,9 @@
 //! The main job, `towerwse demo`: the paper's method end to end on the default turbine
 //! (WindPACT 1.5 MW), with the built-in simulator as the plant.
 //!
-//! 1. simulate calibration records over the operating range (turbulent, IEC class B),
-//!    calibrate (identification and inverter training), and build the FMU;
+//! 1. package the shipped default calibration (`calibrations/<turbine>.json`, made by
+//!    `towerwse make-defaults` from the built-in simulator) into the FMU, as `build-fmu`
+//!    does;
 //! 2. run the FMU through its C ABI on unseen records: a uniform wind varying in time
 //!    (the paper's Figure 4) and two turbulent fields with shear, test 1 at the higher
 //!    and test 2 at the lower turbulence intensity (the paper's Table 1);
@@ -17,9 +18,11 @@ pub mod runner;
 pub use cases::{Case, CaseResult, TestCase};
 
 use crate::aero::turbine::Turbine;
+use crate::calibration::Calibration;
 use crate::fmi2::package;
-use crate::io::ChannelMap;
-use crate::pipeline::{self, CalibrateOptions, Signals};
+use crate::inverter::TableInverter;
+use crate::pipeline;
+use crate::train::rbf::RbfNetwork;
 use std::path::{Path, PathBuf};
 
 /// Settings of the demo.
@@ -32,7 +35,7 @@ pub struct DemoOptions {
     /// Shorter records (for tests and a quick look).
     pub quick: bool,
     /// Standard deviation of the deflection sensor noise [m]: added (seeded) to the
-    /// FMU's input in the test cases, and given to the calibration. Default
+    /// FMU's input in the test cases. Default
     /// [`DEFLECTION_NOISE_M`] on the command line.
     pub deflection_noise_std_m: f64,
 }
@@ -40,11 +43,8 @@ pub struct DemoOptions {
 /// Why the demo failed.
 pub type DemoError = Box<dyn std::error::Error>;
 
-/// Mean hub winds of the calibration records [m/s].
-pub const CALIBRATION_WINDS_M_S: [f64; 8] = [5.0, 7.0, 9.0, 11.0, 13.0, 15.0, 17.0, 20.0];
-
 /// Default standard deviation of the deflection sensor noise added to the FMU's input in
-/// the test cases, and given to the calibration [m]: a tower-top position sensor of
+/// the test cases [m] (the default calibrations are tuned for it): a tower-top position sensor of
 /// millimetre class (the simulated deflection itself is noise-free).
 pub const DEFLECTION_NOISE_M: f64 = 0.001;
 
@@ -57,11 +57,7 @@ pub fn run(opts: &DemoOptions) -> Result<(), DemoError> {
     if !(sigma.is_finite() && sigma >= 0.0) {
         return Err(format!("--deflection-noise {sigma} m: must be finite and >= 0").into());
     }
-    let (cal_len, test_len): (f64, f64) = if opts.quick {
-        (150.0, 150.0)
-    } else {
-        (330.0, 630.0)
-    };
+    let test_len: f64 = if opts.quick { 150.0 } else { 630.0 };
     println!(
         "towerwse demo: {} ({} m rotor radius), deflection sensor noise {} mm",
         turbine.name,
@@ -69,38 +65,24 @@ pub fn run(opts: &DemoOptions) -> Result<(), DemoError> {
         1e3 * sigma
     );
 
-    // 1. Calibration records.
+    // 1. The shipped default calibration, packaged as `build-fmu --turbine NAME` does.
     println!(
-        "1. simulating {} calibration records of {cal_len} s",
-        CALIBRATION_WINDS_M_S.len()
+        "1. packaging the default calibration (calibrations/{}.json)",
+        turbine.name
     );
-    let mut signals = Vec::new();
-    for (i, &v) in CALIBRATION_WINDS_M_S.iter().enumerate() {
-        let case = Case::turbulent(v, None, 1000 + i as u64, cal_len);
-        let rec = cases::simulate(&turbine, &case, true)?;
-        let path = dir
-            .join("records")
-            .join(format!("calibration_{:02}ms.csv", v as u32));
-        crate::io::write_csv(&rec, &path)?;
-        let mut s =
-            Signals::from_record(&rec.window(30.0, f64::INFINITY)?, &ChannelMap::default())?;
-        s.path = path;
-        signals.push(s);
-    }
-    println!("2. calibrating");
-    let copts = CalibrateOptions {
-        skip_start_s: 30.0,
-        deflection_noise_std_m: opts.deflection_noise_std_m,
-        ..CalibrateOptions::default()
-    };
-    let outcome = pipeline::calibrate(&turbine, &signals, &copts, &crate::cli::calibrate::step)?;
+    let calibration = crate::defaults::calibration(&turbine.name)?;
     let cal_path = dir.join("calibration.json");
-    outcome.calibration.save(&cal_path)?;
-    pipeline::report::write(&outcome, &dir.join("calibration-report"))?;
-    crate::cli::calibrate::print_summary(&outcome);
+    calibration.save(&cal_path)?;
     let fmu = dir.join("TowerWSE.fmu");
-    package::build_fmu(&outcome.calibration, &package::find_library()?, &fmu)?;
-    println!("   built {}", fmu.display());
+    package::build_fmu(&calibration, &package::find_library()?, &fmu)?;
+    println!(
+        "   built {} (tower model of order {}, thrust estimator {})",
+        fmu.display(),
+        calibration.tower_model.order(),
+        calibration.thrust_estimator.method.name()
+    );
+    println!("2. the second stage's references: the exact BEM table inverter and an RBF network");
+    let refs = References::new(&turbine, calibration)?;
 
     // 2. Unseen test records through the FMU.
     println!("3. running the FMU on unseen records");
@@ -126,21 +108,51 @@ pub fn run(opts: &DemoOptions) -> Result<(), DemoError> {
     ];
     let mut results = Vec::new();
     for t in &tests {
-        let r = cases::run_case(
-            &turbine,
-            &outcome,
-            &fmu,
-            t,
-            opts.deflection_noise_std_m,
-            dir,
-        )?;
+        let r = cases::run_case(&turbine, &refs, &fmu, t, opts.deflection_noise_std_m, dir)?;
         results.push(r);
     }
     cases::print_tables(&results);
-    figures::write_all(&results, &outcome, dir)?;
-    figures::write_report(&results, &outcome, dir)?;
+    figures::write_all(&results, dir)?;
+    figures::write_report(&results, &refs.calibration, dir)?;
     println!("wrote the report {}", dir.join("report.html").display());
     Ok(())
+}
+
+/// The calibration the FMU holds and the references its second stage is compared with
+/// (the paper's Table 4).
+#[derive(Debug, Clone)]
+pub struct References {
+    /// The packaged calibration.
+    pub calibration: Calibration,
+    /// Exact inversion of the turbine's BEM table.
+    pub exact: TableInverter,
+    /// A Gaussian RBF network trained on the same table.
+    pub rbf: RbfNetwork,
+}
+
+impl References {
+    /// The references for `calibration` on `turbine`.
+    pub fn new(turbine: &Turbine, calibration: Calibration) -> Result<References, DemoError> {
+        let table = pipeline::rotor_table(turbine)?;
+        let exact =
+            TableInverter::from_rotor_table(&table).map_err(|e| format!("the BEM table: {e}"))?;
+        let (ds, _) = crate::train::dataset::dataset_from_table(
+            &table,
+            &crate::train::dataset::DatasetOptions {
+                tsr_min: 1.5,
+                tsr_max: 17.0,
+                ct_min: Some(0.0),
+                ..crate::train::dataset::DatasetOptions::default()
+            },
+        )?;
+        let (rbf, _) =
+            crate::train::rbf::train_rbf(&ds, &crate::train::rbf::RbfOptions::default())?;
+        Ok(References {
+            calibration,
+            exact,
+            rbf,
+        })
+    }
 }
 
 /// The file a test case's record is written to.

@@ -9,6 +9,7 @@ use super::bytes;
 use super::out_text::build_record;
 use super::record::Record;
 use super::text::{format_number, parse_number};
+use super::time_column::{self, Printed};
 use super::IoError;
 
 fn is_gz(path: &Path) -> bool {
@@ -61,6 +62,7 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<Record, IoError> {
     let (names, units): (Vec<String>, Vec<String>) = header.split(',').map(split_header).unzip();
     let n = names.len();
     let mut cols: Vec<Vec<f64>> = vec![Vec::new(); n];
+    let mut printed_time = Vec::new();
     for (i, line) in lines {
         let mut count = 0;
         for (j, cell) in line.split(',').enumerate() {
@@ -76,6 +78,9 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<Record, IoError> {
                 channel: names[j].clone(),
                 text: w.to_string(),
             })?;
+            if j == 0 {
+                printed_time.push(Printed::of(w));
+            }
             cols[j].push(v);
         }
         if count != n {
@@ -87,7 +92,9 @@ pub fn parse_csv(text: &str, path: &Path) -> Result<Record, IoError> {
             });
         }
     }
-    build_record(path, names, units, cols, hline + 1)
+    let mut rec = build_record(path, names, units, cols, hline + 1)?;
+    time_column::regularise(&mut rec, &printed_time);
+    Ok(rec)
 }
 
 /// Writes `record` as CSV with a `Name [unit]` header (`Time [s]` first); gzip-compressed

@@ -25,6 +25,7 @@ mod out_text;
 mod outb;
 mod record;
 mod text;
+mod time_column;
 mod turbsim;
 mod units;
 mod validate;

@@ -17,6 +17,7 @@ use super::bytes;
 use super::outb::{self, strip_parens};
 use super::record::{Channel, Record};
 use super::text::{format_number, parse_number};
+use super::time_column::{self, Printed};
 use super::IoError;
 
 /// Reads an OpenFAST text output file. A file that is not text (some tools write
@@ -76,6 +77,7 @@ pub fn parse_out(text: &str, path: &Path) -> Result<Record, IoError> {
     }
     let n = names.len();
     let mut cols: Vec<Vec<f64>> = vec![Vec::new(); n];
+    let mut printed_time = Vec::new();
     for (i, line) in lines {
         let t = line.trim();
         if t.is_empty() || t.starts_with("This") {
@@ -94,6 +96,9 @@ pub fn parse_out(text: &str, path: &Path) -> Result<Record, IoError> {
                 channel: names[j].clone(),
                 text: w.to_string(),
             })?;
+            if j == 0 {
+                printed_time.push(Printed::of(w));
+            }
             cols[j].push(v);
             count = j + 1;
         }
@@ -106,7 +111,9 @@ pub fn parse_out(text: &str, path: &Path) -> Result<Record, IoError> {
             });
         }
     }
-    build_record(path, names, units, cols, units_line)
+    let mut rec = build_record(path, names, units, cols, units_line)?;
+    time_column::regularise(&mut rec, &printed_time);
+    Ok(rec)
 }
 
 /// Assembles a record from columns whose first is time.

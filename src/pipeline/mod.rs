@@ -239,12 +239,21 @@ pub struct Outcome {
 
 /// The BEM table grid: λ 1..18 by 0.25, β from fine pitch to 30° by 0.5°.
 pub fn rotor_table(turbine: &Turbine) -> Result<RotorTable, CalibrateError> {
+    rotor_table_with(turbine, crate::aero::bem::BemOptions::default())
+}
+
+/// [`rotor_table`]'s grid with the BEM settings `options` (e.g.
+/// [`crate::aero::bem::BemOptions::rosco_ccblade`]).
+pub fn rotor_table_with(
+    turbine: &Turbine,
+    options: crate::aero::bem::BemOptions,
+) -> Result<RotorTable, CalibrateError> {
     let tsr: Vec<f64> = (0..=68).map(|i| 1.0 + 0.25 * i as f64).collect();
     let p0 = turbine.operation.fine_pitch_rad.to_degrees().floor();
     let pitch: Vec<f64> = (0..=((30.0 - p0) / 0.5) as usize)
         .map(|i| (p0 + 0.5 * i as f64).to_radians())
         .collect();
-    Ok(crate::aero::rotor::rotor_table(turbine, &tsr, &pitch)?)
+    Ok(crate::aero::rotor::RotorModel::try_new(turbine, options)?.table(&tsr, &pitch)?)
 }
 
 fn records_of(parts: &[Signals], rho: f64, r: f64) -> Records {

@@ -105,7 +105,7 @@ pub enum SysIdError {
     /// The identified A has eigenvalues on or outside the unit circle.
     #[error(
         "identified model is unstable: spectral radius {spectral_radius:.6} >= 1 \
-         (choose a different order or horizon, or set `stability = Reflect`)"
+         (choose a different order or horizon, or reflect the unstable poles: `--stability reflect`, `Stability::Reflect`)"
     )]
     Unstable {
         /// Spectral radius of A [1].
@@ -114,7 +114,7 @@ pub enum SysIdError {
     /// No order up to the automatic limit gave a stable model without drift modes.
     #[error(
         "no model order up to {max_order} is acceptable ({rejected}); \
-         set the order by hand, a different horizon, or `stability = Reflect`"
+         set the order by hand (`--order`), a different horizon (`--horizon`), or reflect the unstable poles (`--stability reflect`, `Stability::Reflect`)"
     )]
     NoAcceptableOrder {
         /// Largest order tried [1].

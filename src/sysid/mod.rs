@@ -1,5 +1,5 @@
 //! Subspace identification of the tower model (N4SID family, Van Overschee & De Moor),
-//! `METHOD.md` section 3: from records of thrust `u` [N] and outputs `y` (tower-top
+//! `docs/method.md` §3: from records of thrust `u` [N] and outputs `y` (tower-top
 //! deflection [m], optionally accelerations) to a [`TowerModel`] in innovation form
 //!
 //! ```text

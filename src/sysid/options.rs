@@ -39,7 +39,7 @@ pub enum OrderSelection {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Algorithm {
-    /// Van Overschee & De Moor's Algorithm 1, as `METHOD.md` step 5 writes it:
+    /// Van Overschee & De Moor's Algorithm 1, as the paper writes it (`docs/method.md` §3):
     /// `[Xi+1; Y_i|i] = [A B; C D] [Xi; U_i|i]` by least squares. Asymptotically unbiased
     /// only for white inputs or long horizons; with turbulent thrust and i = 40 it halves
     /// the static gain of the NREL 5 MW tower (measured).

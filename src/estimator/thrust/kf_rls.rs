@@ -34,7 +34,7 @@
 //!
 //! (the second form of Kb is the matrix-inversion lemma for a scalar input, so no
 //! matrix is inverted per step). `Pb` is the variance of the thrust estimate.
-//! METHOD.md writes the same recursions in filter form; with the identified
+//! `docs/method.md` §4.1 gives the paper's filter form too; with the identified
 //! steady-state gain the predictor form needs one product fewer.
 
 use super::{scale_outputs, EstimatorError, EstimatorSettings, NoiseCovariances, ThrustEstimate};

@@ -107,3 +107,39 @@ fn extension_dispatch() {
     let e = Record::read("/nonexistent/file.outb").unwrap_err();
     assert!(matches!(e, IoError::Os { .. }), "{e}");
 }
+
+/// `%g`-style text of `t` with 6 significant digits (trailing zeros dropped).
+fn g6(t: f64) -> String {
+    let e = t.abs().log10().floor() as usize;
+    let s = format!("{:.*}", 5usize.saturating_sub(e), t);
+    s.trim_end_matches('0').trim_end_matches('.').to_string()
+}
+
+#[test]
+fn csv_time_rounded_to_six_digits_reads_as_uniform() {
+    // 60 s to 110 s at 80 Hz, time printed with 6 significant digits: 60, 60.0125, ...,
+    // 100.013, ... The printed steps differ by up to 1e-3 s, yet agree with 0.0125 s.
+    let mut text = String::from("Time [s],TTDspFA [m]\n");
+    for k in 0..=4000 {
+        let t = 60.0 + 0.0125 * k as f64;
+        text.push_str(&format!("{},{}\n", g6(t), 0.1 + 1e-3 * k as f64));
+    }
+    assert!(text.contains("\n100.013,"));
+    let r = parse_csv(&text, Path::new("g6.csv")).unwrap();
+    assert_eq!(r.dt().unwrap(), 0.0125, "the step used");
+    assert_eq!(r.time_s[0], 60.0);
+    assert!((r.time_s[4000] - 110.0).abs() < 1e-12);
+    // A step that is off by more than the printed precision is still refused, naming
+    // the row.
+    let mut bad = String::from("Time [s],TTDspFA [m]\n");
+    for k in 0..=4000 {
+        let t = 60.0 + 0.0125 * k as f64 + if k == 3600 { 0.003 } else { 0.0 };
+        bad.push_str(&format!("{},0\n", g6(t)));
+    }
+    let e = parse_csv(&bad, Path::new("bad.csv"))
+        .unwrap()
+        .dt()
+        .unwrap_err();
+    assert!(matches!(e, IoError::NonUniformTime { .. }), "{e}");
+    assert!(e.to_string().contains("bad.csv"), "{e}");
+}

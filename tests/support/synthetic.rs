@@ -1,4 +1,4 @@
-//! Synthetic test cases: a single-mode tower driven by a known thrust, and a
+//! Test support (not part of the product): synthetic test cases: a single-mode tower driven by a known thrust, and a
 //! calibration for it with an exact (table) inverter.
 //!
 //! These are the project's own ground truth for testing the online estimator and the
@@ -12,17 +12,17 @@
 //! from a known wind through an analytic thrust coefficient
 //! `Ct(λ, β) = 0.9 (1 - e^{-0.35 λ}) e^{-β / 0.25}` whose `Ct/λ²` falls monotonically in λ.
 
-use crate::calibration::{
-    Calibration, Limits, ThrustEstimatorSettings, ThrustMethod, TurbineInfo, SCHEMA_VERSION,
-};
-use crate::inverter::{Inverter, TableInverter};
-use crate::linalg::dare;
-use crate::model::TowerModel;
 use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use std::f64::consts::PI;
+use towerwse::calibration::{
+    Calibration, Limits, ThrustEstimatorSettings, ThrustMethod, TurbineInfo, SCHEMA_VERSION,
+};
+use towerwse::inverter::{Inverter, TableInverter};
+use towerwse::linalg::dare;
+use towerwse::model::TowerModel;
 
 /// A single fore-aft tower mode.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -178,7 +178,7 @@ pub fn calibration(method: ThrustMethod) -> Calibration {
         },
         provenance: serde_json::json!({
             "tool": concat!("towerwse ", env!("CARGO_PKG_VERSION")),
-            "made_by": "towerwse::synthetic::calibration",
+            "made_by": "tests/support/synthetic.rs",
             "tower": "single mode, 0.4 Hz, 2 % damping, 100 t modal mass, Ts 0.0125 s",
             "rotor": "Ct = 0.9 (1 - exp(-0.35 λ)) exp(-β/0.25), R = 35 m, exact table inverter",
         }),
