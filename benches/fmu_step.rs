@@ -25,7 +25,6 @@ use towerwse::fmi2::variables::{vr, GUID};
 use towerwse::inverter::{Domain, Inverter, Mlp};
 use towerwse::linalg::dare;
 use towerwse::model::TowerModel;
-#[allow(dead_code)]
 #[path = "../tests/support/synthetic.rs"]
 mod synthetic;
 use synthetic::SyntheticTower;

@@ -10,7 +10,9 @@ use std::hint::black_box;
 use towerwse::estimator::aero_surface::RotorAero;
 use towerwse::estimator::fused::{Drivetrain, FusedFilter, FusedInputs, FusedSettings};
 use towerwse::model::TowerModel;
-use towerwse::synthetic::SyntheticTower;
+#[path = "../tests/support/synthetic.rs"]
+mod synthetic;
+use synthetic::SyntheticTower;
 
 fn model(order: usize) -> TowerModel {
     let base = SyntheticTower::default().tower_model(2.0e5, 1.0e5, 2.0e3, 0.003);

@@ -46,6 +46,13 @@ pub mod signal;
 pub mod sim;
 #[cfg(feature = "offline")]
 pub mod sysid;
+// Test support shared with `tests/` (the synthetic tower); not part of the product. Its
+// `towerwse::` paths resolve inside the crate through the alias.
+#[cfg(all(test, feature = "offline"))]
+extern crate self as towerwse;
+#[cfg(all(test, feature = "offline"))]
+#[path = "../tests/support/synthetic.rs"]
+pub(crate) mod synthetic;
 #[cfg(feature = "offline")]
 pub mod train;
 #[cfg(feature = "offline")]

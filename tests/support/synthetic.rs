@@ -11,6 +11,7 @@
 //! discretised exactly (zero-order hold) at the sample time, and the thrust follows
 //! from a known wind through an analytic thrust coefficient
 //! `Ct(λ, β) = 0.9 (1 - e^{-0.35 λ}) e^{-β / 0.25}` whose `Ct/λ²` falls monotonically in λ.
+#![allow(dead_code)]
 
 use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
