@@ -4,7 +4,8 @@
 
 use towerwse::calibration::{Calibration, ThrustMethod};
 use towerwse::fmi2::package::{self, PackageError};
-use towerwse::synthetic;
+mod support;
+use support::synthetic;
 
 /// Package `cal` (with a stand-in library: a refusal comes before the library is read).
 fn refusal(cal: &Calibration) -> String {
