@@ -128,10 +128,15 @@ pub struct WindSpeedEstimator {
     last: Estimates,
     /// Steps in which a non-finite estimate was replaced by the last finite one.
     held_nonfinite: u64,
+    /// ½ π R⁴ [m⁴], the normalised thrust's denominator without ρ ω².
+    half_pi_r4_m4: f64,
     /// The tower signals the model's outputs are, in order.
     signals: Vec<TowerSignal>,
     /// The measured outputs of the current step (preallocated, one per model output).
     y: Vec<f64>,
+    /// An input the calibration needs has not been provided: every estimate is flagged
+    /// invalid (see [`WindSpeedEstimator::set_inputs_missing`]).
+    inputs_missing: bool,
 }
 
 /// Settings that may override the calibration's (the FMU's tuning parameters).
@@ -186,6 +191,7 @@ impl WindSpeedEstimator {
         Ok(WindSpeedEstimator {
             y: vec![0.0; signals.len()],
             signals,
+            inputs_missing: false,
             thrust: ThrustEstimator::new(&cal.tower_model, &settings)?,
             inverter: cal.inverter.clone(),
             rotor_radius_m: cal.turbine.rotor_radius_m,
@@ -193,6 +199,7 @@ impl WindSpeedEstimator {
             initial,
             last: initial,
             held_nonfinite: 0,
+            half_pi_r4_m4: 0.5 * PI * cal.turbine.rotor_radius_m.powi(4),
         })
     }
 
@@ -213,12 +220,12 @@ impl WindSpeedEstimator {
             ..self.last
         };
         if w.is_finite() && w >= self.min_rotor_speed_rad_s && w > 0.0 {
-            let ratio = th.thrust_n / (0.5 * m.air_density_kg_m3 * PI * r.powi(4) * w * w);
+            let ratio = th.thrust_n / (self.half_pi_r4_m4 * m.air_density_kg_m3 * w * w);
             let inv = self.inverter.invert(ratio, m.blade_pitch_rad);
             e.normalised_thrust = ratio;
             e.tip_speed_ratio = inv.tip_speed_ratio;
             e.wind_speed_m_s = w * r / inv.tip_speed_ratio;
-            e.valid = inv.inside && e.wind_speed_m_s.is_finite();
+            e.valid = inv.inside && e.wind_speed_m_s.is_finite() && !self.inputs_missing;
         } else {
             // Held: keep the last wind speed and tip-speed ratio.
             e.normalised_thrust = 0.0;
@@ -288,6 +295,12 @@ impl WindSpeedEstimator {
             deflection_prediction_m: tail[7],
         };
         true
+    }
+
+    /// Say whether an input the calibration needs is missing (for example an FMU input
+    /// never set): while it is, every step reports `valid = false`.
+    pub fn set_inputs_missing(&mut self, missing: bool) {
+        self.inputs_missing = missing;
     }
 
     /// The tower signals the estimator reads (the model's outputs), in order.
