@@ -6,7 +6,8 @@ use std::rc::Rc;
 use towerwse::calibration::ThrustMethod;
 use towerwse::fmi2::instance::{Instance, Logger, Status};
 use towerwse::fmi2::variables::vr;
-use towerwse::synthetic;
+mod support;
+use support::synthetic;
 
 #[derive(Clone, Default)]
 struct Recorder(Rc<RefCell<Vec<(Status, String)>>>);
