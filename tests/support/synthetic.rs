@@ -1,4 +1,4 @@
-//! Synthetic test cases: a single-mode tower driven by a known thrust, and a
+//! Test support (not part of the product): synthetic test cases: a single-mode tower driven by a known thrust, and a
 //! calibration for it with an exact (table) inverter.
 //!
 //! These are the project's own ground truth for testing the online estimator and the
@@ -11,17 +11,18 @@
 //! discretised exactly (zero-order hold) at the sample time, and the thrust follows
 //! from a known wind through an analytic thrust coefficient
 //! `Ct(λ, β) = 0.9 (1 - e^{-0.35 λ}) e^{-β / 0.25}` whose `Ct/λ²` falls monotonically in λ.
+#![allow(dead_code)]
 
-use crate::calibration::{
-    Calibration, Limits, ThrustEstimatorSettings, ThrustMethod, TurbineInfo, SCHEMA_VERSION,
-};
-use crate::inverter::{Inverter, TableInverter};
-use crate::model::TowerModel;
 use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use std::f64::consts::PI;
+use towerwse::calibration::{
+    Calibration, Limits, ThrustEstimatorSettings, ThrustMethod, TurbineInfo, SCHEMA_VERSION,
+};
+use towerwse::inverter::{Inverter, TableInverter};
+use towerwse::model::TowerModel;
 
 /// A single fore-aft tower mode.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -112,7 +113,7 @@ impl SyntheticTower {
         let q = &b * b.transpose() * q_u;
         let r = DMatrix::from_element(1, 1, (noise_m / y_scale).powi(2));
         let s = DMatrix::zeros(2, 1);
-        let (_, g) = crate::linalg::steady_state_kalman(&a, &c, &q, &r, &s)
+        let (_, g) = towerwse::linalg::steady_state_kalman(&a, &c, &q, &r, &s)
             .expect("a stable, observable mode has a Riccati solution");
         let (k, re) = (g.predictor, g.innovation_covariance);
         TowerModel {
@@ -177,7 +178,7 @@ pub fn calibration(method: ThrustMethod) -> Calibration {
         },
         provenance: serde_json::json!({
             "tool": concat!("towerwse ", env!("CARGO_PKG_VERSION")),
-            "made_by": "towerwse::synthetic::calibration",
+            "made_by": "tests/support/synthetic.rs",
             "tower": "single mode, 0.4 Hz, 2 % damping, 100 t modal mass, Ts 0.0125 s",
             "rotor": "Ct = 0.9 (1 - exp(-0.35 λ)) exp(-β/0.25), R = 35 m, exact table inverter",
         }),
