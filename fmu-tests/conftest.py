@@ -1,7 +1,8 @@
 """Session fixtures: build the crate and the FMU once, and derived FMUs.
 
 ``cargo build --release`` runs first unless ``TOWERWSE_SKIP_BUILD=1``; then
-``target/release/towerwse build-fmu`` packages the synthetic calibration. Test
+``target/release/towerwse build-fmu --calibration`` packages the synthetic test
+calibration (written by the ``synthetic_calibration`` example). Test
 calibrations are made from Python: the packaged ``resources/calibration.json`` is loaded,
 edited, and a copy of the FMU zip is written with it (``helpers.repackage``).
 """
@@ -25,10 +26,33 @@ def build_dir(tmp_path_factory) -> Path:
 
 @pytest.fixture(scope="session")
 def fmu(build_dir) -> Path:
-    """The FMU as ``towerwse build-fmu`` packages it (synthetic calibration, akf)."""
+    """The FMU as ``towerwse build-fmu --calibration`` packages the synthetic test
+    calibration (akf): the tower these tests model in numpy (``helpers``)."""
     if os.environ.get("TOWERWSE_SKIP_BUILD") != "1":
         subprocess.run(["cargo", "build", "--release"], cwd=helpers.ROOT, check=True)
-    return build_fmu(build_dir / "TowerWSE.fmu")
+    return build_fmu(build_dir / "TowerWSE.fmu", synthetic_calibration(build_dir))
+
+
+@pytest.fixture(scope="session")
+def default_fmu(build_dir) -> Path:
+    """The FMU ``towerwse build-fmu`` packages with no calibration (the shipped
+    WindPACT 1.5 MW default)."""
+    return build_fmu(build_dir / "TowerWSE-default.fmu")
+
+
+def synthetic_calibration(build_dir: Path) -> Path:
+    """Write the synthetic test calibration with the ``synthetic_calibration`` example
+    (``cargo test`` builds it; built here if it is missing)."""
+    exe = helpers.ROOT / "target" / "release" / "examples" / "synthetic_calibration"
+    if not exe.is_file():
+        subprocess.run(
+            ["cargo", "build", "--release", "--example", "synthetic_calibration"],
+            cwd=helpers.ROOT,
+            check=True,
+        )
+    out = build_dir / "synthetic-calibration.json"
+    subprocess.run([str(exe), str(out)], cwd=helpers.ROOT, check=True)
+    return out
 
 
 @pytest.fixture(scope="session")

@@ -99,3 +99,14 @@ def test_simulate_fmu_with_an_input_array(fmu, unzipped, case):
     assert np.all(res["thrust_std"][skip:] > 0)
     lam = 2.0 * 35.0 / res["wind_speed"][skip + 1:]
     np.testing.assert_allclose(res["tip_speed_ratio"][skip + 1:], lam, rtol=1e-9)
+
+
+def test_the_default_fmu_is_the_shipped_windpact_calibration(default_fmu):
+    """``build-fmu`` with no calibration packages calibrations/windpact-1.5mw.json, with
+    the model's exact sample time as the default step."""
+    cal = helpers.read_calibration(default_fmu)
+    assert cal["turbine"]["name"] == "windpact-1.5mw"
+    assert cal["tower_model"]["sample_time_s"] == 0.0125
+    md = read_model_description(str(default_fmu))
+    assert float(md.defaultExperiment.stepSize) == 0.0125
+    assert validate_fmu(str(default_fmu)) == []

@@ -9,6 +9,7 @@
 
 use crate::aero::turbine::Turbine;
 use crate::io::ChannelMap;
+use crate::model::TowerSignal;
 use crate::pipeline::{self, CalibrateOptions, Outcome, Signals};
 use crate::sim::SimOptions;
 use crate::wind::turbulence::{GridSpec, TurbulenceConfig, TurbulenceLevel};
@@ -130,6 +131,10 @@ pub fn options() -> CalibrateOptions {
     CalibrateOptions {
         skip_start_s: SKIP_S,
         deflection_noise_std_m: DEFLECTION_NOISE_M,
+        // The deflection alone: the simulator's acceleration and base moment come from
+        // its one modal tower and do not carry over to a real (OpenFAST) tower, where
+        // the cross-record choice among simulated records picked them and failed.
+        measurements: vec![TowerSignal::Deflection],
         ..CalibrateOptions::default()
     }
 }
@@ -142,6 +147,14 @@ pub fn calibrate(
     progress: &dyn Fn(&str),
 ) -> Result<Outcome, RecipeError> {
     let mut out = pipeline::calibrate(turbine, records, &options(), progress)?;
+    // The records' step, measured from their time column, carries rounding (0.0125 s
+    // came out as 0.01249999999999325 s); the model's sample time is a whole multiple
+    // of the recipe's DT_S, and masters step the FMU with that exact value.
+    let ts = &mut out.calibration.tower_model.sample_time_s;
+    let k = (*ts / DT_S).round();
+    if k >= 1.0 && (*ts - k * DT_S).abs() <= 1e-9 * *ts {
+        *ts = k * DT_S;
+    }
     let mut prov = serde_json::json!({
         "tool": concat!("towerwse ", env!("CARGO_PKG_VERSION")),
         "command": COMMAND,
