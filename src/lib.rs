@@ -31,6 +31,8 @@ pub mod aero;
 #[cfg(feature = "offline")]
 pub mod cli;
 #[cfg(feature = "offline")]
+pub mod defaults;
+#[cfg(feature = "offline")]
 pub mod demo;
 #[cfg(feature = "offline")]
 pub mod io;
@@ -43,9 +45,16 @@ pub mod signal;
 #[cfg(feature = "offline")]
 pub mod sim;
 #[cfg(feature = "offline")]
-pub mod synthetic;
+pub mod study;
 #[cfg(feature = "offline")]
 pub mod sysid;
+// Test support shared with `tests/` (the synthetic tower); not part of the product. Its
+// `towerwse::` paths resolve inside the crate through the alias.
+#[cfg(all(test, feature = "offline"))]
+extern crate self as towerwse;
+#[cfg(all(test, feature = "offline"))]
+#[path = "../tests/support/synthetic.rs"]
+pub(crate) mod synthetic;
 #[cfg(feature = "offline")]
 pub mod train;
 #[cfg(feature = "offline")]

@@ -1,9 +1,11 @@
 //! The online estimator on the synthetic single-mode tower: thrust tracks the truth,
 //! and with the exact inverter the wind does too.
 
+mod support;
+use support::synthetic;
+
 use towerwse::calibration::ThrustMethod;
 use towerwse::estimator::{Measurements, Overrides, WindSpeedEstimator};
-use towerwse::synthetic;
 
 use towerwse::signal;
 
@@ -38,7 +40,7 @@ fn run(method: ThrustMethod, case: &synthetic::SyntheticCase) -> Run {
             rotor_speed_rad_s: case.rotor_speed_rad_s[k],
             blade_pitch_rad: case.pitch_rad[k],
             air_density_kg_m3: 1.225,
-            generator_torque_n_m: 0.0,
+            ..Measurements::default()
         });
         r.thrust.push(e.thrust_n);
         r.wind.push(e.wind_speed_m_s);
@@ -113,7 +115,7 @@ fn declared_sensor_noise_repairs_a_model_identified_without_noise() {
                     rotor_speed_rad_s: case.rotor_speed_rad_s[k],
                     blade_pitch_rad: case.pitch_rad[k],
                     air_density_kg_m3: 1.225,
-                    generator_torque_n_m: 0.0,
+                    ..Measurements::default()
                 })
                 .thrust_n
             })

@@ -31,6 +31,28 @@ pub struct DataArgs {
     /// Tail fraction of each record held out for validation.
     #[arg(long, default_value_t = 0.25)]
     validation_fraction: f64,
+    /// What to do with an identified model that is unstable (spectral radius >= 1):
+    /// refuse it, or reflect its unstable poles into the unit circle (same frequency).
+    #[arg(long, value_enum, default_value = "error")]
+    stability: StabilityArg,
+}
+
+/// `--stability`: see [`sysid::Stability`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum StabilityArg {
+    /// Refuse an unstable model.
+    Error,
+    /// Reflect unstable poles `z` to `z/|z|²`.
+    Reflect,
+}
+
+impl From<StabilityArg> for sysid::Stability {
+    fn from(s: StabilityArg) -> Self {
+        match s {
+            StabilityArg::Error => sysid::Stability::Error,
+            StabilityArg::Reflect => sysid::Stability::Reflect,
+        }
+    }
 }
 
 impl DataArgs {
@@ -43,7 +65,15 @@ impl DataArgs {
         let map = ChannelMap::with_overrides(&self.channel)?;
         let mut out = Vec::new();
         for p in files {
-            out.push(Signals::read(p, &map, self.skip_start)?);
+            let s = Signals::read(p, &map, self.skip_start)?;
+            // The step used (a printed time column is taken at its printed precision).
+            step(&format!(
+                "read {}: {} samples at a step of {} s",
+                p.display(),
+                s.len(),
+                s.dt_s
+            ));
+            out.push(s);
         }
         Ok(out)
     }
@@ -54,6 +84,7 @@ impl DataArgs {
             order: self.order,
             decimation: self.decimation,
             validation_fraction: 0.0,
+            stability: self.stability.into(),
             ..N4sidOptions::default()
         }
     }
@@ -96,6 +127,14 @@ pub struct CalibrateArgs {
     /// Training seed.
     #[arg(long, default_value_t = 1)]
     seed: u64,
+    /// Tower signal the model uses as an output (`deflection`, `acceleration`, `moment`;
+    /// repeatable). Default: chosen by cross-record validation among those every record
+    /// holds (deflection with one record).
+    #[arg(long = "measurement", value_name = "SIGNAL")]
+    measurement: Vec<crate::model::TowerSignal>,
+    /// Largest mean wind lag [s] of a candidate chosen by cross-record wind RMSE.
+    #[arg(long, default_value_t = 0.3)]
+    lag_limit: f64,
     /// A record not used for calibration, to estimate on whole (after `--skip-start`)
     /// and report the errors of; repeat for several.
     #[arg(long = "validate", value_name = "FILE")]
@@ -104,7 +143,12 @@ pub struct CalibrateArgs {
 
 /// Print a progress line.
 pub fn step(msg: &str) {
-    eprintln!("  - {msg}");
+    static START: std::sync::OnceLock<std::time::Instant> = std::sync::OnceLock::new();
+    let t = START
+        .get_or_init(std::time::Instant::now)
+        .elapsed()
+        .as_secs_f64();
+    eprintln!("  - [{t:6.1} s] {msg}");
 }
 
 /// Run `calibrate`.
@@ -123,6 +167,8 @@ pub fn run_calibrate(a: CalibrateArgs) -> Result<(), super::CliError> {
         hidden: a.hidden,
         seed: a.seed,
         min_rotor_speed_rad_s: None,
+        measurements: a.measurement.clone(),
+        lag_limit_s: a.lag_limit,
     };
     let mut outcome = pipeline::calibrate(&turbine, &records, &opts, &step)?;
     if !a.validate.is_empty() {
@@ -196,10 +242,15 @@ pub fn print_summary(o: &Outcome) {
             t.test.map(|e| format!("{:.4}", e.mse_tsr.sqrt())).unwrap_or_else(|| "-".into())
         );
     }
-    println!("validation (held-out tail of each record):");
-    for v in &o.validation {
-        println!("  {}:", v.record);
-        print_evaluation(v);
+    println!("inputs used: {}", o.calibration.inputs().join(", "));
+    if let Some(c) = &o.cross_record {
+        print_cross_record(c);
+    } else {
+        println!("validation (held-out tail of each record):");
+        for v in &o.validation {
+            println!("  {}:", v.record);
+            print_evaluation(v);
+        }
     }
     if !o.unseen.is_empty() {
         println!("records not used for calibration (whole, after the start-up skip):");
@@ -213,6 +264,107 @@ pub fn print_summary(o: &Outcome) {
         println!(
             "  {:<20} MSE {:.4} m²/s², MAE {:.3} m/s, bias {:+.3} m/s",
             r.name, r.mse_m2_s2, r.mae_m_s, r.bias_m_s
+        );
+    }
+}
+
+/// Print the leave-one-record-out table.
+pub fn print_cross_record(c: &crate::pipeline::CrossRecord) {
+    println!(
+        "cross-record validation (each record scored by a calibration fitted on the others); chosen: {}, q = {:.3e} N²/s, γ = {} (lowest wind RMSE with |lag| <= {} s among {} candidates)",
+        c.structure.label(),
+        c.q_n2_per_s,
+        c.gamma,
+        c.lag_limit_s,
+        c.candidates.len()
+    );
+    println!(
+        "  {:<22} {:>8} {:>9} {:>9} {:>7} {:>7} {:>10} {:>9} {:>10}",
+        "record",
+        "T corr",
+        "V RMSE",
+        "V bias",
+        "V corr",
+        "V lag",
+        "inv. bias",
+        "FIR T corr",
+        "FIR V RMSE"
+    );
+    for r in &c.rows {
+        let e = &r.estimator;
+        println!(
+            "  {:<22} {:>8.3} {:>9.3} {:>+9.3} {:>7.3} {:>7.2} {:>+10.3} {:>9.3} {:>10.3}",
+            e.record,
+            e.thrust.correlation,
+            e.wind.rmse,
+            e.wind.bias,
+            e.wind.correlation,
+            e.wind.lag_s,
+            r.inverter_bias_m_s,
+            r.fir_thrust.correlation,
+            r.fir_wind.rmse
+        );
+    }
+    let m = c.mean();
+    let n = c.rows.len().max(1) as f64;
+    let fir_v = c.rows.iter().map(|r| r.fir_wind.rmse).sum::<f64>() / n;
+    let inv_b = c.rows.iter().map(|r| r.inverter_bias_m_s).sum::<f64>() / n;
+    println!(
+        "  {:<22} {:>8.3} {:>9.3} {:>+9.3} {:>7.3} {:>7.2} {:>+10.3} {:>9.3} {:>10.3}",
+        "mean",
+        m[0],
+        m[1],
+        m[2],
+        m[3],
+        m[4],
+        inv_b,
+        c.fir_thrust_corr(),
+        fir_v
+    );
+    let fir_t = c
+        .rows
+        .iter()
+        .map(|r| r.fir_tower_thrust.correlation)
+        .sum::<f64>()
+        / n;
+    println!(
+        "  linear bound: causal ridge FIR over the last {} s of {} (penalty {:.0e}); on the tower signals alone its mean thrust corr. is {:.3}",
+        crate::pipeline::fir::WINDOW_S,
+        c.fir_inputs.join(", "),
+        c.fir_penalty,
+        fir_t
+    );
+    if !c.refused.is_empty() {
+        println!(
+            "  {} candidate structures refused (unstable on some fold; listed in the report)",
+            c.refused.len()
+        );
+    }
+    if let Some(f) = &c.fused {
+        println!(
+            "fused estimator, cross-record on the same fold models ({}; chosen by the same yardstick among {} settings):",
+            f.noise.label(),
+            f.candidates.len()
+        );
+        println!(
+            "  {:<22} {:>8} {:>9} {:>9} {:>7} {:>7}",
+            "record", "T corr", "V RMSE", "V bias", "V corr", "V lag"
+        );
+        for e in &f.rows {
+            println!(
+                "  {:<22} {:>8.3} {:>9.3} {:>+9.3} {:>7.3} {:>7.2}",
+                e.record,
+                e.thrust.correlation,
+                e.wind.rmse,
+                e.wind.bias,
+                e.wind.correlation,
+                e.wind.lag_s
+            );
+        }
+        let m = f.mean();
+        println!(
+            "  {:<22} {:>8.3} {:>9.3} {:>+9.3} {:>7.3} {:>7.2}",
+            "mean", m[0], m[1], m[2], m[3], m[4]
         );
     }
 }
@@ -258,13 +410,37 @@ pub struct RotorTableArgs {
     /// Output: `.csv` for CSV, anything else ROSCO's `Cp_Ct_Cq` text format.
     #[arg(long, default_value = "Cp_Ct_Cq.txt")]
     out: PathBuf,
+    /// BEM settings: `aerodyn` (AeroDyn-like: uniform inflow, linear polars, tip-radius
+    /// normalisation; what the calibration uses) or `rosco` (the ROSCO toolbox's CCBlade
+    /// settings, which reproduce ROSCO's published tables).
+    #[arg(long, value_enum, default_value = "aerodyn")]
+    settings: BemSettings,
+}
+
+/// `rotor-table --settings`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum BemSettings {
+    /// [`crate::aero::bem::BemOptions::default`].
+    Aerodyn,
+    /// [`crate::aero::bem::BemOptions::rosco_ccblade`].
+    Rosco,
+}
+
+impl BemSettings {
+    /// The BEM options for `turbine`.
+    pub fn options(self, turbine: &Turbine) -> crate::aero::bem::BemOptions {
+        match self {
+            BemSettings::Aerodyn => crate::aero::bem::BemOptions::default(),
+            BemSettings::Rosco => crate::aero::bem::BemOptions::rosco_ccblade(turbine),
+        }
+    }
 }
 
 /// Run `rotor-table`.
 pub fn run_rotor_table(a: RotorTableArgs) -> Result<(), super::CliError> {
     let turbine = Turbine::load(&a.turbine)?;
     step("computing the BEM rotor table");
-    let table = pipeline::rotor_table(&turbine)?;
+    let table = pipeline::rotor_table_with(&turbine, a.settings.options(&turbine))?;
     if a.out.extension().is_some_and(|e| e == "csv") {
         crate::aero::rosco_format::write_csv(&table, &a.out)?;
     } else {
@@ -279,8 +455,9 @@ pub fn run_rotor_table(a: RotorTableArgs) -> Result<(), super::CliError> {
         .unwrap_or((0, f64::NAN));
     let (ip, it) = (i / table.tsr.len(), i % table.tsr.len());
     println!(
-        "{}: peak Cp {cp:.4} at λ = {} and β = {:.1}°; wrote {}",
+        "{} ({:?} settings): peak Cp {cp:.4} at λ = {} and β = {:.1}°; wrote {}",
         turbine.name,
+        a.settings,
         table.tsr[it],
         table.pitch_rad[ip].to_degrees(),
         a.out.display()

@@ -3,7 +3,9 @@
 mod build_fmu;
 pub mod calibrate;
 mod demo;
+mod make_defaults;
 mod simulate;
+mod study;
 mod validate_sim;
 
 use clap::{Parser, Subcommand};
@@ -29,10 +31,14 @@ enum Command {
     RotorTable(calibrate::RotorTableArgs),
     /// Simulate the turbine in a turbulent, uniform or TurbSim wind.
     Simulate(simulate::Args),
+    /// Controller study: ROSCO and the built-in controller with and without the estimate.
+    Study(study::Args),
     /// Compare the simulator with OpenFAST runs on the same TurbSim wind.
     ValidateSim(validate_sim::Args),
     /// Build the default FMU and run it through its C ABI on a built-in case.
     Demo(demo::Args),
+    /// Make the shipped default calibrations (`calibrations/`) from the built-in simulator.
+    MakeDefaults(make_defaults::Args),
 }
 
 /// Run the command line; errors are printed with their causes.
@@ -41,11 +47,13 @@ pub fn main() -> ExitCode {
     let result = match cli.command {
         Command::BuildFmu(a) => build_fmu::run(a),
         Command::Demo(a) => demo::run(a),
+        Command::MakeDefaults(a) => make_defaults::run(a),
         Command::Calibrate(a) => calibrate::run_calibrate(a),
         Command::Identify(a) => calibrate::run_identify(a),
         Command::RotorTable(a) => calibrate::run_rotor_table(a),
         Command::Simulate(a) => simulate::run(a),
         Command::ValidateSim(a) => validate_sim::run(a),
+        Command::Study(a) => study::run(a),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -99,7 +99,7 @@ pub struct FusedSettings {
     pub rotor_speed_process_noise_rad2_per_s3: f64,
     /// Rotor-speed measurement noise σ_ω [rad/s].
     pub rotor_speed_noise_std_rad_s: f64,
-    /// Deflection sensor noise σ_y, added to the first tower output [m].
+    /// Deflection sensor noise σ_y, added to the deflection output if the model has one [m].
     pub deflection_noise_std_m: f64,
     /// Wind the filter starts from [m/s].
     pub initial_wind_m_s: f64,
@@ -310,7 +310,9 @@ impl FusedFilter {
         q[(n + 2, n + 2)] = s.thrust_bias_process_noise_n2_per_s * dt / model.input_scale_n.powi(2);
         let mut r = DMatrix::zeros(m, m);
         r.view_mut((0, 0), (p, p)).copy_from(re);
-        r[(0, 0)] += (s.deflection_noise_std_m / model.output_scale[0]).powi(2);
+        if let Some(i) = model.deflection_output() {
+            r[(i, i)] += (s.deflection_noise_std_m / model.output_scale[i]).powi(2);
+        }
         r[(p, p)] = s.rotor_speed_noise_std_rad_s.powi(2);
         let mut sxe = DMatrix::zeros(nz, m);
         sxe.view_mut((0, 0), (n, p)).copy_from(&(&model.k * re));

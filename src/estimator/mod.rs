@@ -18,6 +18,7 @@ pub mod thrust;
 
 use crate::calibration::{Calibration, ThrustMethod};
 use crate::inverter::Inverter;
+use crate::model::TowerSignal;
 use std::f64::consts::PI;
 use thrust::{EstimatorError, EstimatorSettings, ThrustEstimate, ThrustEstimator};
 
@@ -26,25 +27,42 @@ use thrust::{EstimatorError, EstimatorSettings, ThrustEstimate, ThrustEstimator}
 pub struct Measurements {
     /// Tower-top fore-aft deflection [m].
     pub tower_top_deflection_m: f64,
+    /// Tower-top fore-aft acceleration [m/s²] (used if the calibration's model has it).
+    pub tower_top_acceleration_m_s2: f64,
+    /// Tower-base fore-aft bending moment [N·m] (used if the calibration's model has it).
+    pub tower_base_moment_n_m: f64,
+    /// Generator torque on the high-speed shaft [N·m] (the fused estimator's input;
+    /// OpenFAST's `GenTq` is in kN·m).
+    pub generator_torque_n_m: f64,
     /// Rotor speed ω [rad/s].
     pub rotor_speed_rad_s: f64,
     /// Collective blade pitch β [rad].
     pub blade_pitch_rad: f64,
     /// Air density ρ [kg/m³].
     pub air_density_kg_m3: f64,
-    /// Generator torque on the high-speed shaft [N·m] (the fused estimator's input;
-    /// OpenFAST's `GenTq` is in kN·m).
-    pub generator_torque_n_m: f64,
+}
+
+impl Measurements {
+    /// The measured value of a tower signal, in SI units.
+    pub fn tower_signal(&self, s: TowerSignal) -> f64 {
+        match s {
+            TowerSignal::Deflection => self.tower_top_deflection_m,
+            TowerSignal::Acceleration => self.tower_top_acceleration_m_s2,
+            TowerSignal::Moment => self.tower_base_moment_n_m,
+        }
+    }
 }
 
 impl Default for Measurements {
     fn default() -> Self {
         Measurements {
             tower_top_deflection_m: 0.0,
+            tower_top_acceleration_m_s2: 0.0,
+            tower_base_moment_n_m: 0.0,
+            generator_torque_n_m: 0.0,
             rotor_speed_rad_s: 0.0,
             blade_pitch_rad: 0.0,
             air_density_kg_m3: 1.225,
-            generator_torque_n_m: 0.0,
         }
     }
 }
@@ -75,6 +93,43 @@ pub struct Estimates {
     pub aerodynamic_torque_n_m: f64,
 }
 
+impl Estimates {
+    /// Replace every non-finite value by the last one (`held`), and clear `valid` if
+    /// any was replaced. Returns true if any was.
+    fn hold_nonfinite(&mut self, held: &Estimates) -> bool {
+        let mut any = false;
+        for (x, h) in [
+            (&mut self.thrust_n, held.thrust_n),
+            (&mut self.thrust_std_n, held.thrust_std_n),
+            (&mut self.wind_speed_m_s, held.wind_speed_m_s),
+            (&mut self.tip_speed_ratio, held.tip_speed_ratio),
+            (&mut self.normalised_thrust, held.normalised_thrust),
+            (
+                &mut self.deflection_innovation_m,
+                held.deflection_innovation_m,
+            ),
+            (
+                &mut self.deflection_prediction_m,
+                held.deflection_prediction_m,
+            ),
+            (&mut self.wind_speed_std_m_s, held.wind_speed_std_m_s),
+            (
+                &mut self.aerodynamic_torque_n_m,
+                held.aerodynamic_torque_n_m,
+            ),
+        ] {
+            if !x.is_finite() {
+                *x = h;
+                any = true;
+            }
+        }
+        if any {
+            self.valid = false;
+        }
+        any
+    }
+}
+
 /// The complete online estimator.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WindSpeedEstimator {
@@ -84,6 +139,17 @@ pub struct WindSpeedEstimator {
     min_rotor_speed_rad_s: f64,
     initial: Estimates,
     last: Estimates,
+    /// Steps in which a non-finite estimate was replaced by the last finite one.
+    held_nonfinite: u64,
+    /// ½ π R⁴ [m⁴], the normalised thrust's denominator without ρ ω².
+    half_pi_r4_m4: f64,
+    /// The tower signals the model's outputs are, in order.
+    signals: Vec<TowerSignal>,
+    /// The measured outputs of the current step (preallocated, one per model output).
+    y: Vec<f64>,
+    /// An input the calibration needs has not been provided: every estimate is flagged
+    /// invalid (see [`WindSpeedEstimator::set_inputs_missing`]).
+    inputs_missing: bool,
 }
 
 /// The estimator proper: two stages, or the fused filter.
@@ -182,18 +248,31 @@ impl WindSpeedEstimator {
         } else {
             Stage::TwoStage(Box::new(ThrustEstimator::new(&cal.tower_model, &settings)?))
         };
+        let signals = cal
+            .tower_model
+            .output_signals()
+            .map_err(|_| EstimatorError::UnknownOutput)?;
         Ok(WindSpeedEstimator {
+            y: vec![0.0; signals.len()],
+            signals,
+            inputs_missing: false,
             stage,
             inverter: cal.inverter.clone(),
             rotor_radius_m: cal.turbine.rotor_radius_m,
             min_rotor_speed_rad_s: min_w,
             initial,
             last: initial,
+            held_nonfinite: 0,
+            half_pi_r4_m4: 0.5 * PI * cal.turbine.rotor_radius_m.powi(4),
         })
     }
 
-    /// Advance one sample. Allocates nothing.
+    /// Advance one sample. Allocates nothing. Every estimate is finite: a non-finite
+    /// one (overflow on absurd inputs) is held at its last value and `valid` is false.
     pub fn step(&mut self, m: &Measurements) -> Estimates {
+        for (y, &s) in self.y.iter_mut().zip(&self.signals) {
+            *y = m.tower_signal(s);
+        }
         let w = m.rotor_speed_rad_s;
         let turning = w.is_finite() && w >= self.min_rotor_speed_rad_s && w > 0.0;
         let filter = match &mut self.stage {
@@ -202,7 +281,7 @@ impl WindSpeedEstimator {
                 let mut e = self.last;
                 if turning {
                     let r = f.step(
-                        &[m.tower_top_deflection_m],
+                        &self.y,
                         &fused::FusedInputs {
                             rotor_speed_rad_s: w,
                             blade_pitch_rad: m.blade_pitch_rad,
@@ -210,14 +289,14 @@ impl WindSpeedEstimator {
                             air_density_kg_m3: m.air_density_kg_m3,
                         },
                     );
-                    let r4 = 0.5 * m.air_density_kg_m3 * PI * self.rotor_radius_m.powi(4) * w * w;
+                    let r4 = self.half_pi_r4_m4 * m.air_density_kg_m3 * w * w;
                     e = Estimates {
                         thrust_n: r.thrust_n,
                         thrust_std_n: r.thrust_std_n,
                         wind_speed_m_s: r.wind_speed_m_s,
                         tip_speed_ratio: r.tip_speed_ratio,
                         normalised_thrust: r.thrust_n / r4,
-                        valid: r.inside && r.wind_speed_m_s.is_finite(),
+                        valid: r.inside && r.wind_speed_m_s.is_finite() && !self.inputs_missing,
                         deflection_innovation_m: r.innovation,
                         deflection_prediction_m: r.predicted_output,
                         wind_speed_std_m_s: r.wind_speed_std_m_s,
@@ -230,11 +309,14 @@ impl WindSpeedEstimator {
                     e.normalised_thrust = 0.0;
                     e.valid = false;
                 }
+                if e.hold_nonfinite(&self.last) {
+                    self.held_nonfinite = self.held_nonfinite.saturating_add(1);
+                }
                 self.last = e;
                 return e;
             }
         };
-        let th: ThrustEstimate = filter.step(&[m.tower_top_deflection_m]);
+        let th: ThrustEstimate = filter.step(&self.y);
         let r = self.rotor_radius_m;
         let mut e = Estimates {
             thrust_n: th.thrust_n,
@@ -244,24 +326,29 @@ impl WindSpeedEstimator {
             ..self.last
         };
         if turning {
-            let ratio = th.thrust_n / (0.5 * m.air_density_kg_m3 * PI * r.powi(4) * w * w);
+            let ratio = th.thrust_n / (self.half_pi_r4_m4 * m.air_density_kg_m3 * w * w);
             let inv = self.inverter.invert(ratio, m.blade_pitch_rad);
             e.normalised_thrust = ratio;
             e.tip_speed_ratio = inv.tip_speed_ratio;
             e.wind_speed_m_s = w * r / inv.tip_speed_ratio;
-            e.valid = inv.inside && e.wind_speed_m_s.is_finite();
+            e.valid = inv.inside && e.wind_speed_m_s.is_finite() && !self.inputs_missing;
         } else {
             // Held: keep the last wind speed and tip-speed ratio.
             e.normalised_thrust = 0.0;
             e.valid = false;
         }
+        // Outputs are never non-finite: hold the last finite value, flag invalid.
+        if e.hold_nonfinite(&self.last) {
+            self.held_nonfinite = self.held_nonfinite.saturating_add(1);
+        }
         self.last = e;
         e
     }
 
-    /// Flag the last estimates invalid (a needed input is missing).
-    pub fn invalidate(&mut self) {
-        self.last.valid = false;
+    /// Number of steps in which a non-finite estimate was held at its last finite
+    /// value (and `valid` cleared) since construction or [`WindSpeedEstimator::reset`].
+    pub fn held_nonfinite(&self) -> u64 {
+        self.held_nonfinite
     }
 
     /// The estimates of the last step (the initial values before the first).
@@ -276,6 +363,7 @@ impl WindSpeedEstimator {
             Stage::Fused(f) => f.reset(),
         }
         self.last = self.initial;
+        self.held_nonfinite = 0;
     }
 
     /// The whole dynamic state as a flat vector.
@@ -327,6 +415,17 @@ impl WindSpeedEstimator {
             aerodynamic_torque_n_m: tail[9],
         };
         true
+    }
+
+    /// Say whether an input the calibration needs is missing (for example an FMU input
+    /// never set): while it is, every step reports `valid = false`.
+    pub fn set_inputs_missing(&mut self, missing: bool) {
+        self.inputs_missing = missing;
+    }
+
+    /// The tower signals the estimator reads (the model's outputs), in order.
+    pub fn signals(&self) -> &[TowerSignal] {
+        &self.signals
     }
 
     /// Rotor radius R [m].

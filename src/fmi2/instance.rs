@@ -11,6 +11,7 @@ use super::snapshot::Snapshot;
 use super::variables::{self, Causality, Kind, Settable, Value, View, CATEGORIES};
 use crate::calibration::{Calibration, ThrustMethod};
 use crate::estimator::{Measurements, Overrides, WindSpeedEstimator};
+use crate::model::TowerSignal;
 use std::ffi::CString;
 use std::path::PathBuf;
 
@@ -52,10 +53,44 @@ pub struct Instance {
     pub(super) estimator: WindSpeedEstimator,
     pub(super) inputs: Measurements,
     pub(super) time: f64,
-    /// `generator_torque` was set since instantiation (the fused estimator needs it).
-    generator_torque_set: bool,
-    /// The missing-input warning was logged.
-    warned_missing_input: bool,
+    /// Bit i: the tower-signal input `TowerSignal::ALL[i]` was set since instantiation
+    /// (or the last reset); bit [`GENERATOR_TORQUE_BIT`]: `generator_torque` was.
+    inputs_set: u8,
+    /// The warning about a needed input never set has been logged.
+    warned_unset: bool,
+    /// True once a held non-finite estimate has been logged.
+    nonfinite_logged: bool,
+}
+
+/// The bit of `generator_torque` in the masks of inputs set and needed (after the
+/// tower signals' bits).
+const GENERATOR_TORQUE_BIT: u8 = 1 << TowerSignal::ALL.len();
+
+/// Name of the generator-torque input.
+const GENERATOR_TORQUE: &str = "generator_torque";
+
+/// Bit mask of the inputs the estimator reads: the tower signals of the calibration's
+/// model, and the generator torque if the estimator is `method` fused. Allocates nothing.
+fn needed_inputs(cal: &Calibration, method: ThrustMethod) -> u8 {
+    let tower = cal
+        .tower_model
+        .output_channels
+        .iter()
+        .filter_map(|c| TowerSignal::from_channel(c))
+        .filter_map(|s| TowerSignal::ALL.iter().position(|&t| t == s))
+        .fold(0, |m, i| m | (1 << i));
+    if method == ThrustMethod::Fused {
+        tower | GENERATOR_TORQUE_BIT
+    } else {
+        tower
+    }
+}
+
+/// The input named by bit `i` of the masks.
+fn input_name(i: usize) -> &'static str {
+    TowerSignal::ALL
+        .get(i)
+        .map_or(GENERATOR_TORQUE, |s| s.fmu_input())
 }
 
 /// The variables of checked value references (see `Instance::lookup`).
@@ -70,19 +105,13 @@ impl Instance {
         logging_on: bool,
         resources: Option<PathBuf>,
     ) -> Result<Self, (Box<dyn Logger>, AdmissionError)> {
-        let calibration = match load(resources.as_deref(), DEFAULT_CALIBRATION) {
+        let (calibration, estimator) = match admission::open(
+            resources.as_deref(),
+            DEFAULT_CALIBRATION,
+            &Overrides::default(),
+        ) {
             Ok(c) => c,
             Err(e) => return Err((logger, e)),
-        };
-        let estimator = match admission::estimator(&calibration, &Overrides::default()) {
-            Ok(e) => e,
-            Err(e) => {
-                let e = AdmissionError::InFile {
-                    path: DEFAULT_CALIBRATION.into(),
-                    source: Box::new(e),
-                };
-                return Err((logger, e));
-            }
         };
         Ok(Instance {
             logger,
@@ -96,8 +125,9 @@ impl Instance {
             estimator,
             inputs: Measurements::default(),
             time: 0.0,
-            generator_torque_set: false,
-            warned_missing_input: false,
+            inputs_set: 0,
+            warned_unset: false,
+            nonfinite_logged: false,
         })
     }
 
@@ -271,9 +301,10 @@ impl Instance {
             Err(e) => return self.error(F, &e.to_string()),
         }
         self.inputs = Measurements::default();
+        self.inputs_set = 0;
+        self.warned_unset = false;
         self.time = 0.0;
-        self.generator_torque_set = false;
-        self.warned_missing_input = false;
+        self.nonfinite_logged = false;
         self.state = State::Instantiated;
         self.log(Status::Ok, "logEvents", "reset");
         Status::Ok
@@ -359,6 +390,7 @@ impl Instance {
                 return self.error(f, &format!("`{}` = {x}: {range}", v.name));
             }
         }
+        let method_before = self.overrides.method;
         let mut s = Settable {
             inputs: &mut self.inputs,
             overrides: &mut self.overrides,
@@ -366,8 +398,22 @@ impl Instance {
         for (&r, &c) in vrs.iter().zip(values) {
             T::set(&mut s, r, T::from_c(c));
         }
-        if T::KIND == Kind::Real && vrs.contains(&variables::vr::GENERATOR_TORQUE) {
-            self.generator_torque_set = true;
+        if self.overrides.method == Some(ThrustMethod::Fused) && self.calibration.fused.is_none() {
+            self.overrides.method = method_before;
+            return self.error(
+                f,
+                "`thrust_estimator` = 3 (fused): the loaded calibration has no `fused` section (calibrate with --thrust-estimator fused)",
+            );
+        }
+        for v in resolve(vrs, T::KIND) {
+            if let Some(i) = TowerSignal::ALL
+                .iter()
+                .position(|t| t.fmu_input() == v.name)
+            {
+                self.inputs_set |= 1 << i;
+            } else if v.name == GENERATOR_TORQUE {
+                self.inputs_set |= GENERATOR_TORQUE_BIT;
+            }
         }
         Status::Ok
     }
@@ -414,14 +460,11 @@ impl Instance {
             if !self.check_settable(F, v) {
                 return Status::Error;
             }
-            let cal = match load(self.resources.as_deref(), s) {
-                Ok(c) => c,
-                Err(e) => return self.error(F, &e.to_string()),
-            };
-            let estimator = match admission::estimator(&cal, &self.overrides) {
-                Ok(e) => e,
-                Err(e) => return self.error(F, &format!("calibration `{s}`: {e}")),
-            };
+            let (cal, estimator) =
+                match admission::open(self.resources.as_deref(), s, &self.overrides) {
+                    Ok(c) => c,
+                    Err(e) => return self.error(F, &e.to_string()),
+                };
             let Ok(name) = CString::new(s) else {
                 return self.error(F, "the calibration name contains a NUL byte");
             };
@@ -461,23 +504,35 @@ impl Instance {
             );
             return self.error(F, &m);
         }
+        let missing = needed_inputs(&self.calibration, self.method()) & !self.inputs_set;
+        if missing != 0 && !self.warned_unset {
+            self.warned_unset = true;
+            let names: Vec<&str> = (0..=TowerSignal::ALL.len())
+                .filter(|i| missing & (1 << i) != 0)
+                .map(input_name)
+                .collect();
+            let m = format!(
+                "the calibration's estimator ({}) reads the input(s) {} but they were never set: `valid` stays false until they are",
+                self.method().name(),
+                names.join(", ")
+            );
+            self.log(Status::Warning, "logStatusWarning", &m);
+        }
+        self.estimator.set_inputs_missing(missing != 0);
         for _ in 0..k as u64 {
             self.estimator.step(&self.inputs);
         }
         self.time = t + h;
-        if self.method() == ThrustMethod::Fused && !self.generator_torque_set {
-            // The fused filter runs, but its wind is not to be trusted without the torque.
-            self.estimator.invalidate();
-            if !self.warned_missing_input {
-                self.warned_missing_input = true;
-                self.log(
-                    Status::Warning,
-                    "logStatusWarning",
-                    "fmi2DoStep: input `generator_torque` was never set; the fused estimator \
-                     needs it, and `valid` stays false until it is set",
-                );
-                return Status::Warning;
-            }
+        if !self.nonfinite_logged && self.estimator.held_nonfinite() > 0 {
+            self.nonfinite_logged = true;
+            let m = format!(
+                "{F}: at t = {t} s an estimate was not finite (inputs: deflection {:?} m, rotor speed {:?} rad/s, pitch {:?} rad, air density {:?} kg/m3); outputs hold their last finite values and valid = false while this lasts (logged once)",
+                self.inputs.tower_top_deflection_m,
+                self.inputs.rotor_speed_rad_s,
+                self.inputs.blade_pitch_rad,
+                self.inputs.air_density_kg_m3
+            );
+            self.log(Status::Warning, "logStatusWarning", &m);
         }
         Status::Ok
     }

@@ -1,4 +1,4 @@
-//! Synthetic test cases: a single-mode tower driven by a known thrust, and a
+//! Test support (not part of the product): synthetic test cases: a single-mode tower driven by a known thrust, and a
 //! calibration for it with an exact (table) inverter.
 //!
 //! These are the project's own ground truth for testing the online estimator and the
@@ -11,18 +11,19 @@
 //! discretised exactly (zero-order hold) at the sample time, and the thrust follows
 //! from a known wind through an analytic thrust coefficient
 //! `Ct(λ, β) = 0.9 (1 - e^{-0.35 λ}) e^{-β / 0.25}` whose `Ct/λ²` falls monotonically in λ.
+#![allow(dead_code)]
 
-use crate::calibration::{
-    Calibration, Limits, ThrustEstimatorSettings, ThrustMethod, TurbineInfo, SCHEMA_VERSION,
-};
-use crate::inverter::{Inverter, TableInverter};
-use crate::linalg::dare;
-use crate::model::TowerModel;
 use nalgebra::DMatrix;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use std::f64::consts::PI;
+use towerwse::calibration::{
+    AeroTable, Calibration, DrivetrainInfo, FusedCalibration, Limits, ThrustEstimatorSettings,
+    ThrustMethod, TurbineInfo, SCHEMA_VERSION,
+};
+use towerwse::inverter::{Inverter, TableInverter};
+use towerwse::model::TowerModel;
 
 /// A single fore-aft tower mode.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -113,9 +114,9 @@ impl SyntheticTower {
         let q = &b * b.transpose() * q_u;
         let r = DMatrix::from_element(1, 1, (noise_m / y_scale).powi(2));
         let s = DMatrix::zeros(2, 1);
-        let p = dare(&a, &c, &q, &r, &s).expect("a stable, observable mode has a Riccati solution");
-        let re = &c * &p * c.transpose() + &r;
-        let k = &a * &p * c.transpose() * re.clone().try_inverse().expect("Re > 0");
+        let (_, g) = towerwse::linalg::steady_state_kalman(&a, &c, &q, &r, &s)
+            .expect("a stable, observable mode has a Riccati solution");
+        let (k, re) = (g.predictor, g.innovation_covariance);
         TowerModel {
             sample_time_s: self.sample_time_s,
             a,
@@ -179,12 +180,56 @@ pub fn calibration(method: ThrustMethod) -> Calibration {
         fused: None,
         provenance: serde_json::json!({
             "tool": concat!("towerwse ", env!("CARGO_PKG_VERSION")),
-            "made_by": "towerwse::synthetic::calibration",
+            "made_by": "tests/support/synthetic.rs",
             "tower": "single mode, 0.4 Hz, 2 % damping, 100 t modal mass, Ts 0.0125 s",
             "rotor": "Ct = 0.9 (1 - exp(-0.35 λ)) exp(-β/0.25), R = 35 m, exact table inverter",
         }),
     };
     cal.validate().expect("the synthetic calibration is valid");
+    cal
+}
+
+/// The analytic power coefficient of the synthetic rotor: peak 0.48 at λ = 7.5 [1].
+pub fn synthetic_cp(tsr: f64, pitch_rad: f64) -> f64 {
+    0.48 * (-((tsr - 7.5) / 4.0).powi(2)).exp() * (-pitch_rad / 0.3).exp()
+}
+
+/// [`calibration`] with the fused estimator: a fused section from the analytic Ct and Cp
+/// on λ 1..16, β 0..0.5 rad, and a 3.2e6 kg·m² drivetrain with gearbox ratio 88.
+pub fn fused_calibration() -> Calibration {
+    let mut cal = calibration(ThrustMethod::Akf);
+    let tsr: Vec<f64> = (0..=60).map(|i| 1.0 + 0.25 * i as f64).collect();
+    let pitch: Vec<f64> = (0..=25).map(|i| 0.02 * i as f64).collect();
+    let (mut ct, mut cq) = (Vec::new(), Vec::new());
+    for &b in &pitch {
+        for &l in &tsr {
+            ct.push(synthetic_ct(l, b));
+            cq.push(synthetic_cp(l, b) / l);
+        }
+    }
+    cal.fused = Some(FusedCalibration {
+        rotor_table: AeroTable {
+            tsr,
+            pitch_rad: pitch,
+            ct,
+            cq,
+        },
+        drivetrain: DrivetrainInfo {
+            inertia_kg_m2: 3.2e6,
+            gearbox_ratio: 88.0,
+            gearbox_efficiency: 1.0,
+        },
+        wind_process_noise_m2_per_s3: 0.5,
+        thrust_bias_process_noise_n2_per_s: 1e5,
+        rotor_speed_process_noise_rad2_per_s3: 1e-6,
+        rotor_speed_noise_std_rad_s: 0.01,
+        initial_wind_m_s: 11.0,
+        initial_wind_std_m_s: 3.0,
+        initial_thrust_bias_std_n: 1e5,
+    });
+    cal.thrust_estimator.method = ThrustMethod::Fused;
+    cal.validate()
+        .expect("the synthetic fused calibration is valid");
     cal
 }
 
