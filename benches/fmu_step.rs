@@ -1,6 +1,6 @@
 //! One `fmi2DoStep` through the C ABI of the FMU's shared library, loaded with
-//! `libloading` as a master would, for tower models of order 2, 4 and 8 and both thrust
-//! estimators; and one full communication step (`fmi2SetReal` of the three inputs,
+//! `libloading` as a master would, for tower models of order 2, 4 and 8 and the three
+//! estimators (kf-rls, akf, fused: the synthetic rotor's BEM-sized Ct/Cq table); and one full communication step (`fmi2SetReal` of the three inputs,
 //! `fmi2DoStep`, `fmi2GetReal` of four outputs) on the synthetic case, beside the same
 //! cycle on a trivial FMU (`y = k u`, `benches/support/trivial_fmu.c`, compiled here with
 //! `cc -O2`): the reference the estimator's cycle is compared with.
@@ -180,7 +180,10 @@ struct Fmu<'a> {
 
 impl<'a> Fmu<'a> {
     fn new(api: &'a Api, order: usize, method: ThrustMethod, inv: Inv) -> Fmu<'a> {
-        let mut cal = synthetic::calibration(method);
+        let mut cal = match method {
+            ThrustMethod::Fused => synthetic::fused_calibration(),
+            m => synthetic::calibration(m),
+        };
         cal.tower_model = tower_model(order);
         if let Inv::Mlp = inv {
             cal.inverter = mlp_inverter();
@@ -231,6 +234,13 @@ impl<'a> Fmu<'a> {
             ],
         };
         f.set_inputs(cal.tower_model.output_offset[0], 2.0, 0.02);
+        if method == ThrustMethod::Fused {
+            // About the torque of the synthetic rotor at 11 m/s and 2 rad/s.
+            let tg = [5.9e3];
+            // SAFETY: a live instance and an array of length 1.
+            let s = unsafe { (api.set_real)(c, [vr::GENERATOR_TORQUE].as_ptr(), 1, tg.as_ptr()) };
+            assert_eq!(s, 0);
+        }
         f
     }
 
@@ -320,7 +330,7 @@ fn trivial_library(dir: &Path) -> std::path::PathBuf {
 fn bench(c: &mut Criterion) {
     let lib = towerwse::fmi2::package::find_library().expect("cargo bench builds the cdylib");
     let api = Api::load(&lib);
-    let methods = [ThrustMethod::Akf, ThrustMethod::KfRls];
+    let methods = [ThrustMethod::Akf, ThrustMethod::KfRls, ThrustMethod::Fused];
 
     let mut g = c.benchmark_group("fmi2DoStep");
     let cases = [
@@ -342,7 +352,12 @@ fn bench(c: &mut Criterion) {
     let trivial_dir = tempfile::tempdir().expect("a temporary folder");
     let trivial_api = Api::load(&trivial_library(trivial_dir.path()));
     let mut g = c.benchmark_group("SetReal+DoStep+GetReal");
-    for method in [None, Some(ThrustMethod::Akf), Some(ThrustMethod::KfRls)] {
+    for method in [
+        None,
+        Some(ThrustMethod::Akf),
+        Some(ThrustMethod::KfRls),
+        Some(ThrustMethod::Fused),
+    ] {
         let (mut fmu, id) = match method {
             None => (
                 Fmu::trivial(&trivial_api),

@@ -64,20 +64,29 @@ fn bench(c: &mut Criterion) {
         };
         let mut f = FusedFilter::new(&model(order), aero(), drive, FusedSettings::default())
             .expect("filter");
+        // A steady operating point: the generator torque balances the rotor's at 11 m/s,
+        // the deflection the tower's under its thrust, with a small ripple (the filter
+        // stays started, as in operation).
+        let loads = f.aero().loads(11.0, 2.1, 0.05, 1.225);
         let inp = FusedInputs {
             rotor_speed_rad_s: 2.1,
             blade_pitch_rad: 0.05,
-            generator_torque_n_m: 8000.0,
+            generator_torque_n_m: loads.torque_n_m / drive.gearbox_ratio,
             air_density_kg_m3: 1.225,
         };
+        let m = model(order);
+        let y0 = m.output_offset[0]
+            + SyntheticTower::default().compliance_m_per_n() * (loads.thrust_n - m.input_offset_n);
         let mut k = 0u64;
         g.bench_with_input(BenchmarkId::from_parameter(order), &order, |b, _| {
             b.iter(|| {
                 k += 1;
-                let y = 0.25 + 0.01 * ((k % 100) as f64 / 100.0);
+                let y = y0 * (1.0 + 0.01 * ((k % 100) as f64 / 100.0));
                 black_box(f.step(black_box(&[y]), black_box(&inp)))
             })
         });
+        f.step(&[y0], &inp);
+        assert!(f.step(&[y0], &inp).inside, "the filter runs on the table");
     }
     g.finish();
 }

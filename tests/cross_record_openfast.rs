@@ -12,8 +12,12 @@ use towerwse::io::ChannelMap;
 use towerwse::pipeline::{self, CalibrateOptions, Signals};
 
 fn run(name: &str) -> std::path::PathBuf {
+    run_of("NREL5MW", name)
+}
+
+fn run_of(turbine: &str, name: &str) -> std::path::PathBuf {
     let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR"));
-    let rel = format!("shared/reference/openfast-runs/NREL5MW/{name}/{name}.outb");
+    let rel = format!("shared/reference/openfast-runs/{turbine}/{name}/{name}.outb");
     let near = root.join("..").join(&rel);
     if near.exists() {
         near
@@ -57,4 +61,61 @@ fn nrel5mw_cross_record_thrust_is_within_the_linear_bound() {
     for s in &c.structure.signals {
         assert!(inputs.contains(&s.fmu_input()), "{inputs:?}");
     }
+    // Side by side: the paper's estimators, the chosen one, and ROSCO's WE_Vw from the
+    // rosco.csv beside the runs (measured RMSE 0.978, 0.828, 0.602 and 0.503 m/s; ROSCO's
+    // lag 1.88 s).
+    let cmp = c.comparison.as_ref().expect("the comparison is made");
+    let names: Vec<&str> = cmp.estimators.iter().map(|e| e.name.as_str()).collect();
+    assert_eq!(names, ["kf-rls", "akf", "best first stage", "ROSCO WE_Vw"]);
+    let best = cmp.estimators[2].mean();
+    assert!(
+        (best[0] - wind_rmse).abs() < 1e-9,
+        "the chosen one is the table's"
+    );
+    let rosco = cmp.estimators[3].mean();
+    assert!(rosco[3] > 1.0, "ROSCO's lag {:.2} s", rosco[3]);
+    assert!(cmp.estimators.iter().all(|e| e.records.len() == 2
+        && e.coherence.len() == cmp.frequency_hz.len()
+        && e.coherence[1] > 0.8));
+}
+
+/// The fused estimator cross-record on the WindPACT runs: below the best two-stage
+/// estimator's wind RMSE on the same fold models, near what was measured (RMSE 0.331
+/// against 0.415 m/s, corr. 0.970, lag 0.29 s), and the default for records with
+/// generator torque.
+#[test]
+fn windpact_fused_cross_record_beats_the_two_stage_estimator() {
+    let turbine = Turbine::builtin("windpact-1.5mw").unwrap();
+    let opts = CalibrateOptions {
+        method: towerwse::calibration::ThrustMethod::Fused,
+        ..CalibrateOptions::default()
+    };
+    let records: Vec<Signals> = ["U08_B_s2001", "U14_B_s2003"]
+        .iter()
+        .map(|n| {
+            Signals::read(
+                &run_of("WP1.5MW", n),
+                &ChannelMap::default(),
+                opts.skip_start_s,
+            )
+            .unwrap()
+        })
+        .collect();
+    assert_eq!(pipeline::default_method(&records), opts.method);
+    let out = pipeline::calibrate(&turbine, &records, &opts, &|_| {}).unwrap();
+    assert_eq!(out.calibration.thrust_estimator.method, opts.method);
+    assert!(out.calibration.inputs().contains(&"generator_torque"));
+    let c = out.cross_record.as_ref().unwrap();
+    let f = c.fused.as_ref().expect("fused is tuned cross-record");
+    let [_, rmse, _, corr, lag] = f.mean();
+    let two_stage = c.mean()[1];
+    assert!(
+        rmse < two_stage - 0.03,
+        "fused {rmse:.3} vs two-stage {two_stage:.3} m/s"
+    );
+    assert!(rmse < 0.38, "fused wind RMSE {rmse:.3} m/s");
+    assert!(corr > 0.96, "fused wind corr {corr:.3}");
+    assert!(lag.abs() < 0.4, "fused wind lag {lag:.2} s");
+    // The validation rows the calibration reports are the fused ones.
+    assert_eq!(out.validation, f.rows);
 }

@@ -1,7 +1,8 @@
 //! A step allocates nothing: a counting global allocator, armed per thread, sees no
 //! allocation in `WindSpeedEstimator::step`, in `Instance`'s per-step calls, or in the
 //! exported C functions a master calls every communication step (`fmi2SetReal`,
-//! `fmi2DoStep`, `fmi2GetReal`, `fmi2GetBoolean`), for both thrust estimators.
+//! `fmi2DoStep`, `fmi2GetReal`, `fmi2GetBoolean`), for both thrust estimators and the
+//! fused estimator.
 //!
 //! The C functions are the crate's `#[no_mangle]` exports, linked from the rlib.
 
@@ -305,4 +306,76 @@ fn exported_step_functions_allocate_nothing() {
         );
         assert!(valid[0] == 1 && vals[0] > 1e5, "the run is real: {vals:?}");
     }
+}
+
+#[test]
+fn fused_step_allocates_nothing() {
+    let case = synthetic::case(20.0, 4);
+    let cal = synthetic::fused_calibration();
+    // About the synthetic rotor's torque at 11 m/s and 2 rad/s.
+    let tg = 5.9e3;
+    let mut est = WindSpeedEstimator::new(&cal, &Overrides::default()).unwrap();
+    let mut sum = 0.0;
+    let n = allocations(|| {
+        for k in 0..case.thrust_n.len() {
+            let m = Measurements {
+                generator_torque_n_m: tg,
+                ..measurements(&case, k)
+            };
+            sum += est.step(&m).wind_speed_m_s;
+        }
+    });
+    assert_eq!(n, 0, "fused: {n} allocations in WindSpeedEstimator::step");
+    assert!(sum.is_finite() && sum > 0.0);
+
+    let dir = tempfile::tempdir().unwrap();
+    cal.save(&dir.path().join("calibration.json")).unwrap();
+    let mut inst = Instance::new(Box::new(Quiet), false, Some(dir.path().to_path_buf()))
+        .map_err(|(_, e)| e)
+        .unwrap();
+    assert_eq!(inst.setup_experiment(0.0), Status::Ok);
+    assert_eq!(inst.enter_initialization_mode(), Status::Ok);
+    assert_eq!(inst.exit_initialization_mode(), Status::Ok);
+    assert_eq!(inst.set::<f64>(&[vr::GENERATOR_TORQUE], &[tg]), Status::Ok);
+    let ts = inst.calibration().tower_model.sample_time_s;
+    let outs = [
+        vr::WIND_SPEED,
+        vr::WIND_SPEED_STD,
+        vr::AERODYNAMIC_TORQUE,
+        vr::THRUST,
+    ];
+    let mut vals = [0.0; 4];
+    let mut valid = [0];
+    let n = allocations(|| {
+        for k in 0..case.thrust_n.len() {
+            let m = measurements(&case, k);
+            let s = [
+                inst.set::<f64>(
+                    &[
+                        vr::TOWER_TOP_DEFLECTION,
+                        vr::ROTOR_SPEED,
+                        vr::BLADE_PITCH,
+                        vr::GENERATOR_TORQUE,
+                    ],
+                    &[
+                        m.tower_top_deflection_m,
+                        m.rotor_speed_rad_s,
+                        m.blade_pitch_rad,
+                        tg,
+                    ],
+                ),
+                inst.do_step(k as f64 * ts, ts),
+                inst.get::<f64>(&outs, &mut vals),
+                inst.get::<bool>(&[vr::VALID], &mut valid),
+            ];
+            assert!(s.iter().all(|&s| s == Status::Ok));
+        }
+    });
+    assert_eq!(n, 0, "fused: {n} allocations in a step cycle");
+    assert!(
+        valid[0] != 0 && vals[0] > 5.0 && vals[0] < 20.0 && vals[1] > 0.0,
+        "the run is real: wind {} m/s, std {} m/s",
+        vals[0],
+        vals[1]
+    );
 }

@@ -104,9 +104,11 @@ pub struct CalibrateArgs {
     /// Folder for the report and figures (default: `<out>-report` beside the output).
     #[arg(long)]
     report_dir: Option<PathBuf>,
-    /// Default estimator: `akf` or `kf-rls` (two stages), or `fused` (one extended
-    /// Kalman filter, tower and rotor together; the records need generator torque).
-    #[arg(long, default_value = "akf", value_parser = ["akf", "kf-rls", "fused"])]
+    /// Default estimator: `akf` or `kf-rls` (two stages), `fused` (one extended Kalman
+    /// filter, tower and rotor together; the records need generator torque), or `auto`:
+    /// fused if every record holds generator torque, else akf (see
+    /// [`pipeline::default_method`]).
+    #[arg(long, default_value = "auto", value_parser = ["auto", "akf", "kf-rls", "fused"])]
     thrust_estimator: String,
     /// Thrust process noise [N²/s] (tuned on the data when absent).
     #[arg(long)]
@@ -159,7 +161,10 @@ pub fn run_calibrate(a: CalibrateArgs) -> Result<(), super::CliError> {
         skip_start_s: a.data.skip_start,
         validation_fraction: a.data.validation_fraction,
         sysid: a.data.sysid(),
-        method: a.thrust_estimator.parse::<ThrustMethod>()?,
+        method: match a.thrust_estimator.as_str() {
+            "auto" => pipeline::default_method(&records),
+            m => m.parse::<ThrustMethod>()?,
+        },
         thrust_process_noise_n2_per_s: a.thrust_process_noise,
         forgetting_factor: a.forgetting_factor,
         deflection_noise_std_m: a.deflection_noise,
@@ -339,6 +344,26 @@ pub fn print_cross_record(c: &crate::pipeline::CrossRecord) {
             "  {} candidate structures refused (unstable on some fold; listed in the report)",
             c.refused.len()
         );
+    }
+    if let Some(cmp) = &c.comparison {
+        println!("estimators side by side (cross-record, mean over the left-out records):");
+        println!(
+            "  {:<18} {:>9} {:>9} {:>7} {:>7}  settings",
+            "estimator", "V RMSE", "V bias", "V corr", "V lag"
+        );
+        for e in &cmp.estimators {
+            let m = e.mean();
+            println!(
+                "  {:<18} {:>9.3} {:>+9.3} {:>7.3} {:>7.2}  {} ({} records)",
+                e.name,
+                m[0],
+                m[1],
+                m[2],
+                m[3],
+                e.detail,
+                e.records.len()
+            );
+        }
     }
     if let Some(f) = &c.fused {
         println!(

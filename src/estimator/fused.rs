@@ -467,6 +467,7 @@ impl FusedFilter {
         self.y[p] = inp.rotor_speed_rad_s;
         // Linearise at the prediction: ε = y − h(z), F, H.
         let a = self.loads(&self.z, inp);
+        let (v_pred, w_pred) = (self.z[n].max(MIN_WIND_M_S), self.z[n + 1]);
         measurement(&self.model, &self.z, &a, &mut self.eps, &mut self.h);
         for i in 0..m {
             self.eps[i] = self.y[i] - self.eps[i];
@@ -556,23 +557,22 @@ impl FusedFilter {
             self.started = false;
             return FusedEstimate::default();
         }
-        // Loads at the filtered wind and the measured rotor speed.
-        let af = self.aero.loads(
-            v_f,
-            inp.rotor_speed_rad_s,
-            inp.blade_pitch_rad,
-            inp.air_density_kg_m3,
-        );
+        // Loads at the filtered wind and the measured rotor speed, to first order about
+        // the linearisation point (the filter's own model; one surface evaluation less).
+        let dv = v_f - v_pred;
+        let dw = inp.rotor_speed_rad_s - w_pred;
+        let thrust = a.thrust_n + a.d_thrust_d_wind * dv + a.d_thrust_d_speed * dw;
+        let torque = a.torque_n_m + a.d_torque_d_wind * dv + a.d_torque_d_speed * dw;
         let sc = self.model.input_scale_n;
-        let thrust_var = (af.d_thrust_d_wind.powi(2) * var_v.max(0.0)) + var_b.max(0.0) * sc * sc;
+        let thrust_var = (a.d_thrust_d_wind.powi(2) * var_v.max(0.0)) + var_b.max(0.0) * sc * sc;
         FusedEstimate {
             wind_speed_m_s: v_f,
             wind_speed_std_m_s: var_v.max(0.0).sqrt(),
-            thrust_n: af.thrust_n + b_f * sc,
+            thrust_n: thrust + b_f * sc,
             thrust_std_n: thrust_var.sqrt(),
-            aerodynamic_torque_n_m: af.torque_n_m,
-            tip_speed_ratio: af.tip_speed_ratio,
-            inside: af.inside && !fresh,
+            aerodynamic_torque_n_m: torque,
+            tip_speed_ratio: inp.rotor_speed_rad_s * self.aero.radius_m() / v_f,
+            inside: a.inside && !fresh,
             innovation: self.eps[0] * self.model.output_scale[0],
             predicted_output: self.model.from_scaled_output(0, predicted0),
         }

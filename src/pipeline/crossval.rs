@@ -104,6 +104,8 @@ pub struct CrossRecord {
     /// The fused estimator on the chosen structure's fold models, its noise intensities
     /// chosen by the same yardstick (method fused only).
     pub fused: Option<super::fused::FusedCross>,
+    /// The estimators side by side on the left-out records ([`super::compare`]).
+    pub comparison: Option<super::compare::Comparison>,
 }
 
 /// Means over the rows: `(thrust corr, wind RMSE, wind bias, wind corr, wind lag)`.
@@ -499,6 +501,127 @@ pub fn cross_record(
     } else {
         None
     };
+    // The estimators side by side.
+    progress("comparing kf-rls, akf, the best first stage, fused and ROSCO per record");
+    let paper = structs
+        .iter()
+        .position(|st| st.signals == [TowerSignal::Deflection] && st.order == opts.sysid.order)
+        .filter(|&i| (0..nfold).all(|f| models[f][i].is_some()))
+        .unwrap_or(si);
+    let paper_label = structs[paper].label();
+    let paper_cal = |i: usize, q: f64, g: f64| -> Result<Calibration, CalibrateError> {
+        let f = fold_of(i);
+        let model = models[f][paper]
+            .clone()
+            .ok_or_else(|| CalibrateError::Invalid("fold model missing".into()))?;
+        fitting.calibration(model, inverters[f].clone(), means[f], q, g)
+    };
+    let mut compared = Vec::new();
+    for method in [ThrustMethod::KfRls, ThrustMethod::Akf] {
+        let o = CalibrateOptions {
+            method,
+            ..opts.clone()
+        };
+        let mut scored: Vec<((f64, f64), FastScore)> = Vec::new();
+        for (q, g) in settings_grid(&o, q0, &coarse) {
+            let mut acc = FastScore::default();
+            let mut ok = true;
+            for i in 0..nrec {
+                let o = Overrides {
+                    method: Some(method),
+                    ..Overrides::default()
+                };
+                match run_estimator(&paper_cal(i, q, g)?, &o, &noisy[i], rho)
+                    .and_then(|e| fast_score(&e, &noisy[i]))
+                {
+                    Ok(f) if f.wind_rmse.is_finite() => acc.add(&f, nrec),
+                    _ => {
+                        ok = false;
+                        break;
+                    }
+                }
+            }
+            if ok {
+                scored.push(((q, g), acc));
+            }
+        }
+        let within = scored
+            .iter()
+            .filter(|(_, f)| f.wind_lag_s.abs() <= lag_limit)
+            .min_by(|a, b| a.1.wind_rmse.total_cmp(&b.1.wind_rmse));
+        let Some(&((q, g), _)) = within.or_else(|| {
+            scored
+                .iter()
+                .min_by(|a, b| a.1.wind_lag_s.abs().total_cmp(&b.1.wind_lag_s.abs()))
+        }) else {
+            continue;
+        };
+        let mut entries = Vec::new();
+        for i in 0..nrec {
+            entries.push(super::compare::Entry {
+                record: &noisy[i],
+                wind_m_s: super::compare::wind_of(&paper_cal(i, q, g)?, method, &noisy[i], rho)?,
+            });
+        }
+        let detail = match method {
+            ThrustMethod::KfRls => format!("{paper_label}, q = {q:.2e} N²/s, γ = {g}"),
+            _ => format!("{paper_label}, q = {q:.2e} N²/s"),
+        };
+        compared.push(super::compare::score(method.name(), &detail, &entries)?);
+    }
+    let two_stage = fitting.two_stage_method();
+    let mut entries = Vec::new();
+    for i in 0..nrec {
+        entries.push(super::compare::Entry {
+            record: &noisy[i],
+            wind_m_s: super::compare::wind_of(&fold_cals[i], two_stage, &noisy[i], rho)?,
+        });
+    }
+    compared.push(super::compare::score(
+        "best first stage",
+        &format!(
+            "{} {}, q = {:.2e} N²/s",
+            two_stage.name(),
+            structure.label(),
+            chosen.q_n2_per_s
+        ),
+        &entries,
+    )?);
+    if let Some(fc) = &fused {
+        let mut entries = Vec::new();
+        for i in 0..nrec {
+            let c = super::fused::with_noise(&fold_cals[i], &fc.noise)?;
+            entries.push(super::compare::Entry {
+                record: &noisy[i],
+                wind_m_s: super::compare::wind_of(&c, ThrustMethod::Fused, &noisy[i], rho)?,
+            });
+        }
+        compared.push(super::compare::score(
+            "fused",
+            &format!("{}, {}", structure.label(), fc.noise.label()),
+            &entries,
+        )?);
+    }
+    let mut entries = Vec::new();
+    for s in noisy {
+        if let Some(w) = super::compare::rosco_wind(s)? {
+            entries.push(super::compare::Entry {
+                record: s,
+                wind_m_s: w,
+            });
+        }
+    }
+    if !entries.is_empty() {
+        compared.push(super::compare::score(
+            "ROSCO WE_Vw",
+            "ROSCO's extended Kalman filter (rosco.csv beside the record)",
+            &entries,
+        )?);
+    }
+    let comparison = Some(super::compare::Comparison {
+        frequency_hz: super::compare::frequencies(noisy[0].dt_s, noisy[0].len()),
+        estimators: compared,
+    });
     let mut candidates: Vec<CandidateScore> = cands.into_iter().map(|(_, c)| c).collect();
     candidates.sort_by(|a, b| {
         let la = a.wind_lag_s.abs() > lag_limit;
@@ -523,5 +646,6 @@ pub fn cross_record(
         fir_inputs: fir_names,
         refused: refused.into_iter().flatten().collect(),
         fused,
+        comparison,
     })
 }

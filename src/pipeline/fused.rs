@@ -146,7 +146,7 @@ pub fn require_generator_torque(records: &[Signals]) -> Result<(), CalibrateErro
 }
 
 /// `cal` (whose `fused` section is set) switched to the fused estimator with `noise`.
-fn with_noise(cal: &Calibration, noise: &FusedNoise) -> Result<Calibration, CalibrateError> {
+pub fn with_noise(cal: &Calibration, noise: &FusedNoise) -> Result<Calibration, CalibrateError> {
     let mut c = cal.clone();
     let f = c
         .fused

@@ -11,6 +11,7 @@
 //!    identification part;
 //! 6. run the complete estimator on the validation part and report its errors.
 
+pub mod compare;
 pub mod crossval;
 pub mod data;
 pub mod fir;
@@ -539,6 +540,22 @@ pub fn fast_score(e: &EstimateSeries, s: &Signals) -> Result<FastScore, Calibrat
             ..score
         }
     })
+}
+
+/// The estimator `calibrate` chooses when none is asked for: fused if every record holds
+/// generator torque (it needs it), else akf.
+///
+/// Decided cross-record on the shared OpenFAST runs (each run scored by a calibration
+/// fitted on the other, default options): fused against the best two-stage estimator,
+/// wind RMSE 0.494 against 0.602 m/s on the NREL 5 MW (corr. 0.941 / 0.942, lag
+/// 0.29 / 0.30 s) and 0.331 against 0.415 m/s on the WindPACT 1.5 MW (corr. 0.970 /
+/// 0.968, lag 0.29 / 0.26 s): lower RMSE on both, within the lag limit.
+pub fn default_method(records: &[Signals]) -> ThrustMethod {
+    if !records.is_empty() && records.iter().all(|s| s.generator_torque_n_m.is_some()) {
+        ThrustMethod::Fused
+    } else {
+        ThrustMethod::Akf
+    }
 }
 
 /// Calibrate `turbine` from the signals `records` (already read).

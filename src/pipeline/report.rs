@@ -192,6 +192,36 @@ pub fn write(o: &Outcome, dir: &Path) -> Result<(), Box<dyn std::error::Error>> 
         if let Some(f) = &c.fused {
             rep.sections.push(fused_section(f, &c.structure.label()));
         }
+        if let Some(cmp) = &c.comparison {
+            rep.sections.push(comparison_section(cmp));
+            let series: Vec<Series> = cmp
+                .estimators
+                .iter()
+                .enumerate()
+                .map(|(i, e)| {
+                    let (f, y): (Vec<f64>, Vec<f64>) = cmp
+                        .frequency_hz
+                        .iter()
+                        .zip(&e.coherence)
+                        .skip(1)
+                        .filter(|(&f, _)| f <= 2.0)
+                        .map(|(&f, &y)| (f, y))
+                        .unzip();
+                    Series::new(e.name.clone(), f, y).with_colour(i + 1)
+                })
+                .collect();
+            let mut spec = PlotSpec::new(
+                "Coherence with RtVAvgxh (cross-record)",
+                "Frequency [Hz]",
+                "Coherence [-]",
+            );
+            spec.log_x = true;
+            line_plot(&dir.join("coherence.png"), &spec, &series)?;
+            figures.push((
+                "coherence.png",
+                "Coherence |Pxy|/sqrt(Pxx Pyy) of each estimate with the rotor-averaged wind RtVAvgxh against frequency (Welch, 51 s Hann segments, mean over the left-out records), each record estimated by calibrations fitted on the others: where each estimator loses the wind.",
+            ));
+        }
     } else {
         let mut s = Section::new("Thrust estimator tuning (identification data)");
         s.tables.push(Table {
@@ -459,6 +489,51 @@ fn fused_section(f: &super::fused::FusedCross, structure: &str) -> Section {
                     format!("{:.3}", k.wind_rmse_m_s),
                     format!("{:.3}", k.wind_corr),
                     format!("{:.2}", k.wind_lag_s),
+                ]
+            })
+            .collect(),
+    });
+    s
+}
+
+/// The estimators side by side, cross-record.
+fn comparison_section(c: &super::compare::Comparison) -> Section {
+    let mut s = Section::new("Estimators side by side (cross-record)");
+    s.paragraphs.push(
+        "Each left-out record estimated by calibrations fitted on the other records, \
+         against RtVAvgxh after the settling time; means over the records (per record in \
+         the JSON report). kf-rls and akf: the paper's single model (deflection alone); \
+         best first stage: the two-stage estimator the cross-record validation chose; \
+         fused: the extended Kalman filter on the same models; ROSCO: its WE_Vw from a \
+         rosco.csv beside the record."
+            .into(),
+    );
+    s.tables.push(Table {
+        headers: [
+            "estimator",
+            "settings",
+            "records",
+            "wind RMSE [m/s]",
+            "wind bias [m/s]",
+            "wind corr",
+            "wind lag [s]",
+        ]
+        .iter()
+        .map(|h| h.to_string())
+        .collect(),
+        rows: c
+            .estimators
+            .iter()
+            .map(|e| {
+                let m = e.mean();
+                vec![
+                    e.name.clone(),
+                    e.detail.clone(),
+                    format!("{}", e.records.len()),
+                    format!("{:.3}", m[0]),
+                    format!("{:+.3}", m[1]),
+                    format!("{:.3}", m[2]),
+                    format!("{:.2}", m[3]),
                 ]
             })
             .collect(),
