@@ -147,23 +147,7 @@ fn main() {
         spec.model_identifier
     )
     .unwrap();
-    writeln!(x, "  <UnitDefinitions>").unwrap();
-    for (name, base, displays) in UNITS {
-        if !spec
-            .variables
-            .iter()
-            .any(|v| v.unit.as_deref() == Some(name))
-        {
-            continue;
-        }
-        writeln!(x, r#"    <Unit name="{}">"#, esc(name)).unwrap();
-        writeln!(x, "      <BaseUnit {base}/>").unwrap();
-        for (d, f) in *displays {
-            writeln!(x, r#"      <DisplayUnit name="{d}" factor="{f}"/>"#).unwrap();
-        }
-        writeln!(x, "    </Unit>").unwrap();
-    }
-    writeln!(x, "  </UnitDefinitions>").unwrap();
+    unit_definitions(&spec, &mut x);
     writeln!(x, "  <TypeDefinitions>").unwrap();
     for (name, e) in &spec.enumerations {
         writeln!(x, r#"    <SimpleType name="{}">"#, esc(name)).unwrap();
@@ -182,17 +166,7 @@ fn main() {
         writeln!(x, "    </SimpleType>").unwrap();
     }
     writeln!(x, "  </TypeDefinitions>").unwrap();
-    writeln!(x, "  <LogCategories>").unwrap();
-    for c in &spec.log_categories {
-        writeln!(
-            x,
-            r#"    <Category name="{}" description="{}"/>"#,
-            esc(&c.name),
-            esc(&c.description)
-        )
-        .unwrap();
-    }
-    writeln!(x, "  </LogCategories>").unwrap();
+    log_categories(&spec, &mut x);
     writeln!(
         x,
         r#"  <DefaultExperiment startTime="0" stepSize="@stepSize@"/>"#
@@ -273,7 +247,188 @@ fn main() {
     let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
     std::fs::write(out.join("variables.rs"), rs).expect("OUT_DIR is writable");
     std::fs::write(out.join("modelDescription.xml.in"), x).expect("OUT_DIR is writable");
+    std::fs::write(
+        out.join("modelDescription3.xml.in"),
+        fmi3_model_description(&spec, &guid, &version),
+    )
+    .expect("OUT_DIR is writable");
     std::fs::write(out.join("snapshot_fields.rs"), snap).expect("OUT_DIR is writable");
+}
+
+/// `<UnitDefinitions>`: the known units the variables use (the same in FMI 2.0 and 3.0).
+fn unit_definitions(spec: &Spec, x: &mut String) {
+    writeln!(x, "  <UnitDefinitions>").unwrap();
+    for (name, base, displays) in UNITS {
+        if !spec
+            .variables
+            .iter()
+            .any(|v| v.unit.as_deref() == Some(name))
+        {
+            continue;
+        }
+        writeln!(x, r#"    <Unit name="{}">"#, esc(name)).unwrap();
+        writeln!(x, "      <BaseUnit {base}/>").unwrap();
+        for (d, f) in *displays {
+            writeln!(x, r#"      <DisplayUnit name="{d}" factor="{f}"/>"#).unwrap();
+        }
+        writeln!(x, "    </Unit>").unwrap();
+    }
+    writeln!(x, "  </UnitDefinitions>").unwrap();
+}
+
+/// `<LogCategories>` (the same in FMI 2.0 and 3.0).
+fn log_categories(spec: &Spec, x: &mut String) {
+    writeln!(x, "  <LogCategories>").unwrap();
+    for c in &spec.log_categories {
+        writeln!(
+            x,
+            r#"    <Category name="{}" description="{}"/>"#,
+            esc(&c.name),
+            esc(&c.description)
+        )
+        .unwrap();
+    }
+    writeln!(x, "  </LogCategories>").unwrap();
+}
+
+/// Value reference of the FMI 3.0 independent variable `time` (not in `variables.json`:
+/// FMI 2.0 has none; it cannot be read or set).
+const TIME_VR: u32 = 0;
+
+/// The FMI 3.0 co-simulation model description, from the same spec, with the same
+/// placeholders as the FMI 2.0 one (`@stepSize@`, `@start:NAME@`). What differs from
+/// FMI 2.0: `instantiationToken` for the GUID, typed variable elements (`Float64`,
+/// `Boolean`, `Enumeration`, `String` with a `<Start>` child) instead of
+/// `ScalarVariable`, `EnumerationType`, the model structure by value reference, and the
+/// co-simulation capability flags of FMI 3.0 (no event mode, no early return, the
+/// model's sample time as `fixedInternalStepSize`).
+fn fmi3_model_description(spec: &Spec, guid: &str, version: &str) -> String {
+    let mut x = String::new();
+    writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#).unwrap();
+    writeln!(
+        x,
+        r#"<fmiModelDescription fmiVersion="3.0" modelName="{}" instantiationToken="{guid}" description="{}" generationTool="towerwse {version}" version="{version}" variableNamingConvention="flat">"#,
+        esc(&spec.model_name),
+        esc(&spec.description)
+    )
+    .unwrap();
+    writeln!(
+        x,
+        r#"  <CoSimulation modelIdentifier="{}" canHandleVariableCommunicationStepSize="true" fixedInternalStepSize="@stepSize@" maxOutputDerivativeOrder="0" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" hasEventMode="false" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" providesEvaluateDiscreteStates="false"/>"#,
+        spec.model_identifier
+    )
+    .unwrap();
+    unit_definitions(spec, &mut x);
+    writeln!(x, "  <TypeDefinitions>").unwrap();
+    for (name, e) in &spec.enumerations {
+        writeln!(x, r#"    <EnumerationType name="{}">"#, esc(name)).unwrap();
+        for it in &e.items {
+            writeln!(
+                x,
+                r#"      <Item name="{}" value="{}" description="{}"/>"#,
+                esc(&it.name),
+                it.value,
+                esc(&it.description)
+            )
+            .unwrap();
+        }
+        writeln!(x, "    </EnumerationType>").unwrap();
+    }
+    writeln!(x, "  </TypeDefinitions>").unwrap();
+    log_categories(spec, &mut x);
+    writeln!(
+        x,
+        r#"  <DefaultExperiment startTime="0" stepSize="@stepSize@"/>"#
+    )
+    .unwrap();
+    writeln!(x, "  <ModelVariables>").unwrap();
+    // FMI 3.0 wants exactly one independent variable; FMI 2.0 has none.
+    assert!(
+        spec.variables.iter().all(|v| v.vr != TIME_VR),
+        "value reference {TIME_VR} is the FMI 3.0 independent variable `time`"
+    );
+    assert!(
+        spec.variables
+            .iter()
+            .any(|v| v.unit.as_deref() == Some("s")),
+        "the FMI 3.0 `time` needs the unit s among the units used"
+    );
+    writeln!(
+        x,
+        r#"    <Float64 name="time" valueReference="{TIME_VR}" description="Simulation time" causality="independent" variability="continuous" unit="s"/>"#
+    )
+    .unwrap();
+    let mut outputs = Vec::new();
+    let mut initial_unknowns = Vec::new();
+    for v in &spec.variables {
+        let initial = match v.causality.as_str() {
+            "output" => {
+                outputs.push(v.vr);
+                initial_unknowns.push(v.vr);
+                r#" initial="calculated""#
+            }
+            "calculatedParameter" => {
+                initial_unknowns.push(v.vr);
+                r#" initial="calculated""#
+            }
+            "parameter" => r#" initial="exact""#,
+            _ => "",
+        };
+        let element = match v.ty.as_str() {
+            "Real" => "Float64",
+            "Integer" => "Int32",
+            "Boolean" | "Enumeration" | "String" => v.ty.as_str(),
+            other => panic!("variable {}: unsupported type {other}", v.name),
+        };
+        let mut attrs = format!(
+            r#"name="{}" valueReference="{}" description="{}" causality="{}" variability="{}"{initial}"#,
+            esc(&v.name),
+            v.vr,
+            esc(&v.description),
+            v.causality,
+            v.variability
+        );
+        if let Some(t) = &v.declared_type {
+            write!(attrs, r#" declaredType="{}""#, esc(t)).unwrap();
+        }
+        if let Some(u) = &v.unit {
+            write!(attrs, r#" unit="{}""#, esc(u)).unwrap();
+        }
+        if let Some(u) = &v.display_unit {
+            write!(attrs, r#" displayUnit="{}""#, esc(u)).unwrap();
+        }
+        if let Some(m) = &v.min {
+            write!(attrs, r#" min="{m}""#).unwrap();
+        }
+        if let Some(m) = &v.max {
+            write!(attrs, r#" max="{m}""#).unwrap();
+        }
+        let start = match v.start.as_deref() {
+            Some("from-calibration") => Some(format!("@start:{}@", v.name)),
+            Some(s) => Some(esc(s)),
+            None => None,
+        };
+        match (element, start) {
+            ("String", Some(s)) => {
+                writeln!(x, "    <String {attrs}>").unwrap();
+                writeln!(x, r#"      <Start value="{s}"/>"#).unwrap();
+                writeln!(x, "    </String>").unwrap();
+            }
+            (_, Some(s)) => writeln!(x, r#"    <{element} {attrs} start="{s}"/>"#).unwrap(),
+            (_, None) => writeln!(x, "    <{element} {attrs}/>").unwrap(),
+        }
+    }
+    writeln!(x, "  </ModelVariables>").unwrap();
+    writeln!(x, "  <ModelStructure>").unwrap();
+    for vr in &outputs {
+        writeln!(x, r#"    <Output valueReference="{vr}"/>"#).unwrap();
+    }
+    for vr in &initial_unknowns {
+        writeln!(x, r#"    <InitialUnknown valueReference="{vr}"/>"#).unwrap();
+    }
+    writeln!(x, "  </ModelStructure>").unwrap();
+    writeln!(x, "</fmiModelDescription>").unwrap();
+    x
 }
 
 /// `ThrustEstimator` -> `thrust_estimator`.

@@ -56,6 +56,24 @@ def synthetic_calibration(build_dir: Path) -> Path:
 
 
 @pytest.fixture(scope="session")
+def fmu3(fmu, build_dir) -> Path:
+    """The FMI 3.0 FMU of the same synthetic calibration (``build-fmu --fmi-version 3``)."""
+    return build_fmu(build_dir / "TowerWSE-fmi3.fmu", build_dir / "synthetic-calibration.json", 3)
+
+
+@pytest.fixture(scope="session")
+def unzipped3(fmu3, build_dir) -> Path:
+    """The FMI 3.0 FMU extracted once."""
+    return helpers.extract_to(fmu3, build_dir / "unzipped-fmi3")
+
+
+@pytest.fixture(scope="session")
+def default_fmu3(build_dir) -> Path:
+    """The FMI 3.0 FMU of the shipped WindPACT 1.5 MW default calibration."""
+    return build_fmu(build_dir / "TowerWSE-default-fmi3.fmu", fmi_version=3)
+
+
+@pytest.fixture(scope="session")
 def calibration(fmu) -> dict:
     """The packaged calibration, as JSON (copy before editing)."""
     return helpers.read_calibration(fmu)
@@ -67,10 +85,11 @@ def unzipped(fmu, build_dir) -> Path:
     return helpers.extract_to(fmu, build_dir / "unzipped")
 
 
-def build_fmu(out: Path, calibration_file: Path | None = None) -> Path:
-    """Run ``towerwse build-fmu`` (with ``--calibration`` if given)."""
+def build_fmu(out: Path, calibration_file: Path | None = None, fmi_version: int = 2) -> Path:
+    """Run ``towerwse build-fmu`` (with ``--calibration`` if given, and
+    ``--fmi-version``)."""
     exe = helpers.ROOT / "target" / "release" / "towerwse"
-    cmd = [str(exe), "build-fmu", "--out", str(out)]
+    cmd = [str(exe), "build-fmu", "--out", str(out), "--fmi-version", str(fmi_version)]
     if calibration_file is not None:
         cmd += ["--calibration", str(calibration_file)]
     subprocess.run(cmd, cwd=helpers.ROOT, check=True, capture_output=True)

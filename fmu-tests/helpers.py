@@ -32,6 +32,7 @@ from fmpy.fmi2 import (
 )
 from fmpy import calloc, free
 from fmpy.logging import addLoggerProxy
+from fmpy.fmi3 import FMU3Slave
 
 ROOT = Path(__file__).resolve().parent.parent
 CALIBRATION_ENTRY = "resources/calibration.json"
@@ -172,6 +173,84 @@ class Slave:
 @contextlib.contextmanager
 def slave(unzipped: Path, **kw):
     s = Slave(unzipped, **kw)
+    try:
+        yield s
+    finally:
+        s.free()
+
+
+class Slave3:
+    """An instantiated FMU3Slave (FMI 3.0 co-simulation) on an extracted FMU, logging
+    into ``LOG``, with the same methods as ``Slave``.
+
+    FMI 3.0 passes ``logMessage`` no instance name, so each slave has its own callback
+    that records its name.
+    """
+
+    def __init__(self, unzipped: Path, name: str | None = None, guid: str | None = None,
+                 logging_on: bool = False, event_mode_used: bool = False):
+        self.md = read_model_description(str(unzipped))
+        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
+        self.name = name or unique("tw3")
+        self.fmu = FMU3Slave(
+            guid=guid or self.md.guid,
+            unzipDirectory=str(unzipped),
+            modelIdentifier=self.md.coSimulation.modelIdentifier,
+            instanceName=self.name,
+        )
+        self.ts = float(self.md.defaultExperiment.stepSize)
+        me = self.name
+
+        def log_message(env, status, category, message):
+            LOG.append((me, status, (category or b"").decode("utf-8", "replace"),
+                        (message or b"").decode("utf-8", "replace")))
+
+        try:
+            self.fmu.instantiate(loggingOn=logging_on, eventModeUsed=event_mode_used,
+                                 logMessage=log_message)
+        except Exception:
+            self.fmu.freeLibrary()
+            raise
+
+    def log(self, min_status: int = OK) -> list[str]:
+        return messages(self.name, min_status)
+
+    def initialise(self, reals: dict | None = None, integers: dict | None = None):
+        self.fmu.enterInitializationMode(startTime=0.0)
+        for k, v in (reals or {}).items():
+            self.fmu.setFloat64([self.vr[k]], [v])
+        for k, v in (integers or {}).items():
+            self.fmu.setInt64([self.vr[k]], [v])
+        self.fmu.exitInitializationMode()
+
+    def set_inputs(self, deflection, rotor_speed, pitch):
+        self.fmu.setFloat64(
+            [self.vr["tower_top_deflection"], self.vr["rotor_speed"], self.vr["blade_pitch"]],
+            [deflection, rotor_speed, pitch],
+        )
+
+    def get(self, *names) -> list[float]:
+        return self.fmu.getFloat64([self.vr[n] for n in names])
+
+    def run(self, case: dict, start: int, stop: int, outputs=("thrust", "wind_speed")):
+        """Step over samples ``start..stop`` of ``case``; one row of ``outputs`` per step."""
+        vrs = [self.vr[n] for n in outputs]
+        out = np.empty((stop - start, len(vrs)))
+        for k in range(start, stop):
+            self.set_inputs(case["deflection"][k], case["rotor_speed"][k], case["pitch"][k])
+            self.fmu.doStep(k * self.ts, self.ts)
+            out[k - start] = self.fmu.getFloat64(vrs)
+        return out
+
+    def free(self):
+        with contextlib.suppress(Exception):
+            self.fmu.terminate()
+        self.fmu.freeInstance()
+
+
+@contextlib.contextmanager
+def slave3(unzipped: Path, **kw):
+    s = Slave3(unzipped, **kw)
     try:
         yield s
     finally:

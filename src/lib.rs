@@ -1,7 +1,8 @@
 //! # towerwse
 //!
 //! Rotor-effective wind speed estimation from the fore-aft deflection of a wind
-//! turbine tower, delivered as an FMI 2.0 co-simulation FMU.
+//! turbine tower, delivered as an FMI 2.0 or FMI 3.0 co-simulation FMU (one shared
+//! library serves both).
 //!
 //! Two online stages (see `docs/method.md` of the project), in [`estimator`]:
 //! 1. [`estimator::thrust`]: thrust from deflection, with a Kalman filter plus recursive
@@ -10,7 +11,7 @@
 //! 2. [`inverter`]: wind from thrust, inverting `T / (½ρπR⁴ω²) = Ct(λ, β)/λ²` for λ.
 //!
 //! The runtime (what the FMU's shared library holds) is [`model`], [`linalg`],
-//! [`calibration`], [`estimator`], [`inverter`] and [`fmi2`]. Everything else is the
+//! [`calibration`], [`estimator`], [`inverter`], [`fmi2`] and [`fmi3`]. Everything else is the
 //! offline half (identification, BEM, training, simulation, reports, the command line)
 //! and is compiled only with the default-on `offline` feature; the FMU's library is
 //! built without it.
@@ -21,6 +22,7 @@
 pub mod calibration;
 pub mod estimator;
 pub mod fmi2;
+pub mod fmi3;
 pub mod inverter;
 pub mod linalg;
 pub mod model;

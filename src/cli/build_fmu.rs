@@ -1,7 +1,7 @@
 //! `towerwse build-fmu`.
 
 use crate::calibration::Calibration;
-use crate::fmi2::package;
+use crate::fmi2::package::{self, FmiVersion};
 use std::path::PathBuf;
 
 /// Arguments of `build-fmu`.
@@ -20,6 +20,18 @@ pub struct Args {
     /// The FMU's shared library (default: libtowerwse.so next to this executable).
     #[arg(long)]
     library: Option<PathBuf>,
+    /// FMI version of the FMU: 2 (FMI 2.0) or 3 (FMI 3.0); both are co-simulation FMUs
+    /// of the same estimator, with the same shared library.
+    #[arg(long, default_value = "2", value_parser = parse_version)]
+    fmi_version: FmiVersion,
+}
+
+fn parse_version(s: &str) -> Result<FmiVersion, String> {
+    match s {
+        "2" | "2.0" => Ok(FmiVersion::Fmi2),
+        "3" | "3.0" => Ok(FmiVersion::Fmi3),
+        _ => Err(format!("FMI version `{s}`: must be 2 or 3")),
+    }
 }
 
 /// Run `build-fmu`.
@@ -32,10 +44,11 @@ pub fn run(a: Args) -> Result<(), super::CliError> {
         Some(l) => l,
         None => package::find_library()?,
     };
-    package::build_fmu(&cal, &lib, &a.out)?;
+    package::build_fmu_version(&cal, &lib, &a.out, a.fmi_version)?;
     println!(
-        "wrote {} (turbine {}, Ts = {} s, thrust estimator {})",
+        "wrote {} (FMI {}, turbine {}, Ts = {} s, thrust estimator {})",
         a.out.display(),
+        a.fmi_version.number(),
         cal.turbine.name,
         cal.tower_model.sample_time_s,
         cal.thrust_estimator.method.name()

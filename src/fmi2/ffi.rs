@@ -1,6 +1,7 @@
 //! The FMI 2.0 C ABI: thin `extern "C"` shims over [`Instance`].
 //!
-//! This file holds all of the crate's `unsafe` code. Every export
+//! With `fmi3::ffi` (and the controller loader `sim::discon`), this file holds the crate's
+//! `unsafe` code. Every export
 //! - catches panics (`catch_unwind`): a caught panic returns `fmi2Fatal` and never
 //!   unwinds into the host;
 //! - checks its pointers: a null instance or a null array with a nonzero length
@@ -9,9 +10,12 @@
 //!
 //! Signatures are checked against the official headers through `fmi-sys`'s generated
 //! `fmi2*TYPE` function-pointer types (see the `const` block at the end).
+//!
+//! The pointer helpers ([`slice`], [`slice_mut`], [`c_str`]) serve `fmi3::ffi` too.
 
 #![allow(non_snake_case)]
 
+use super::api::FMI2;
 use super::instance::{Instance, Logger, Status};
 use super::resource::resource_path;
 use super::snapshot::{encode, Snapshot};
@@ -62,7 +66,7 @@ impl Logger for CallbackLogger {
     }
 }
 
-fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+pub(crate) fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
     if let Some(s) = p.downcast_ref::<&str>() {
         (*s).to_string()
     } else if let Some(s) = p.downcast_ref::<String>() {
@@ -101,7 +105,7 @@ fn with_instance(
 ///
 /// # Safety
 /// `ptr` must point to `n` valid elements when non-null.
-unsafe fn slice<'a, T>(
+pub(crate) unsafe fn slice<'a, T>(
     inst: &mut Instance,
     f: &str,
     what: &str,
@@ -123,7 +127,7 @@ unsafe fn slice<'a, T>(
 ///
 /// # Safety
 /// `ptr` must point to `n` writable elements when non-null.
-unsafe fn slice_mut<'a, T>(
+pub(crate) unsafe fn slice_mut<'a, T>(
     inst: &mut Instance,
     f: &str,
     what: &str,
@@ -143,7 +147,7 @@ unsafe fn slice_mut<'a, T>(
 
 /// # Safety
 /// `s` is null or a NUL-terminated string.
-unsafe fn c_str<'a>(s: *const c_char) -> Option<&'a str> {
+pub(crate) unsafe fn c_str<'a>(s: *const c_char) -> Option<&'a str> {
     if s.is_null() {
         return None;
     }
@@ -312,10 +316,11 @@ unsafe fn get<T: Value>(
     nvr: usize,
     value: *mut T::C,
 ) -> fmi2Status {
-    with_instance(c, T::GET, |inst| {
+    let f = FMI2.getter(T::KIND);
+    with_instance(c, f, |inst| {
         // SAFETY: vr and value hold nvr elements when non-null (FMI contract).
-        let (Some(vr), Some(value)) = (unsafe { slice(inst, T::GET, "vr", vr, nvr) }, unsafe {
-            slice_mut(inst, T::GET, "value", value, nvr)
+        let (Some(vr), Some(value)) = (unsafe { slice(inst, f, "vr", vr, nvr) }, unsafe {
+            slice_mut(inst, f, "value", value, nvr)
         }) else {
             return Status::Error;
         };
@@ -333,10 +338,11 @@ unsafe fn set<T: Value>(
     nvr: usize,
     value: *const T::C,
 ) -> fmi2Status {
-    with_instance(c, T::SET, |inst| {
+    let f = FMI2.setter(T::KIND);
+    with_instance(c, f, |inst| {
         // SAFETY: vr and value hold nvr elements when non-null (FMI contract).
-        let (Some(vr), Some(value)) = (unsafe { slice(inst, T::SET, "vr", vr, nvr) }, unsafe {
-            slice(inst, T::SET, "value", value, nvr)
+        let (Some(vr), Some(value)) = (unsafe { slice(inst, f, "vr", vr, nvr) }, unsafe {
+            slice(inst, f, "value", value, nvr)
         }) else {
             return Status::Error;
         };

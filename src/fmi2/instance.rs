@@ -4,11 +4,15 @@
 //! where it is not allowed returns [`Status::Error`] and logs it. Any error moves the
 //! instance to [`State::Error`], from which only `fmi2Reset` and `fmi2FreeInstance`
 //! lead out: an error only escalates.
+//!
+//! The same instance serves the FMI 2.0 and the FMI 3.0 C ABI; its [`Api`] names the
+//! functions and types in its messages.
 
 use super::admission::{self, load, AdmissionError};
+use super::api::{Api, FMI2};
 use super::fsm::{self, State};
 use super::snapshot::Snapshot;
-use super::variables::{self, Causality, Kind, Settable, Value, View, CATEGORIES};
+use super::variables::{self, Causality, Kind, Repr, Settable, Value, View, CATEGORIES};
 use crate::calibration::{Calibration, ThrustMethod};
 use crate::estimator::{Measurements, Overrides, WindSpeedEstimator};
 use crate::model::TowerSignal;
@@ -41,6 +45,7 @@ pub const DEFAULT_CALIBRATION: &str = "calibration.json";
 
 /// One instance of the estimator FMU.
 pub struct Instance {
+    api: &'static Api,
     logger: Box<dyn Logger>,
     logging_on: bool,
     /// Bit i set: category `CATEGORIES[i]` enabled.
@@ -78,8 +83,19 @@ fn resolve(vrs: &[u32], kind: Kind) -> impl Iterator<Item = &'static variables::
 }
 
 impl Instance {
-    /// Create an instance: load and check the default calibration from `resources`.
+    /// Create an FMI 2.0 instance: load and check the default calibration from
+    /// `resources`.
     pub fn new(
+        logger: Box<dyn Logger>,
+        logging_on: bool,
+        resources: Option<PathBuf>,
+    ) -> Result<Self, (Box<dyn Logger>, AdmissionError)> {
+        Self::with_api(&FMI2, logger, logging_on, resources)
+    }
+
+    /// Create an instance served through `api`'s C ABI.
+    pub fn with_api(
+        api: &'static Api,
         logger: Box<dyn Logger>,
         logging_on: bool,
         resources: Option<PathBuf>,
@@ -93,6 +109,7 @@ impl Instance {
             Err(e) => return Err((logger, e)),
         };
         Ok(Instance {
+            api,
             logger,
             logging_on,
             categories: u32::MAX,
@@ -118,6 +135,16 @@ impl Instance {
     /// Current state.
     pub fn state(&self) -> State {
         self.state
+    }
+
+    /// The FMI version this instance serves.
+    pub fn api(&self) -> &'static Api {
+        self.api
+    }
+
+    /// The current simulation time [s].
+    pub fn time(&self) -> f64 {
+        self.time
     }
 
     /// Log a message if its category is enabled (errors always are).
@@ -165,8 +192,8 @@ impl Instance {
             return true;
         }
         let msg = format!(
-            "illegal call sequence: not allowed in state {:?}",
-            self.state
+            "illegal call sequence: not allowed in state {}",
+            self.api.state_name(self.state)
         );
         self.error(function, &msg);
         false
@@ -174,8 +201,8 @@ impl Instance {
 
     /// `fmi2SetDebugLogging`.
     pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
-        const F: &str = "fmi2SetDebugLogging";
-        if !self.allowed(F, fsm::SET_DEBUG_LOGGING) {
+        let f = self.api.set_debug_logging;
+        if !self.allowed(f, fsm::SET_DEBUG_LOGGING) {
             return Status::Error;
         }
         let mut mask = 0;
@@ -184,7 +211,7 @@ impl Instance {
                 Some(i) => mask |= 1 << i,
                 None => {
                     return self.error(
-                        F,
+                        f,
                         &format!(
                             "unknown log category `{c}` (known: {})",
                             CATEGORIES.join(", ")
@@ -204,12 +231,12 @@ impl Instance {
 
     /// `fmi2SetupExperiment`.
     pub fn setup_experiment(&mut self, start_time: f64) -> Status {
-        const F: &str = "fmi2SetupExperiment";
-        if !self.allowed(F, fsm::SETUP_EXPERIMENT) {
+        let f = self.api.setup_experiment;
+        if !self.allowed(f, fsm::SETUP_EXPERIMENT) {
             return Status::Error;
         }
         if !start_time.is_finite() {
-            return self.error(F, &format!("startTime = {start_time} is not finite"));
+            return self.error(f, &format!("startTime = {start_time} is not finite"));
         }
         self.time = start_time;
         Status::Ok
@@ -218,7 +245,7 @@ impl Instance {
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization_mode(&mut self) -> Status {
         if !self.allowed(
-            "fmi2EnterInitializationMode",
+            self.api.enter_initialization_mode,
             fsm::ENTER_INITIALIZATION_MODE,
         ) {
             return Status::Error;
@@ -229,13 +256,13 @@ impl Instance {
 
     /// `fmi2ExitInitializationMode`: build the estimator with the parameters as set.
     pub fn exit_initialization_mode(&mut self) -> Status {
-        const F: &str = "fmi2ExitInitializationMode";
-        if !self.allowed(F, fsm::EXIT_INITIALIZATION_MODE) {
+        let f = self.api.exit_initialization_mode;
+        if !self.allowed(f, fsm::EXIT_INITIALIZATION_MODE) {
             return Status::Error;
         }
         match admission::estimator(&self.calibration, &self.overrides) {
             Ok(e) => self.estimator = e,
-            Err(e) => return self.error(F, &e.to_string()),
+            Err(e) => return self.error(f, &e.to_string()),
         }
         self.state = State::StepComplete;
         self.log(
@@ -253,7 +280,7 @@ impl Instance {
 
     /// `fmi2Terminate`.
     pub fn terminate(&mut self) -> Status {
-        if !self.allowed("fmi2Terminate", fsm::TERMINATE) {
+        if !self.allowed(self.api.terminate, fsm::TERMINATE) {
             return Status::Error;
         }
         self.state = State::Terminated;
@@ -263,21 +290,21 @@ impl Instance {
     /// `fmi2Reset`: back to the state right after instantiation, every variable at its
     /// default.
     pub fn reset(&mut self) -> Status {
-        const F: &str = "fmi2Reset";
-        if !self.allowed(F, fsm::RESET) {
+        let f = self.api.reset;
+        if !self.allowed(f, fsm::RESET) {
             return Status::Error;
         }
         if self.calibration_name.as_bytes() != DEFAULT_CALIBRATION.as_bytes() {
             match load(self.resources.as_deref(), DEFAULT_CALIBRATION) {
                 Ok(c) => self.calibration = c,
-                Err(e) => return self.error(F, &e.to_string()),
+                Err(e) => return self.error(f, &e.to_string()),
             }
             self.calibration_name = CString::new(DEFAULT_CALIBRATION).expect("no NUL");
         }
         self.overrides = Overrides::default();
         match admission::estimator(&self.calibration, &self.overrides) {
             Ok(e) => self.estimator = e,
-            Err(e) => return self.error(F, &e.to_string()),
+            Err(e) => return self.error(f, &e.to_string()),
         }
         self.inputs = Measurements::default();
         self.inputs_set = 0;
@@ -310,24 +337,32 @@ impl Instance {
     fn lookup(&mut self, f: &str, vrs: &[u32], kind: Kind) -> bool {
         match vrs.iter().find(|&&r| variables::by_vr(r, kind).is_none()) {
             Some(r) => {
-                self.error(f, &format!("no {kind:?} variable has value reference {r}"));
+                let t = self.api.type_name(kind);
+                self.error(f, &format!("no {t} variable has value reference {r}"));
                 false
             }
             None => true,
         }
     }
 
-    /// `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean`: the generated accessors of
-    /// `variables.json`. Allocates nothing.
+    /// `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean` with FMI 2.0's C types: see
+    /// [`Instance::get_as`].
     pub fn get<T: Value>(&mut self, vrs: &[u32], values: &mut [T::C]) -> Status {
-        if !self.allowed(T::GET, fsm::GET) {
+        self.get_as::<T, T::C>(vrs, values)
+    }
+
+    /// `fmi*Get<Type>` into the C type `C`: the generated accessors of
+    /// `variables.json`. Allocates nothing.
+    pub fn get_as<T: Value, C: Repr<T>>(&mut self, vrs: &[u32], values: &mut [C]) -> Status {
+        let f = self.api.getter(T::KIND);
+        if !self.allowed(f, fsm::GET) {
             return Status::Error;
         }
         let view = self.view();
         let mut bad = None;
         for (&r, out) in vrs.iter().zip(values.iter_mut()) {
             match T::get(&view, r) {
-                Some(x) => *out = x.to_c(),
+                Some(x) => *out = C::to_c(x),
                 None => {
                     bad = Some(r);
                     break;
@@ -336,18 +371,23 @@ impl Instance {
         }
         match bad {
             None => Status::Ok,
-            Some(r) => self.error(
-                T::GET,
-                &format!("no {:?} variable has value reference {r}", T::KIND),
-            ),
+            Some(r) => {
+                let t = self.api.type_name(T::KIND);
+                self.error(f, &format!("no {t} variable has value reference {r}"))
+            }
         }
     }
 
-    /// `fmi2SetReal`, `fmi2SetInteger`, `fmi2SetBoolean`: checks every value against
-    /// its variable's causality and range before applying any. Allocates nothing
-    /// unless it fails.
+    /// `fmi2SetReal`, `fmi2SetInteger`, `fmi2SetBoolean` with FMI 2.0's C types: see
+    /// [`Instance::set_as`].
     pub fn set<T: Value>(&mut self, vrs: &[u32], values: &[T::C]) -> Status {
-        let f = T::SET;
+        self.set_as::<T, T::C>(vrs, values)
+    }
+
+    /// `fmi*Set<Type>` from the C type `C`: checks every value against its variable's
+    /// causality and range before applying any. Allocates nothing unless it fails.
+    pub fn set_as<T: Value, C: Repr<T>>(&mut self, vrs: &[u32], values: &[C]) -> Status {
+        let f = self.api.setter(T::KIND);
         let mask = if T::KIND == Kind::Real {
             fsm::SET_REAL
         } else {
@@ -358,13 +398,16 @@ impl Instance {
         }
         for (&r, &c) in vrs.iter().zip(values) {
             let Some(v) = variables::by_vr(r, T::KIND) else {
-                let m = format!("no {:?} variable has value reference {r}", T::KIND);
+                let t = self.api.type_name(T::KIND);
+                let m = format!("no {t} variable has value reference {r}");
                 return self.error(f, &m);
             };
             if !self.check_settable(f, v) {
                 return Status::Error;
             }
-            let x = T::from_c(c);
+            let Some(x) = c.to_rust() else {
+                return self.error(f, &format!("`{}` = {c}: {}", v.name, v.range));
+            };
             if let Err(range) = T::check(r, x) {
                 return self.error(f, &format!("`{}` = {x}: {range}", v.name));
             }
@@ -374,7 +417,9 @@ impl Instance {
             overrides: &mut self.overrides,
         };
         for (&r, &c) in vrs.iter().zip(values) {
-            T::set(&mut s, r, T::from_c(c));
+            if let Some(x) = c.to_rust() {
+                T::set(&mut s, r, x);
+            }
         }
         for v in resolve(vrs, T::KIND) {
             if let Some(i) = TowerSignal::ALL
@@ -390,8 +435,8 @@ impl Instance {
     /// `fmi2GetString` (`calibration`): the returned pointers stay valid until the
     /// parameter changes.
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<&CString, Status> {
-        const F: &str = "fmi2GetString";
-        if !self.allowed(F, fsm::GET) || !self.lookup(F, vrs, Kind::String) {
+        let f = self.api.getter(Kind::String);
+        if !self.allowed(f, fsm::GET) || !self.lookup(f, vrs, Kind::String) {
             return Err(Status::Error);
         }
         Ok(&self.calibration_name)
@@ -403,8 +448,8 @@ impl Instance {
             Causality::Parameter if self.state.is_in(fsm::SET_FIXED) => true,
             Causality::Parameter => {
                 let m = format!(
-                    "fixed parameter `{}` can only be set before fmi2ExitInitializationMode",
-                    v.name
+                    "fixed parameter `{}` can only be set before {}",
+                    v.name, self.api.exit_initialization_mode
                 );
                 self.error(f, &m);
                 false
@@ -418,24 +463,24 @@ impl Instance {
 
     /// `fmi2SetString` (`calibration`): loads and checks the named calibration at once.
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Status {
-        const F: &str = "fmi2SetString";
-        if !self.allowed(F, fsm::SET_OTHER) {
+        let f = self.api.setter(Kind::String);
+        if !self.allowed(f, fsm::SET_OTHER) {
             return Status::Error;
         }
-        if !self.lookup(F, vrs, Kind::String) {
+        if !self.lookup(f, vrs, Kind::String) {
             return Status::Error;
         }
         for (v, &s) in resolve(vrs, Kind::String).zip(values) {
-            if !self.check_settable(F, v) {
+            if !self.check_settable(f, v) {
                 return Status::Error;
             }
             let (cal, estimator) =
                 match admission::open(self.resources.as_deref(), s, &self.overrides) {
                     Ok(c) => c,
-                    Err(e) => return self.error(F, &e.to_string()),
+                    Err(e) => return self.error(f, &e.to_string()),
                 };
             let Ok(name) = CString::new(s) else {
-                return self.error(F, "the calibration name contains a NUL byte");
+                return self.error(f, "the calibration name contains a NUL byte");
             };
             self.calibration = cal;
             self.calibration_name = name;
@@ -451,27 +496,27 @@ impl Instance {
 
     /// `fmi2DoStep`: `h / Ts` estimator steps with the inputs held.
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
-        const F: &str = "fmi2DoStep";
-        if !self.allowed(F, fsm::DO_STEP) {
+        let f = self.api.do_step;
+        if !self.allowed(f, fsm::DO_STEP) {
             return Status::Error;
         }
         let ts = self.calibration.tower_model.sample_time_s;
         if !(h.is_finite() && h > 0.0) {
-            return self.error(F, &format!("communicationStepSize h = {h} s: must be > 0"));
+            return self.error(f, &format!("communicationStepSize h = {h} s: must be > 0"));
         }
         if !(t - self.time).abs().le(&(1e-9 * self.time.abs().max(1.0))) {
             let m = format!(
                 "currentCommunicationPoint = {t} s is not the FMU's current time {} s",
                 self.time
             );
-            return self.error(F, &m);
+            return self.error(f, &m);
         }
         let k = (h / ts).round();
         if k < 1.0 || (h - k * ts).abs() > 1e-6 * ts {
             let m = format!(
                 "communicationStepSize h = {h} s is not an integer multiple of the model's sample time Ts = {ts} s (the model is discrete; use h = k * Ts)"
             );
-            return self.error(F, &m);
+            return self.error(f, &m);
         }
         let missing = needed_inputs(&self.calibration) & !self.inputs_set;
         if missing != 0 && !self.warned_unset {
@@ -496,7 +541,7 @@ impl Instance {
         if !self.nonfinite_logged && self.estimator.held_nonfinite() > 0 {
             self.nonfinite_logged = true;
             let m = format!(
-                "{F}: at t = {t} s an estimate was not finite (inputs: deflection {:?} m, rotor speed {:?} rad/s, pitch {:?} rad, air density {:?} kg/m3); outputs hold their last finite values and valid = false while this lasts (logged once)",
+                "{f}: at t = {t} s an estimate was not finite (inputs: deflection {:?} m, rotor speed {:?} rad/s, pitch {:?} rad, air density {:?} kg/m3); outputs hold their last finite values and valid = false while this lasts (logged once)",
                 self.inputs.tower_top_deflection_m,
                 self.inputs.rotor_speed_rad_s,
                 self.inputs.blade_pitch_rad,
@@ -509,7 +554,7 @@ impl Instance {
 
     /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`.
     pub fn last_successful_time(&mut self) -> Result<f64, Status> {
-        if !self.allowed("fmi2GetRealStatus", fsm::GET_STATUS) {
+        if !self.allowed(self.api.last_successful_time, fsm::GET_STATUS) {
             return Err(Status::Error);
         }
         Ok(self.time)
@@ -517,7 +562,7 @@ impl Instance {
 
     /// `fmi2GetFMUstate`.
     pub fn snapshot(&mut self) -> Result<Snapshot, Status> {
-        if !self.allowed("fmi2GetFMUstate", fsm::FMU_STATE) {
+        if !self.allowed(self.api.get_fmu_state, fsm::FMU_STATE) {
             return Err(Status::Error);
         }
         Ok(Snapshot {
@@ -532,14 +577,14 @@ impl Instance {
 
     /// `fmi2SetFMUstate`.
     pub fn restore(&mut self, s: &Snapshot) -> Status {
-        const F: &str = "fmi2SetFMUstate";
-        if !self.allowed(F, fsm::FMU_STATE) {
+        let f = self.api.set_fmu_state;
+        if !self.allowed(f, fsm::FMU_STATE) {
             return Status::Error;
         }
         if s.calibration.as_bytes() != self.calibration_name.as_bytes() {
             match load(self.resources.as_deref(), &s.calibration) {
                 Ok(c) => self.calibration = c,
-                Err(e) => return self.error(F, &e.to_string()),
+                Err(e) => return self.error(f, &e.to_string()),
             }
             self.calibration_name =
                 CString::new(s.calibration.clone()).expect("came from a CString");
@@ -559,24 +604,24 @@ impl Instance {
 
     /// `fmi2DeSerializeFMUstate`: rebuild a snapshot from bytes.
     pub fn deserialize(&mut self, bytes: &[u8]) -> Result<Snapshot, Status> {
-        const F: &str = "fmi2DeSerializeFMUstate";
-        if !self.allowed(F, fsm::FMU_STATE) {
+        let f = self.api.deserialize_fmu_state;
+        if !self.allowed(f, fsm::FMU_STATE) {
             return Err(Status::Error);
         }
         let raw = match super::snapshot::decode(bytes) {
             Ok(r) => r,
-            Err(e) => return Err(self.error(F, &e.to_string())),
+            Err(e) => return Err(self.error(f, &e.to_string())),
         };
         let cal = if raw.calibration.as_bytes() == self.calibration_name.as_bytes() {
             self.calibration.clone()
         } else {
             load(self.resources.as_deref(), &raw.calibration)
-                .map_err(|e| self.error(F, &e.to_string()))?
+                .map_err(|e| self.error(f, &e.to_string()))?
         };
         let mut est = admission::estimator(&cal, &raw.overrides)
-            .map_err(|e| self.error(F, &e.to_string()))?;
+            .map_err(|e| self.error(f, &e.to_string()))?;
         if !est.set_state(&raw.estimator_state) {
-            return Err(self.error(F, "the serialised estimator state has the wrong length"));
+            return Err(self.error(f, "the serialised estimator state has the wrong length"));
         }
         Ok(Snapshot {
             state: raw.state,

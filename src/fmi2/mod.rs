@@ -1,5 +1,7 @@
-//! The FMI 2.0 co-simulation interface.
+//! The FMI 2.0 co-simulation interface, and the instance semantics it shares with the
+//! FMI 3.0 one ([`crate::fmi3`]: only the C ABI differs).
 //!
+//! - [`api`]: the names an FMI version uses in messages;
 //! - [`variables`]: value references and the model description, generated from
 //!   `modelDescription/variables.json` by `build.rs`;
 //! - [`admission`]: loading a calibration and building its estimator, as the FMU does;
@@ -7,12 +9,14 @@
 //! - [`instance`]: one instance's semantics in safe Rust;
 //! - [`snapshot`]: saved and serialised FMU states;
 //! - [`resource`]: `fmuResourceLocation` decoding;
-//! - `ffi`: the exported C functions, the only `unsafe` code of the runtime;
+//! - `ffi`: the exported C functions, with `fmi3::ffi` the only `unsafe` code of the
+//!   runtime;
 //! - [`package`] (offline): writing the FMU zip.
 
 pub mod admission;
+pub mod api;
 #[allow(unsafe_code)]
-mod ffi;
+pub(crate) mod ffi;
 pub mod fsm;
 pub mod instance;
 #[cfg(feature = "offline")]

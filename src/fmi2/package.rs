@@ -1,17 +1,22 @@
-//! Packaging: the FMU zip (`towerwse build-fmu`).
+//! Packaging: the FMU zip (`towerwse build-fmu`), FMI 2.0 or FMI 3.0.
 //!
 //! ```text
 //! TowerWSE.fmu
 //! ├── modelDescription.xml              (the build.rs template, filled from the calibration)
-//! ├── binaries/linux64/TowerWSE.so      (this crate's cdylib, built without `offline`)
+//! ├── binaries/linux64/TowerWSE.so      (this crate's cdylib, built without `offline`;
+//! │                                      binaries/x86_64-linux/ in FMI 3.0)
 //! ├── resources/calibration.json
 //! └── documentation/index.html
 //! ```
+//!
+//! Both versions package the same library: it exports the `fmi2*` and the `fmi3*`
+//! functions.
 
 use crate::calibration::Calibration;
 use crate::fmi2::admission::{self, AdmissionError};
 use crate::fmi2::variables::{
-    Kind, Value, View, MODEL_DESCRIPTION_TEMPLATE, MODEL_IDENTIFIER, VARIABLES,
+    Kind, Value, View, MODEL_DESCRIPTION_TEMPLATE, MODEL_DESCRIPTION_TEMPLATE_FMI3,
+    MODEL_IDENTIFIER, VARIABLES,
 };
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -38,7 +43,62 @@ pub enum PackageError {
     Refused(#[from] AdmissionError),
 }
 
-/// Platform folder of the FMU's binary.
+/// The FMI version of an FMU.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum FmiVersion {
+    /// FMI 2.0 co-simulation.
+    #[default]
+    Fmi2,
+    /// FMI 3.0 co-simulation.
+    Fmi3,
+}
+
+impl FmiVersion {
+    /// The version's number, as in `fmiVersion`.
+    pub fn number(self) -> &'static str {
+        match self {
+            FmiVersion::Fmi2 => "2.0",
+            FmiVersion::Fmi3 => "3.0",
+        }
+    }
+
+    /// The folder of the binary under `binaries/`: the FMI 2.0 platform name or the
+    /// FMI 3.0 platform tuple.
+    pub fn platform(self) -> &'static str {
+        match self {
+            FmiVersion::Fmi2 => PLATFORM,
+            FmiVersion::Fmi3 => PLATFORM_TUPLE,
+        }
+    }
+
+    fn template(self) -> &'static str {
+        match self {
+            FmiVersion::Fmi2 => MODEL_DESCRIPTION_TEMPLATE,
+            FmiVersion::Fmi3 => MODEL_DESCRIPTION_TEMPLATE_FMI3,
+        }
+    }
+}
+
+/// FMI 3.0 platform tuple of the FMU's binary (`<arch>-<os>`).
+pub const PLATFORM_TUPLE: &str = if cfg!(target_os = "windows") {
+    if cfg!(target_arch = "aarch64") {
+        "aarch64-windows"
+    } else {
+        "x86_64-windows"
+    }
+} else if cfg!(target_os = "macos") {
+    if cfg!(target_arch = "aarch64") {
+        "aarch64-darwin"
+    } else {
+        "x86_64-darwin"
+    }
+} else if cfg!(target_arch = "aarch64") {
+    "aarch64-linux"
+} else {
+    "x86_64-linux"
+};
+
+/// FMI 2.0 platform folder of the FMU's binary.
 pub const PLATFORM: &str = if cfg!(target_os = "windows") {
     "win64"
 } else if cfg!(target_os = "macos") {
@@ -63,11 +123,11 @@ fn library_extension() -> &'static str {
         .unwrap_or("so")
 }
 
-/// The model description for a calibration: the template with the default step size
-/// (the model's sample time) and the start values of the parameters marked
+/// The model description for a calibration: the template of `version` with the default
+/// step size (the model's sample time) and the start values of the parameters marked
 /// `from-calibration` in `variables.json`, read through the same accessors as
-/// `fmi2Get*` with every parameter at its default.
-pub fn model_description(cal: &Calibration) -> String {
+/// `fmi2Get*`/`fmi3Get*` with every parameter at its default.
+pub fn model_description(cal: &Calibration, version: FmiVersion) -> String {
     let (inputs, estimates, overrides) = Default::default();
     let view = View {
         inputs: &inputs,
@@ -75,8 +135,9 @@ pub fn model_description(cal: &Calibration) -> String {
         overrides: &overrides,
         calibration: cal,
     };
-    let mut xml =
-        MODEL_DESCRIPTION_TEMPLATE.replace("@stepSize@", &fmt(cal.tower_model.sample_time_s));
+    let mut xml = version
+        .template()
+        .replace("@stepSize@", &fmt(cal.tower_model.sample_time_s));
     for v in VARIABLES.iter().filter(|v| v.start_from_calibration) {
         let value = match v.kind {
             Kind::Real => f64::get(&view, v.vr),
@@ -172,7 +233,7 @@ fn target_dir() -> Option<PathBuf> {
         .map(Path::to_path_buf)
 }
 
-fn documentation(cal: &Calibration) -> String {
+fn documentation(cal: &Calibration, version: FmiVersion) -> String {
     let mut rows = String::new();
     for v in VARIABLES {
         rows.push_str(&format!(
@@ -195,7 +256,7 @@ fn documentation(cal: &Calibration) -> String {
     format!(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>TowerWSE</title></head><body>\n\
          <h1>TowerWSE: rotor-effective wind speed from tower deflection</h1>\n\
-         <p>Made by towerwse {ver}. Turbine <b>{turbine}</b> (rotor radius {r} m); tower model of order {n} \
+         <p>FMI {fmi} co-simulation FMU made by towerwse {ver}. Turbine <b>{turbine}</b> (rotor radius {r} m); tower model of order {n} \
          at Ts = {ts} s, modes: {modes}; default thrust estimator <code>{method}</code>.</p>\n\
          <p>Each communication step must be an integer multiple of Ts; the inputs are held over the step. \
          <code>valid</code> is false below <code>min_rotor_speed</code> (wind held) and outside the inverter's \
@@ -206,6 +267,7 @@ fn documentation(cal: &Calibration) -> String {
          until it is set.</p>\n\
          <h2>Calibration provenance</h2><pre>{prov}</pre>\n</body></html>\n",
         ver = env!("CARGO_PKG_VERSION"),
+        fmi = version.number(),
         turbine = html_escape(&cal.turbine.name),
         r = cal.turbine.rotor_radius_m,
         n = cal.tower_model.order(),
@@ -228,8 +290,19 @@ fn html_escape(s: &str) -> String {
         .replace('>', "&gt;")
 }
 
-/// Write the FMU for `cal` to `out`, with the shared library at `library`.
+/// Write the FMI 2.0 FMU for `cal` to `out`, with the shared library at `library`.
 pub fn build_fmu(cal: &Calibration, library: &Path, out: &Path) -> Result<(), PackageError> {
+    build_fmu_version(cal, library, out, FmiVersion::Fmi2)
+}
+
+/// Write the FMU of FMI version `version` for `cal` to `out`, with the shared library at
+/// `library` (the same library serves both versions).
+pub fn build_fmu_version(
+    cal: &Calibration,
+    library: &Path,
+    out: &Path,
+    version: FmiVersion,
+) -> Result<(), PackageError> {
     let cal = &admission::admit(cal)?;
     let io = |path: &Path| {
         let path = path.to_path_buf();
@@ -250,11 +323,12 @@ pub fn build_fmu(cal: &Calibration, library: &Path, out: &Path) -> Result<(), Pa
     let entries: [(String, Vec<u8>); 4] = [
         (
             "modelDescription.xml".into(),
-            model_description(cal).into_bytes(),
+            model_description(cal, version).into_bytes(),
         ),
         (
             format!(
-                "binaries/{PLATFORM}/{MODEL_IDENTIFIER}.{}",
+                "binaries/{}/{MODEL_IDENTIFIER}.{}",
+                version.platform(),
                 library_extension()
             ),
             lib,
@@ -265,7 +339,7 @@ pub fn build_fmu(cal: &Calibration, library: &Path, out: &Path) -> Result<(), Pa
         ),
         (
             "documentation/index.html".into(),
-            documentation(cal).into_bytes(),
+            documentation(cal, version).into_bytes(),
         ),
     ];
     let zerr = |e: zip::result::ZipError| PackageError::Io {

@@ -86,6 +86,11 @@ include!(concat!(env!("OUT_DIR"), "/variables.rs"));
 pub const MODEL_DESCRIPTION_TEMPLATE: &str =
     include_str!(concat!(env!("OUT_DIR"), "/modelDescription.xml.in"));
 
+/// The FMI 3.0 model description template, from the same `variables.json`, with the
+/// same placeholders.
+pub const MODEL_DESCRIPTION_TEMPLATE_FMI3: &str =
+    include_str!(concat!(env!("OUT_DIR"), "/modelDescription3.xml.in"));
+
 /// Look a variable up by value reference.
 pub fn by_vr(vr: u32, kind: Kind) -> Option<&'static Variable> {
     index(vr).map(|i| &VARIABLES[i]).filter(|v| v.kind == kind)
@@ -96,21 +101,77 @@ pub fn by_name(name: &str) -> Option<&'static Variable> {
     VARIABLES.iter().find(|v| v.name == name)
 }
 
+/// How a value of type `T` crosses a C ABI: `Self` is its C type in one FMI version
+/// (`fmi2Boolean` is a C `int`, `fmi3Boolean` a C `bool`; enumerations are `fmi2Integer`
+/// or `fmi3Int64`).
+pub trait Repr<T>: Copy + std::fmt::Display {
+    /// To the C type.
+    fn to_c(v: T) -> Self;
+    /// From the C type; `None` if the value does not fit `T`.
+    fn to_rust(self) -> Option<T>;
+}
+
+impl Repr<f64> for f64 {
+    fn to_c(v: f64) -> f64 {
+        v
+    }
+    fn to_rust(self) -> Option<f64> {
+        Some(self)
+    }
+}
+
+impl Repr<i32> for c_int {
+    fn to_c(v: i32) -> c_int {
+        v
+    }
+    fn to_rust(self) -> Option<i32> {
+        Some(self)
+    }
+}
+
+impl Repr<i32> for i64 {
+    fn to_c(v: i32) -> i64 {
+        i64::from(v)
+    }
+    fn to_rust(self) -> Option<i32> {
+        i32::try_from(self).ok()
+    }
+}
+
+impl Repr<bool> for c_int {
+    fn to_c(v: bool) -> c_int {
+        c_int::from(v)
+    }
+    fn to_rust(self) -> Option<bool> {
+        Some(self != 0)
+    }
+}
+
+impl Repr<bool> for u8 {
+    fn to_c(v: bool) -> u8 {
+        u8::from(v)
+    }
+    fn to_rust(self) -> Option<bool> {
+        Some(self != 0)
+    }
+}
+
+impl Repr<bool> for bool {
+    fn to_c(v: bool) -> bool {
+        v
+    }
+    fn to_rust(self) -> Option<bool> {
+        Some(self)
+    }
+}
+
 /// A scalar value type of the FMI (Real, Integer, Boolean), with its generated
 /// accessors. Strings are not a `Value`: the one String variable loads a file.
 pub trait Value: Copy + std::fmt::Display {
-    /// The C type of the FMI 2.0 API.
-    type C: Copy;
+    /// Its C type in the FMI 2.0 API.
+    type C: Repr<Self>;
     /// The variables' base type.
     const KIND: Kind;
-    /// `fmi2Get<Type>`.
-    const GET: &'static str;
-    /// `fmi2Set<Type>`.
-    const SET: &'static str;
-    /// To the C type.
-    fn to_c(self) -> Self::C;
-    /// From the C type.
-    fn from_c(c: Self::C) -> Self;
     /// Read variable `vr`; `None` if it is no variable of this type.
     fn get(v: &View<'_>, vr: u32) -> Option<Self>;
     /// Check a value for settable variable `vr`; `Err` is the allowed range.
@@ -122,14 +183,6 @@ pub trait Value: Copy + std::fmt::Display {
 impl Value for f64 {
     type C = f64;
     const KIND: Kind = Kind::Real;
-    const GET: &'static str = "fmi2GetReal";
-    const SET: &'static str = "fmi2SetReal";
-    fn to_c(self) -> f64 {
-        self
-    }
-    fn from_c(c: f64) -> f64 {
-        c
-    }
     fn get(v: &View<'_>, vr: u32) -> Option<f64> {
         get_real(v, vr)
     }
@@ -144,14 +197,6 @@ impl Value for f64 {
 impl Value for i32 {
     type C = c_int;
     const KIND: Kind = Kind::Integer;
-    const GET: &'static str = "fmi2GetInteger";
-    const SET: &'static str = "fmi2SetInteger";
-    fn to_c(self) -> c_int {
-        self
-    }
-    fn from_c(c: c_int) -> i32 {
-        c
-    }
     fn get(v: &View<'_>, vr: u32) -> Option<i32> {
         get_integer(v, vr)
     }
@@ -166,14 +211,6 @@ impl Value for i32 {
 impl Value for bool {
     type C = c_int;
     const KIND: Kind = Kind::Boolean;
-    const GET: &'static str = "fmi2GetBoolean";
-    const SET: &'static str = "fmi2SetBoolean";
-    fn to_c(self) -> c_int {
-        c_int::from(self)
-    }
-    fn from_c(c: c_int) -> bool {
-        c != 0
-    }
     fn get(v: &View<'_>, vr: u32) -> Option<bool> {
         get_boolean(v, vr)
     }
