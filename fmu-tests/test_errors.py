@@ -151,8 +151,15 @@ def test_out_of_range_real(unzipped, name, value, words):
 
 def test_out_of_range_enumeration(unzipped):
     with helpers.slave(unzipped) as s:
+        helpers.expect_error(s.fmu.setInteger, [s.vr["thrust_estimator"]], [4])
+        assert "must be 1 (kf_rls), 2 (akf) or 3 (fused)" in errors(s)[0]
+
+
+def test_fused_without_a_fused_section(unzipped):
+    """3 (fused) is refused when the calibration has no fused section, naming it."""
+    with helpers.slave(unzipped) as s:
         helpers.expect_error(s.fmu.setInteger, [s.vr["thrust_estimator"]], [3])
-        assert "must be 1 (kf_rls) or 2 (akf)" in errors(s)[0]
+        assert "no `fused` section" in errors(s)[0]
 
 
 def test_calibration_parameter_with_a_missing_absolute_path(unzipped, tmp_path):

@@ -13,7 +13,7 @@ use super::{
     fast_score, run_estimator, CalibrateError, CalibrateOptions, Evaluation, FastScore, Fitting,
     Metrics, Signals, SETTLE_S,
 };
-use crate::calibration::ThrustMethod;
+use crate::calibration::{Calibration, ThrustMethod};
 use crate::estimator::Overrides;
 use crate::inverter::Inverter;
 use crate::model::{TowerModel, TowerSignal};
@@ -101,6 +101,9 @@ pub struct CrossRecord {
     pub fir_inputs: Vec<String>,
     /// Structures that could not be identified on some fold, and why.
     pub refused: Vec<String>,
+    /// The fused estimator on the chosen structure's fold models, its noise intensities
+    /// chosen by the same yardstick (method fused only).
+    pub fused: Option<super::fused::FusedCross>,
 }
 
 /// Means over the rows: `(thrust corr, wind RMSE, wind bias, wind corr, wind lag)`.
@@ -184,7 +187,7 @@ fn settings_grid(opts: &CalibrateOptions, q0: f64, ks: &[i32]) -> Vec<(f64, f64)
     };
     let gs: Vec<f64> = match (opts.method, opts.forgetting_factor) {
         (_, Some(g)) => vec![g],
-        (ThrustMethod::Akf, None) => vec![0.97],
+        (ThrustMethod::Akf | ThrustMethod::Fused, None) => vec![0.97],
         (ThrustMethod::KfRls, None) => vec![0.9, 0.95, 0.97, 0.99],
     };
     qs.iter()
@@ -326,6 +329,7 @@ pub fn cross_record(
     let mut refused: Vec<Option<String>> = vec![None; structs.len()];
     let mut grids = Vec::new();
     let mut means = Vec::new();
+    let mut fused_sections = Vec::new();
     for f in 0..nfold {
         let train: Vec<Signals> = (0..nrec)
             .filter(|&j| fold_of(j) != f)
@@ -352,6 +356,7 @@ pub fn cross_record(
         }
         grids.push(thrust_walk_intensity(&train));
         means.push(super::mean_thrust(&train));
+        fused_sections.push(fitting.fused_section(&train));
         inverters.push(inv.0);
     }
     let q0 = grids.iter().sum::<f64>() / grids.len() as f64;
@@ -451,6 +456,7 @@ pub fn cross_record(
     let (fir_pen, fir_preds) = fir_cross(noisy, &structure.signals, true, nfold);
     let (_, fir_tower) = fir_cross(noisy, &structure.signals, false, nfold);
     let mut rows = Vec::new();
+    let mut fold_cals = Vec::new();
     for i in 0..nrec {
         let f = fold_of(i);
         let model = models[f][si]
@@ -464,6 +470,10 @@ pub fn cross_record(
             chosen.gamma,
         )?;
         let estimator = super::evaluate(&cal, &Overrides::default(), &noisy[i], rho)?;
+        fold_cals.push(Calibration {
+            fused: fused_sections[f].clone(),
+            ..cal.clone()
+        });
         let s = &noisy[i];
         let min_w = cal.limits.min_rotor_speed_rad_s;
         let (inverter_bias_m_s, inverter_rmse_m_s) =
@@ -479,6 +489,16 @@ pub fn cross_record(
             fir_tower_thrust: Metrics::of(&fir_tower[i][k0..], &s.thrust_n[k0..], s.dt_s)?,
         });
     }
+    let fused = if fitting.fused_section(records).is_some() {
+        progress(&format!(
+            "tuning the fused estimator: {} settings on the left-out records",
+            super::fused::grid().len()
+        ));
+        let pairs: Vec<(&Calibration, &Signals)> = fold_cals.iter().zip(noisy).collect();
+        Some(super::fused::cross_tune(&pairs, rho, opts.lag_limit_s)?)
+    } else {
+        None
+    };
     let mut candidates: Vec<CandidateScore> = cands.into_iter().map(|(_, c)| c).collect();
     candidates.sort_by(|a, b| {
         let la = a.wind_lag_s.abs() > lag_limit;
@@ -502,5 +522,6 @@ pub fn cross_record(
         fir_penalty: fir_pen,
         fir_inputs: fir_names,
         refused: refused.into_iter().flatten().collect(),
+        fused,
     })
 }
