@@ -19,7 +19,7 @@ import helpers
 from helpers import ERROR
 
 OUTPUTS = ("thrust", "thrust_std", "wind_speed", "tip_speed_ratio", "deflection_innovation",
-           "normalised_thrust", "deflection_prediction")
+           "normalised_thrust", "deflection_prediction", "wind_speed_std", "aerodynamic_torque")
 
 
 @pytest.fixture(autouse=True)
@@ -328,8 +328,8 @@ def test_a_multiple_of_ts_is_one_step_of_k_samples(unzipped3, case):
     [("setFloat64", "forgetting_factor", 1.5, ["fmi3SetFloat64:", "`forgetting_factor` = 1.5", "(0, 1]"]),
      ("setFloat64", "air_density", -1.0, ["`air_density` = -1", "> 0"]),
      ("setFloat64", "thrust_process_noise", math.nan, ["`thrust_process_noise` = NaN"]),
-     ("setInt64", "thrust_estimator", 3, ["fmi3SetInt64:", "must be 1 (kf_rls) or 2 (akf)"]),
-     ("setInt64", "thrust_estimator", 2**40, ["= 1099511627776", "must be 1 (kf_rls) or 2 (akf)"])],
+     ("setInt64", "thrust_estimator", 4, ["fmi3SetInt64:", "must be 1 (kf_rls), 2 (akf) or 3 (fused)"]),
+     ("setInt64", "thrust_estimator", 2**40, ["= 1099511627776", "must be 1 (kf_rls), 2 (akf) or 3 (fused)"])],
 )
 def test_out_of_range_values(unzipped3, setter, name, value, words):
     with helpers.slave3(unzipped3) as s:
@@ -455,7 +455,7 @@ def test_outputs_stay_finite_and_warn_once(unzipped3):
             t += s.ts
             assert all(math.isfinite(v) for v in s.get(*OUTPUTS))
             assert s.fmu.getBoolean([s.vr["valid"]]) == [False]
-        assert s.get("normalised_thrust") == [before[5]]
+        assert s.get("normalised_thrust") == [before[OUTPUTS.index("normalised_thrust")]]
         warnings = [m for m in s.log(fmi3Warning) if "not finite" in m]
         assert len(warnings) == 1 and warnings[0].startswith("fmi3DoStep:"), warnings
         assert any("initialised: turbine synthetic" in m for m in s.log())
