@@ -60,6 +60,20 @@ def test_one_binary_serves_both_versions(fmu, fmu3):
         assert z2.read("resources/calibration.json") == z3.read("resources/calibration.json")
 
 
+def test_the_library_is_lean_and_exports_both_versions(unzipped3):
+    """Measured: 1064 kB stripped with both ABIs, 1029 kB without the FMI 3.0 one."""
+    import ctypes
+    lib_path = unzipped3 / "binaries" / "x86_64-linux" / "TowerWSE.so"
+    assert lib_path.stat().st_size < 1.5e6
+    lib = ctypes.CDLL(str(lib_path))
+    for name in ("fmi2Instantiate", "fmi2DoStep", "fmi2GetReal", "fmi3InstantiateCoSimulation",
+                 "fmi3DoStep", "fmi3GetFloat64", "fmi3GetInt64", "fmi3SerializeFMUState"):
+        assert hasattr(lib, name), name
+    lib.fmi3GetVersion.restype = ctypes.c_char_p
+    lib.fmi2GetVersion.restype = ctypes.c_char_p
+    assert (lib.fmi2GetVersion(), lib.fmi3GetVersion()) == (b"2.0", b"3.0")
+
+
 def test_model_description_is_the_fmi2_one_in_fmi3_form(fmu, fmu3):
     md2 = read_model_description(str(fmu))
     md3 = read_model_description(str(fmu3))

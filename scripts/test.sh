@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # All tests: formatting and lints, the Rust unit and integration tests, and the FMU
-# tests that drive the packaged FMU with fmpy and libcosim.
+# tests that drive the packaged FMUs (FMI 2.0 and FMI 3.0, one library) with fmpy and
+# libcosim.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -8,7 +9,8 @@ bash scripts/setup.sh
 cargo fmt --all -- --check
 cargo clippy --release --all-targets -- -D warnings
 cargo clippy --release --lib --no-default-features -- -D warnings
-# The FMU's runtime library (no `offline` feature, stripped): target/fmu/libtowerwse.so
+# The FMU's runtime library (no `offline` feature, stripped), exporting the fmi2* and
+# fmi3* functions: target/fmu/libtowerwse.so
 cargo build --profile fmu --lib --no-default-features
 cargo build --release
 cargo test --release

@@ -1,7 +1,9 @@
 //! A step allocates nothing: a counting global allocator, armed per thread, sees no
 //! allocation in `WindSpeedEstimator::step`, in `Instance`'s per-step calls, or in the
 //! exported C functions a master calls every communication step (`fmi2SetReal`,
-//! `fmi2DoStep`, `fmi2GetReal`, `fmi2GetBoolean`), for both thrust estimators.
+//! `fmi2DoStep`, `fmi2GetReal`, `fmi2GetBoolean`, and their FMI 3.0 counterparts
+//! `fmi3SetFloat64`, `fmi3DoStep`, `fmi3GetFloat64`, `fmi3GetBoolean`), for both thrust
+//! estimators.
 //!
 //! The C functions are the crate's `#[no_mangle]` exports, linked from the rlib.
 
@@ -9,6 +11,7 @@ mod support;
 use support::synthetic;
 
 use fmi_sys::fmi2::*;
+use fmi_sys::fmi3::*;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::path::Path;
@@ -304,5 +307,163 @@ fn exported_step_functions_allocate_nothing() {
             "method {method}: {n} allocations in the exported step cycle"
         );
         assert!(valid[0] == 1 && vals[0] > 1e5, "the run is real: {vals:?}");
+    }
+}
+
+// The crate's FMI 3.0 C exports, linked from the rlib.
+extern "C" {
+    fn fmi3InstantiateCoSimulation(
+        instance_name: fmi3String,
+        instantiation_token: fmi3String,
+        resource_path: fmi3String,
+        visible: fmi3Boolean,
+        logging_on: fmi3Boolean,
+        event_mode_used: fmi3Boolean,
+        early_return_allowed: fmi3Boolean,
+        required_intermediate_variables: *const fmi3ValueReference,
+        n_required_intermediate_variables: usize,
+        instance_environment: fmi3InstanceEnvironment,
+        log_message: fmi3LogMessageCallback,
+        intermediate_update: fmi3IntermediateUpdateCallback,
+    ) -> fmi3Instance;
+    fn fmi3FreeInstance(instance: fmi3Instance);
+    fn fmi3EnterInitializationMode(
+        instance: fmi3Instance,
+        tolerance_defined: fmi3Boolean,
+        tolerance: fmi3Float64,
+        start_time: fmi3Float64,
+        stop_time_defined: fmi3Boolean,
+        stop_time: fmi3Float64,
+    ) -> fmi3Status;
+    fn fmi3ExitInitializationMode(instance: fmi3Instance) -> fmi3Status;
+    fn fmi3SetInt64(
+        instance: fmi3Instance,
+        vr: *const fmi3ValueReference,
+        nvr: usize,
+        values: *const fmi3Int64,
+        n_values: usize,
+    ) -> fmi3Status;
+    fn fmi3SetFloat64(
+        instance: fmi3Instance,
+        vr: *const fmi3ValueReference,
+        nvr: usize,
+        values: *const fmi3Float64,
+        n_values: usize,
+    ) -> fmi3Status;
+    fn fmi3GetFloat64(
+        instance: fmi3Instance,
+        vr: *const fmi3ValueReference,
+        nvr: usize,
+        values: *mut fmi3Float64,
+        n_values: usize,
+    ) -> fmi3Status;
+    fn fmi3GetBoolean(
+        instance: fmi3Instance,
+        vr: *const fmi3ValueReference,
+        nvr: usize,
+        values: *mut fmi3Boolean,
+        n_values: usize,
+    ) -> fmi3Status;
+    fn fmi3DoStep(
+        instance: fmi3Instance,
+        current_communication_point: fmi3Float64,
+        communication_step_size: fmi3Float64,
+        no_set_fmu_state_prior_to_current_point: fmi3Boolean,
+        event_handling_needed: *mut fmi3Boolean,
+        terminate_simulation: *mut fmi3Boolean,
+        early_return: *mut fmi3Boolean,
+        last_successful_time: *mut fmi3Float64,
+    ) -> fmi3Status;
+}
+
+#[test]
+fn exported_fmi3_step_functions_allocate_nothing() {
+    const OK: fmi3Status = fmi3Status_fmi3OK;
+    let case = synthetic::case(10.0, 3);
+    let dir = resources(ThrustMethod::Akf);
+    // FMI 3.0 passes a native path with a trailing separator.
+    let path = std::ffi::CString::new(format!("{}/", dir.path().display())).unwrap();
+    let token = std::ffi::CString::new(GUID).unwrap();
+    for method in [2i64, 1] {
+        // SAFETY: valid strings; no callbacks.
+        let c = unsafe {
+            fmi3InstantiateCoSimulation(
+                c"no-alloc-3".as_ptr(),
+                token.as_ptr(),
+                path.as_ptr(),
+                false,
+                false,
+                false,
+                false,
+                std::ptr::null(),
+                0,
+                std::ptr::null_mut(),
+                None,
+                None,
+            )
+        };
+        assert!(!c.is_null());
+        let ts = synthetic::SyntheticTower::default().sample_time_s;
+        let ins = [vr::TOWER_TOP_DEFLECTION, vr::ROTOR_SPEED, vr::BLADE_PITCH];
+        let outs = [
+            vr::THRUST,
+            vr::THRUST_STD,
+            vr::WIND_SPEED,
+            vr::TIP_SPEED_RATIO,
+        ];
+        let mut vals = [0.0; 4];
+        let mut valid = [false];
+        let (mut event, mut terminate, mut early, mut last) = (true, true, true, -1.0);
+        // SAFETY: c is a live instance; every array has the length passed with it.
+        unsafe {
+            assert_eq!(fmi3SetInt64(c, &vr::THRUST_ESTIMATOR, 1, &method, 1), OK);
+            assert_eq!(
+                fmi3EnterInitializationMode(c, false, 0.0, 0.0, false, 0.0),
+                OK
+            );
+            assert_eq!(fmi3ExitInitializationMode(c), OK);
+        }
+        let n = allocations(|| {
+            for k in 0..case.thrust_n.len() {
+                let m = measurements(&case, k);
+                let u = [
+                    m.tower_top_deflection_m,
+                    m.rotor_speed_rad_s,
+                    m.blade_pitch_rad,
+                ];
+                // SAFETY: as above; the out pointers are live locals.
+                unsafe {
+                    assert_eq!(fmi3SetFloat64(c, ins.as_ptr(), 3, u.as_ptr(), 3), OK);
+                    let s = fmi3DoStep(
+                        c,
+                        k as f64 * ts,
+                        ts,
+                        true,
+                        &mut event,
+                        &mut terminate,
+                        &mut early,
+                        &mut last,
+                    );
+                    assert_eq!(s, OK);
+                    assert_eq!(
+                        fmi3GetFloat64(c, outs.as_ptr(), 4, vals.as_mut_ptr(), 4),
+                        OK
+                    );
+                    assert_eq!(fmi3GetBoolean(c, &vr::VALID, 1, valid.as_mut_ptr(), 1), OK);
+                }
+            }
+        });
+        // SAFETY: c is live and freed once.
+        unsafe { fmi3FreeInstance(c) };
+        assert_eq!(
+            n, 0,
+            "method {method}: {n} allocations in the exported FMI 3.0 step cycle"
+        );
+        assert!(!(event || terminate || early));
+        assert!(
+            (last - case.thrust_n.len() as f64 * ts).abs() < 1e-9,
+            "lastSuccessfulTime {last}"
+        );
+        assert!(valid[0] && vals[0] > 1e5, "the run is real: {vals:?}");
     }
 }
