@@ -2,7 +2,8 @@
 //! support) to a file, for the FMU tests in `fmu-tests/`, which compare the FMU with a
 //! numpy model of the same tower.
 //!
-//! `cargo run --release --example synthetic_calibration -- OUT.json [akf|kf-rls]`
+//! `cargo run --release --example synthetic_calibration -- OUT.json [akf|kf-rls|fused]`
+//! (`fused`: with the fused section of the analytic rotor and drivetrain).
 
 #[path = "../tests/support/synthetic.rs"]
 mod synthetic;
@@ -13,7 +14,7 @@ use towerwse::calibration::ThrustMethod;
 fn main() -> ExitCode {
     let args: Vec<String> = std::env::args().skip(1).collect();
     let Some(out) = args.first() else {
-        eprintln!("usage: synthetic_calibration OUT.json [akf|kf-rls]");
+        eprintln!("usage: synthetic_calibration OUT.json [akf|kf-rls|fused]");
         return ExitCode::FAILURE;
     };
     let method = match args.get(1).map(|s| s.parse::<ThrustMethod>()) {
@@ -24,7 +25,12 @@ fn main() -> ExitCode {
             return ExitCode::FAILURE;
         }
     };
-    match synthetic::calibration(method).save(std::path::Path::new(out)) {
+    let cal = if method == ThrustMethod::Fused {
+        synthetic::fused_calibration()
+    } else {
+        synthetic::calibration(method)
+    };
+    match cal.save(std::path::Path::new(out)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");

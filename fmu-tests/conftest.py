@@ -74,6 +74,17 @@ def default_fmu3(build_dir) -> Path:
 
 
 @pytest.fixture(scope="session")
+def fused_fmus(fmu, build_dir) -> tuple[Path, Path]:
+    """The FMI 2.0 and FMI 3.0 FMUs of the synthetic fused calibration (the example's
+    ``fused``: analytic Ct/Cp table, 3.2e6 kg m2 drivetrain, gearbox ratio 88)."""
+    exe = helpers.ROOT / "target" / "release" / "examples" / "synthetic_calibration"
+    cal = build_dir / "synthetic-fused-calibration.json"
+    subprocess.run([str(exe), str(cal), "fused"], cwd=helpers.ROOT, check=True)
+    return (build_fmu(build_dir / "TowerWSE-fused.fmu", cal, 2),
+            build_fmu(build_dir / "TowerWSE-fused-fmi3.fmu", cal, 3))
+
+
+@pytest.fixture(scope="session")
 def calibration(fmu) -> dict:
     """The packaged calibration, as JSON (copy before editing)."""
     return helpers.read_calibration(fmu)

@@ -156,6 +156,28 @@ def test_default_fmus_agree_too(default_fmu, default_fmu3, build_dir, case):
     np.testing.assert_allclose(out3, out2, rtol=1e-9, atol=0)
 
 
+def test_fused_estimators_agree(fused_fmus, build_dir, case):
+    """The fused estimator (thrust_estimator = 3), which also reads generator_torque."""
+    d2 = helpers.extract_to(fused_fmus[0], build_dir / "unzipped-fused")
+    d3 = helpers.extract_to(fused_fmus[1], build_dir / "unzipped-fused-fmi3")
+    # The synthetic rotor at 2 rad/s: the generator torque of Cp 0.45 at 11 m/s, ratio 88.
+    tg = 0.5 * helpers.RHO * math.pi * helpers.RADIUS**2 * 11.0**3 * 0.45 / helpers.OMEGA / 88.0
+    n = 1600
+    outs = []
+    for d, make, setter in ((d2, helpers.Slave, "setReal"), (d3, helpers.Slave3, "setFloat64")):
+        s = make(d)
+        try:
+            s.initialise()
+            getattr(s.fmu, setter)([s.vr["generator_torque"]], [tg])
+            outs.append(s.run(case, 0, n, OUTPUTS))
+        finally:
+            s.free()
+    out2, out3 = outs
+    np.testing.assert_allclose(out3, out2, rtol=1e-9, atol=0)
+    wind_std = out3[:, OUTPUTS.index("wind_speed_std")]
+    assert np.all(wind_std[100:] > 0)  # the fused filter ran (0 for akf and kf-rls)
+
+
 def test_simulate_fmu_agrees_with_fmi2(fmu, fmu3, case):
     """fmpy's own master loop (simulate_fmu) on an input array, both versions."""
     n = 1600  # 20 s
@@ -407,6 +429,17 @@ def test_functions_of_capabilities_it_does_not_have(unzipped3):
         s.initialise()
         helpers.expect_error(s.fmu.fmi3EnterContinuousTimeMode, s.fmu.component)
         assert "co-simulation only" in errors(s)[0]
+
+
+def test_debug_logging_categories(unzipped3):
+    with helpers.slave3(unzipped3) as s:
+        s.fmu.setDebugLogging(True, ["logEvents"])
+        s.initialise()
+        assert any(m.startswith("initialised:") for m in s.log())
+        helpers.expect_error(s.fmu.setDebugLogging, True, ["logNoSuchThing"])
+        (msg,) = errors(s)
+        assert msg.startswith("fmi3SetDebugLogging: unknown log category `logNoSuchThing`")
+        assert "logStatusError" in msg
 
 
 def test_calibration_parameter_with_another_file(unzipped3, calibration, tmp_path):
