@@ -14,6 +14,9 @@
 //! Ct table, the reference) and an `mlp` of the paper's size (10 tanh neurons; weights
 //! arbitrary, for timing only: evaluation cost does not depend on them).
 //!
+//! The same communication step through the FMI 3.0 ABI of the same library
+//! (`fmi3SetFloat64`, `fmi3DoStep`, `fmi3GetFloat64`), group `SetFloat64+DoStep+GetFloat64`.
+//!
 //! Run with `cargo bench --bench fmu_step`.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
@@ -373,12 +376,164 @@ fn bench(c: &mut Criterion) {
     g.finish();
 }
 
+type Instantiate3 = unsafe extern "C" fn(
+    fmi_sys::fmi3::fmi3String,
+    fmi_sys::fmi3::fmi3String,
+    fmi_sys::fmi3::fmi3String,
+    bool,
+    bool,
+    bool,
+    bool,
+    *const u32,
+    usize,
+    fmi_sys::fmi3::fmi3InstanceEnvironment,
+    fmi_sys::fmi3::fmi3LogMessageCallback,
+    fmi_sys::fmi3::fmi3IntermediateUpdateCallback,
+) -> fmi_sys::fmi3::fmi3Instance;
+type Enter3 = unsafe extern "C" fn(fmi_sys::fmi3::fmi3Instance, bool, f64, f64, bool, f64) -> u32;
+type Mode3 = unsafe extern "C" fn(fmi_sys::fmi3::fmi3Instance) -> u32;
+type Free3 = unsafe extern "C" fn(fmi_sys::fmi3::fmi3Instance);
+type SetFloat64 =
+    unsafe extern "C" fn(fmi_sys::fmi3::fmi3Instance, *const u32, usize, *const f64, usize) -> u32;
+type GetFloat64 =
+    unsafe extern "C" fn(fmi_sys::fmi3::fmi3Instance, *const u32, usize, *mut f64, usize) -> u32;
+type DoStep3 = unsafe extern "C" fn(
+    fmi_sys::fmi3::fmi3Instance,
+    f64,
+    f64,
+    bool,
+    *mut bool,
+    *mut bool,
+    *mut bool,
+    *mut f64,
+) -> u32;
+
+/// An initialised FMI 3.0 instance of the library, with its functions.
+struct Fmu3 {
+    _lib: libloading::Library,
+    _resources: tempfile::TempDir,
+    c: fmi_sys::fmi3::fmi3Instance,
+    free: Free3,
+    set: SetFloat64,
+    get: GetFloat64,
+    do_step: DoStep3,
+    ts: f64,
+    t: f64,
+}
+
+impl Fmu3 {
+    fn new(path: &Path, method: ThrustMethod) -> Fmu3 {
+        let cal = synthetic::calibration(method);
+        let dir = tempfile::tempdir().expect("a temporary folder");
+        cal.save(&dir.path().join("calibration.json"))
+            .expect("the calibration is valid");
+        let res = CString::new(format!("{}/", dir.path().display())).expect("no NUL");
+        let token = CString::new(GUID).expect("no NUL");
+        // SAFETY: the crate's own cdylib with the FMI 3.0 signatures (checked in the crate
+        // against fmi-sys); valid C strings; the instance is freed in Drop.
+        unsafe {
+            let lib = libloading::Library::new(path).expect("the FMU library loads");
+            let instantiate: Instantiate3 = *lib.get(b"fmi3InstantiateCoSimulation\0").unwrap();
+            let enter: Enter3 = *lib.get(b"fmi3EnterInitializationMode\0").unwrap();
+            let exit: Mode3 = *lib.get(b"fmi3ExitInitializationMode\0").unwrap();
+            let c = instantiate(
+                c"bench3".as_ptr(),
+                token.as_ptr(),
+                res.as_ptr(),
+                false,
+                false,
+                false,
+                false,
+                std::ptr::null(),
+                0,
+                std::ptr::null_mut(),
+                None,
+                None,
+            );
+            assert!(!c.is_null(), "instantiation failed");
+            assert_eq!(enter(c, false, 0.0, 0.0, false, 0.0), 0);
+            assert_eq!(exit(c), 0);
+            Fmu3 {
+                free: *lib.get(b"fmi3FreeInstance\0").unwrap(),
+                set: *lib.get(b"fmi3SetFloat64\0").unwrap(),
+                get: *lib.get(b"fmi3GetFloat64\0").unwrap(),
+                do_step: *lib.get(b"fmi3DoStep\0").unwrap(),
+                _lib: lib,
+                _resources: dir,
+                c,
+                ts: cal.tower_model.sample_time_s,
+                t: 0.0,
+            }
+        }
+    }
+
+    /// `fmi3SetFloat64` of the three inputs, `fmi3DoStep`, `fmi3GetFloat64` of four
+    /// outputs.
+    fn cycle(&mut self, u: [f64; 3], out: &mut [f64; 4]) {
+        let ins = [vr::TOWER_TOP_DEFLECTION, vr::ROTOR_SPEED, vr::BLADE_PITCH];
+        let outs = [
+            vr::THRUST,
+            vr::THRUST_STD,
+            vr::WIND_SPEED,
+            vr::TIP_SPEED_RATIO,
+        ];
+        let (mut e, mut term, mut early, mut last) = (false, false, false, 0.0);
+        // SAFETY: a live instance; arrays of the lengths passed; live out pointers.
+        unsafe {
+            let s = (self.set)(self.c, ins.as_ptr(), 3, u.as_ptr(), 3);
+            debug_assert_eq!(s, 0);
+            let s = (self.do_step)(
+                self.c, self.t, self.ts, true, &mut e, &mut term, &mut early, &mut last,
+            );
+            debug_assert_eq!(s, 0);
+            let s = (self.get)(self.c, outs.as_ptr(), 4, out.as_mut_ptr(), 4);
+            debug_assert_eq!(s, 0);
+        }
+        self.t += self.ts;
+    }
+}
+
+impl Drop for Fmu3 {
+    fn drop(&mut self) {
+        // SAFETY: a live instance, freed once.
+        unsafe { (self.free)(self.c) };
+    }
+}
+
+fn bench_fmi3(c: &mut Criterion) {
+    let lib = towerwse::fmi2::package::find_library().expect("cargo bench builds the cdylib");
+    let case = synthetic::case(60.0, 5);
+    let mut g = c.benchmark_group("SetFloat64+DoStep+GetFloat64");
+    for m in [ThrustMethod::Akf, ThrustMethod::KfRls] {
+        let mut fmu = Fmu3::new(&lib, m);
+        let mut k = 0;
+        let mut out = [0.0; 4];
+        let id = BenchmarkId::new(format!("{}/table", m.name()), 2);
+        g.bench_function(id, |b| {
+            b.iter(|| {
+                let i = k % case.deflection_m.len();
+                fmu.cycle(
+                    [
+                        case.deflection_m[i],
+                        case.rotor_speed_rad_s[i],
+                        case.pitch_rad[i],
+                    ],
+                    &mut out,
+                );
+                k += 1;
+                out[0]
+            })
+        });
+    }
+    g.finish();
+}
+
 criterion_group! {
     name = benches;
     config = Criterion::default()
         .warm_up_time(Duration::from_millis(300))
         .measurement_time(Duration::from_secs(1))
         .sample_size(30);
-    targets = bench
+    targets = bench, bench_fmi3
 }
 criterion_main!(benches);
