@@ -292,7 +292,7 @@ fn log_categories(spec: &Spec, x: &mut String) {
 }
 
 /// Value reference of the FMI 3.0 independent variable `time` (not in `variables.json`:
-/// FMI 2.0 has none; it cannot be read or set).
+/// FMI 2.0 has none; `fmi3GetFloat64` reads it, it cannot be set).
 const TIME_VR: u32 = 0;
 
 /// The FMI 3.0 co-simulation model description, from the same spec, with the same
@@ -613,6 +613,12 @@ fn rust_table(spec: &Spec, guid: &str, layout: u64) -> String {
     )
     .unwrap();
     writeln!(w, "pub const LAYOUT: u64 = {layout:#x};").unwrap();
+    writeln!(
+        w,
+        "/// Value reference of FMI 3.0's independent variable `time` [s] (read-only; not in\n/// [`VARIABLES`]: FMI 2.0 has no such variable)."
+    )
+    .unwrap();
+    writeln!(w, "pub const TIME_VR: u32 = {TIME_VR};").unwrap();
     writeln!(
         w,
         "/// The FMU's model identifier (name of the shared library)."

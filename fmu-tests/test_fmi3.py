@@ -389,12 +389,25 @@ def test_bad_value_references(unzipped3, kind):
         assert "9999" in msg and "value reference" in msg and msg.startswith(f"fmi3{kind[0].upper()}{kind[1:]}:")
 
 
-def test_the_boolean_is_no_float64_and_the_time_no_variable(unzipped3):
+def test_the_boolean_is_no_float64(unzipped3):
     with helpers.slave3(unzipped3) as s:
         s.initialise()
         assert s.fmu.getBoolean([s.vr["valid"]]) == [False]
         helpers.expect_error(s.fmu.getFloat64, [s.vr["valid"]])
         assert f"no Float64 variable has value reference {s.vr['valid']}" in errors(s)[0]
+
+
+def test_the_independent_time_is_read_only(unzipped3):
+    with helpers.slave3(unzipped3) as s:
+        s.initialise()
+        for k in range(3):
+            s.fmu.doStep(k * s.ts, s.ts)
+        assert s.fmu.getFloat64([s.vr["time"], s.vr["thrust"]])[0] == 3 * s.ts
+        helpers.expect_error(s.fmu.setFloat64, [s.vr["time"]], [1.0])
+        (msg,) = errors(s)
+        assert "independent variable `time`, which cannot be set" in msg
+        # Not a variable of the other types.
+        helpers.expect_error(s.fmu.getInt64, [s.vr["time"]])
 
 
 def test_n_values_must_match_the_value_references(unzipped3):

@@ -48,6 +48,9 @@ pub struct Api {
     types: [&'static str; 4],
     /// The name of [`State::StepComplete`].
     step_state: &'static str,
+    /// True if the model description declares the independent variable `time`
+    /// ([`super::variables::TIME_VR`]), which the Real getter reads.
+    pub independent_time: bool,
 }
 
 /// FMI 2.0.
@@ -79,6 +82,7 @@ pub const FMI2: Api = Api {
     ],
     types: ["Real", "Integer", "Boolean", "String"],
     step_state: "StepComplete",
+    independent_time: false,
 };
 
 /// FMI 3.0 (co-simulation). Enumerations are read and written as `Int64`.
@@ -110,6 +114,7 @@ pub const FMI3: Api = Api {
     ],
     types: ["Float64", "Int64", "Boolean", "String"],
     step_state: "StepMode",
+    independent_time: true,
 };
 
 fn at(k: Kind) -> usize {

@@ -380,9 +380,14 @@ impl Instance {
             return Status::Error;
         }
         let view = self.view();
+        let time = (self.api.independent_time).then_some(self.time);
         let mut bad = None;
         for (&r, out) in vrs.iter().zip(values.iter_mut()) {
-            match T::get(&view, r) {
+            let x = match time {
+                Some(t) if r == variables::TIME_VR => T::independent(t),
+                _ => T::get(&view, r),
+            };
+            match x {
                 Some(x) => *out = C::to_c(x),
                 None => {
                     bad = Some(r);
@@ -418,6 +423,12 @@ impl Instance {
             return Status::Error;
         }
         for (&r, &c) in vrs.iter().zip(values) {
+            if self.api.independent_time && r == variables::TIME_VR {
+                let m = format!(
+                    "value reference {r} is the independent variable `time`, which cannot be set"
+                );
+                return self.error(f, &m);
+            }
             let Some(v) = variables::by_vr(r, T::KIND) else {
                 let t = self.api.type_name(T::KIND);
                 let m = format!("no {t} variable has value reference {r}");

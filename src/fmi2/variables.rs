@@ -178,6 +178,10 @@ pub trait Value: Copy + std::fmt::Display {
     fn check(vr: u32, x: Self) -> Result<(), &'static str>;
     /// Write a checked value into settable variable `vr`.
     fn set(s: &mut Settable<'_>, vr: u32, x: Self);
+    /// The independent variable `time` [s] as this type, if it is of this type (Real).
+    fn independent(_time_s: f64) -> Option<Self> {
+        None
+    }
 }
 
 impl Value for f64 {
@@ -191,6 +195,9 @@ impl Value for f64 {
     }
     fn set(s: &mut Settable<'_>, vr: u32, x: f64) {
         set_real(s, vr, x)
+    }
+    fn independent(time_s: f64) -> Option<f64> {
+        Some(time_s)
     }
 }
 
