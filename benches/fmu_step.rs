@@ -185,6 +185,9 @@ impl<'a> Fmu<'a> {
         if let Inv::Mlp = inv {
             cal.inverter = mlp_inverter();
         }
+        if let Err(e) = towerwse::fmi2::admission::admit(&cal) {
+            panic!("the FMU would refuse the bench's calibration: {e}");
+        }
         let dir = tempfile::tempdir().expect("a temporary folder");
         cal.save(&dir.path().join("calibration.json"))
             .expect("the calibration is valid");

@@ -123,3 +123,88 @@ fn a_needed_input_never_set_makes_valid_false_and_warns_once() {
         .count();
     assert_eq!(n, 1);
 }
+
+/// The synthetic model with a second output: the tower-base moment, here the same
+/// modal coordinate seen by a second sensor (so `C` gets a second row and the innovation
+/// model a second, independent channel).
+fn two_output_instance(log: &Recorder) -> (Instance, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let mut cal = synthetic::calibration(ThrustMethod::Akf);
+    let m = &mut cal.tower_model;
+    let n = m.order();
+    let c0 = m.c.row(0).into_owned();
+    m.c = nalgebra::DMatrix::from_fn(2, n, |_, j| c0[j]);
+    m.d = nalgebra::DMatrix::zeros(2, 1);
+    let k0 = m.k.column(0).into_owned();
+    m.k = nalgebra::DMatrix::from_fn(n, 2, |i, _| 0.5 * k0[i]);
+    let re = m.innovation_covariance[(0, 0)];
+    m.innovation_covariance = nalgebra::DMatrix::from_diagonal_element(2, 2, re);
+    m.output_scale = vec![m.output_scale[0]; 2];
+    m.output_offset = vec![m.output_offset[0]; 2];
+    m.output_channels = vec!["TTDspFA".into(), "TwrBsMyt".into()];
+    cal.save(&dir.path().join("calibration.json")).unwrap();
+    let mut inst = Instance::new(Box::new(log.clone()), true, Some(dir.path().to_path_buf()))
+        .map_err(|(_, e)| e)
+        .unwrap();
+    assert_eq!(inst.setup_experiment(0.0), Status::Ok);
+    assert_eq!(inst.enter_initialization_mode(), Status::Ok);
+    assert_eq!(inst.exit_initialization_mode(), Status::Ok);
+    (inst, dir)
+}
+
+#[test]
+fn a_model_with_two_tower_signals_runs_in_the_fmu_and_needs_both() {
+    let log = Recorder::default();
+    let (mut inst, _d) = two_output_instance(&log);
+    let case = synthetic::case(30.0, 3);
+    let ts = inst.calibration().tower_model.sample_time_s;
+    let steps = 2000;
+    let mut estimate = Vec::new();
+    for k in 0..steps {
+        // The moment input is set only from step 400 on.
+        let mut vrs = vec![vr::TOWER_TOP_DEFLECTION, vr::ROTOR_SPEED, vr::BLADE_PITCH];
+        let mut vals = vec![
+            case.deflection_m[k],
+            case.rotor_speed_rad_s[k],
+            case.pitch_rad[k],
+        ];
+        if k >= 400 {
+            vrs.push(vr::TOWER_BASE_MOMENT);
+            vals.push(case.deflection_m[k]);
+        }
+        assert_eq!(inst.set::<f64>(&vrs, &vals), Status::Ok);
+        assert_eq!(inst.do_step(k as f64 * ts, ts), Status::Ok);
+        let mut t = [0.0];
+        let mut v = [0];
+        assert_eq!(inst.get::<f64>(&[vr::THRUST], &mut t), Status::Ok);
+        assert_eq!(inst.get::<bool>(&[vr::VALID], &mut v), Status::Ok);
+        assert!(
+            k >= 400 || v[0] == 0,
+            "valid at step {k} without the moment"
+        );
+        estimate.push((t[0], v[0] != 0));
+    }
+    let warnings: Vec<String> = log
+        .0
+        .borrow()
+        .iter()
+        .filter(|(s, _)| *s == Status::Warning)
+        .map(|(_, m)| m.clone())
+        .collect();
+    assert_eq!(warnings.len(), 1, "{warnings:?}");
+    assert!(warnings[0].contains("tower_base_moment"), "{}", warnings[0]);
+    assert!(estimate[steps - 1].1, "valid once both inputs are set");
+    // Both signals carry the same deflection: the estimate follows the true thrust as
+    // well as the one-output model's does.
+    let (mut one, _d1) = instance("TTDspFA", &Recorder::default());
+    let reference = run(&mut one, Some(vr::TOWER_TOP_DEFLECTION), 0, steps);
+    let truth = &case.thrust_n[800..steps];
+    let two: Vec<f64> = estimate[800..].iter().map(|e| e.0).collect();
+    let one: Vec<f64> = reference[800..].iter().map(|e| e.0).collect();
+    let corr_two = towerwse::signal::correlation(&two, truth).unwrap();
+    let corr_one = towerwse::signal::correlation(&one, truth).unwrap();
+    assert!(
+        corr_one > 0.8 && corr_two > corr_one - 0.02,
+        "thrust correlation: two outputs {corr_two}, one output {corr_one}"
+    );
+}

@@ -79,9 +79,11 @@ pub struct Estimates {
     pub normalised_thrust: f64,
     /// True when the wind estimate is inside the inverter's domain and ω is high enough.
     pub valid: bool,
-    /// Deflection innovation: measured minus predicted [m].
+    /// Deflection innovation: measured minus predicted [m] (0 when the model's first
+    /// output is not the deflection).
     pub deflection_innovation_m: f64,
-    /// Predicted deflection before the measurement [m].
+    /// Predicted deflection before the measurement [m] (0 when the model's first output
+    /// is not the deflection).
     pub deflection_prediction_m: f64,
 }
 
@@ -178,16 +180,20 @@ impl WindSpeedEstimator {
                 why: "must be finite and >= 0 [rad/s]",
             });
         }
-        let initial = Estimates {
-            thrust_n: t.initial_thrust_n,
-            thrust_std_n: t.initial_thrust_std_n,
-            deflection_prediction_m: cal.tower_model.output_offset[0],
-            ..Estimates::default()
-        };
         let signals = cal
             .tower_model
             .output_signals()
             .map_err(|_| EstimatorError::UnknownOutput)?;
+        let initial = Estimates {
+            thrust_n: t.initial_thrust_n,
+            thrust_std_n: t.initial_thrust_std_n,
+            deflection_prediction_m: if signals.first() == Some(&TowerSignal::Deflection) {
+                cal.tower_model.output_offset[0]
+            } else {
+                0.0
+            },
+            ..Estimates::default()
+        };
         Ok(WindSpeedEstimator {
             y: vec![0.0; signals.len()],
             signals,
@@ -212,11 +218,18 @@ impl WindSpeedEstimator {
         let th: ThrustEstimate = self.thrust.step(&self.y);
         let w = m.rotor_speed_rad_s;
         let r = self.rotor_radius_m;
+        // The thrust stage reports its first output's innovation: the deflection's
+        // only when the model's first output is the deflection.
+        let deflection_first = self.signals.first() == Some(&TowerSignal::Deflection);
         let mut e = Estimates {
             thrust_n: th.thrust_n,
             thrust_std_n: th.thrust_std_n,
-            deflection_innovation_m: th.innovation,
-            deflection_prediction_m: th.predicted_output,
+            deflection_innovation_m: if deflection_first { th.innovation } else { 0.0 },
+            deflection_prediction_m: if deflection_first {
+                th.predicted_output
+            } else {
+                0.0
+            },
             ..self.last
         };
         if w.is_finite() && w >= self.min_rotor_speed_rad_s && w > 0.0 {

@@ -20,16 +20,6 @@ pub enum AdmissionError {
     /// The calibration file is unreadable or invalid.
     #[error(transparent)]
     Calibration(#[from] CalibrationError),
-    /// The tower model does not have the one output the FMU feeds it.
-    #[error(
-        "tower_model has {outputs} outputs ({channels}); the FMU takes one, tower_top_deflection"
-    )]
-    Outputs {
-        /// Number of model outputs.
-        outputs: usize,
-        /// Their channel names.
-        channels: String,
-    },
     /// The estimator cannot be built from the calibration with these parameters.
     #[error("{}", describe(.source, .method))]
     Estimator {
@@ -67,12 +57,6 @@ pub fn estimator(
     cal: &Calibration,
     overrides: &Overrides,
 ) -> Result<WindSpeedEstimator, AdmissionError> {
-    if cal.tower_model.outputs() != 1 {
-        return Err(AdmissionError::Outputs {
-            outputs: cal.tower_model.outputs(),
-            channels: cal.tower_model.output_channels.join(", "),
-        });
-    }
     let method = overrides.method.unwrap_or(cal.thrust_estimator.method);
     WindSpeedEstimator::new(cal, overrides).map_err(|source| AdmissionError::Estimator {
         source,
@@ -123,15 +107,5 @@ fn full_path(resources: Option<&Path>, name: &str) -> Result<PathBuf, AdmissionE
 /// name inside `resources`.
 pub fn load(resources: Option<&Path>, name: &str) -> Result<Calibration, AdmissionError> {
     let full = full_path(resources, name)?;
-    let cal = Calibration::load(&full)?;
-    if cal.tower_model.outputs() != 1 {
-        return Err(AdmissionError::InFile {
-            path: full,
-            source: Box::new(AdmissionError::Outputs {
-                outputs: cal.tower_model.outputs(),
-                channels: cal.tower_model.output_channels.join(", "),
-            }),
-        });
-    }
-    Ok(cal)
+    Ok(Calibration::load(&full)?)
 }

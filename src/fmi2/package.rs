@@ -107,8 +107,9 @@ pub const FMU_PROFILE: &str = "fmu";
 /// Find the FMU's runtime library, the crate built without the `offline` feature:
 /// `$TOWERWSE_LIBRARY`, else `<target>/fmu/libtowerwse.so` in the cargo target folder that
 /// holds the running executable (`towerwse` in `target/release`, tests in
-/// `target/*/deps`). If it is not there and the crate's sources are (a cargo checkout),
-/// it is built with `cargo build --profile fmu --lib --no-default-features`.
+/// `target/*/deps`). In a cargo checkout (the crate's sources are there) it is first
+/// brought up to date with `cargo build --profile fmu --lib --no-default-features` (a
+/// no-op when it is), so that a library left by older sources is never packaged.
 pub fn find_library() -> Result<PathBuf, PackageError> {
     let mut looked = Vec::new();
     if let Ok(p) = std::env::var("TOWERWSE_LIBRARY") {
@@ -119,19 +120,11 @@ pub fn find_library() -> Result<PathBuf, PackageError> {
         looked.push(p);
     }
     let target = target_dir();
-    if let Some(t) = &target {
-        let p = t.join(FMU_PROFILE).join(LIBRARY_FILE);
-        if p.is_file() {
-            return Ok(p);
-        }
-        looked.push(p);
-    }
     let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml");
     if manifest.is_file() {
-        let target = target.unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target"));
-        eprintln!(
-            "building the FMU's runtime library: cargo build --profile {FMU_PROFILE} --lib --no-default-features"
-        );
+        let target = target
+            .clone()
+            .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target"));
         let status =
             std::process::Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
                 .args([
@@ -151,6 +144,13 @@ pub fn find_library() -> Result<PathBuf, PackageError> {
         if matches!(status, Ok(s) if s.success()) && p.is_file() {
             return Ok(p);
         }
+    }
+    if let Some(t) = &target {
+        let p = t.join(FMU_PROFILE).join(LIBRARY_FILE);
+        if p.is_file() {
+            return Ok(p);
+        }
+        looked.push(p);
     }
     Err(PackageError::LibraryNotFound {
         looked: looked

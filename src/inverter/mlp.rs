@@ -11,6 +11,18 @@
 
 use serde::{Deserialize, Serialize};
 
+/// `tanh(x)` through one `exp`: `(1 − t)/(1 + t)` with `t = e^(−2|x|)`, signed as `x`.
+///
+/// Within 5e-16 *absolute* of the exact value everywhere (`t` carries at most half an ulp
+/// of relative error, and `1 ± t` do not amplify it in absolute terms); near 0 the
+/// *relative* error grows, which the network, a weighted sum of these values, does not see.
+/// About twice as fast as `f64::tanh`, which costs half of an FMU step otherwise.
+#[inline]
+pub fn tanh(x: f64) -> f64 {
+    let t = (-2.0 * x.abs()).exp();
+    ((1.0 - t) / (1.0 + t)).copysign(x)
+}
+
 /// Weights and scaling of a one-hidden-layer tanh network with `N_IN` = 2 inputs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -58,7 +70,7 @@ impl Mlp {
             .zip(&self.hidden_biases)
             .zip(&self.output_weights)
         {
-            y += v * (b + w[0] * s[0] + w[1] * s[1]).tanh();
+            y += v * tanh(b + w[0] * s[0] + w[1] * s[1]);
         }
         y
     }
@@ -137,6 +149,20 @@ mod tests {
             2.0 + (y + 1.0) * 5.0,
             max_relative = 1e-14
         );
+    }
+
+    #[test]
+    fn tanh_is_within_5e16_of_the_library_one() {
+        let mut worst: f64 = 0.0;
+        for i in -200_000..=200_000 {
+            let x = i as f64 * 1e-4; // [-20, 20], through 0 and both saturations
+            worst = worst.max((tanh(x) - x.tanh()).abs());
+        }
+        assert!(worst <= 5e-16, "worst absolute error {worst:e}");
+        assert_eq!(tanh(f64::INFINITY), 1.0);
+        assert_eq!(tanh(f64::NEG_INFINITY), -1.0);
+        assert!(tanh(f64::NAN).is_nan());
+        assert_eq!(tanh(-0.0).to_bits(), (-0.0f64).to_bits());
     }
 
     #[test]

@@ -37,6 +37,10 @@ pub struct TableInverter {
     /// Per pitch row: index range `[first, last]` of the monotonic branch in `tsr`.
     #[serde(skip)]
     branch: Vec<(usize, usize)>,
+    /// `Ct/λ²` at every grid point, one row per pitch (derived; spares the solve's
+    /// bisection a division per probe) [1].
+    #[serde(skip)]
+    ratio: Vec<Vec<f64>>,
 }
 
 impl TableInverter {
@@ -47,6 +51,7 @@ impl TableInverter {
             pitch_rad,
             ct,
             branch: Vec::new(),
+            ratio: Vec::new(),
         };
         t.prepare()?;
         Ok(t)
@@ -94,15 +99,20 @@ impl TableInverter {
                 return Err(format!("table.ct[{i}][{j}] is not finite"));
             }
         }
-        self.branch = self
+        self.ratio = self
             .ct
             .iter()
             .map(|row| {
-                let x: Vec<f64> = row
-                    .iter()
+                row.iter()
                     .zip(&self.tsr)
                     .map(|(c, l)| c / (l * l))
-                    .collect();
+                    .collect()
+            })
+            .collect();
+        self.branch = self
+            .ratio
+            .iter()
+            .map(|x: &Vec<f64>| {
                 let start = (0..nl).max_by(|&a, &b| x[a].total_cmp(&x[b])).unwrap_or(0);
                 let mut end = start;
                 while end + 1 < nl && x[end + 1] < x[end] {
@@ -212,7 +222,8 @@ impl TableInverter {
         let l = &self.tsr;
         // Blended Ct at grid point k, as `ct_at` gives it there.
         let c = |k: usize| (1.0 - t) * r0[k] + t * r1[k];
-        let f = |k: usize| c(k) / (l[k] * l[k]) - ratio;
+        let (x0, x1) = (&self.ratio[i0], &self.ratio[i1]);
+        let f = |k: usize| (1.0 - t) * x0[k] + t * x1[k] - ratio;
         // At the branch's ends, grid points: the blended Ct there, without a search.
         if !ratio.is_finite() || f(a) < 0.0 {
             return (l[a], ratio, false);
