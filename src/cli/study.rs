@@ -23,9 +23,10 @@ pub struct Args {
     /// Its input file (ROSCO's DISCON.IN); copies with WE_Mode 2 and 0 go to --out-dir.
     #[arg(long)]
     controller_input: PathBuf,
-    /// The towerwse calibration of the estimator (from `towerwse calibrate`).
+    /// The towerwse calibration of the estimator (from `towerwse calibrate`; default: the
+    /// shipped default calibration of `--turbine`, `calibrations/<turbine>.json`).
     #[arg(long)]
-    calibration: PathBuf,
+    calibration: Option<PathBuf>,
     /// Built-in turbine name or turbine file.
     #[arg(long, default_value = "nrel-5mw")]
     turbine: String,
@@ -95,7 +96,10 @@ fn fmt(v: f64) -> String {
 /// Run `study`.
 pub fn run(a: Args) -> Result<(), super::CliError> {
     let turbine = Turbine::load(&a.turbine)?;
-    let calibration = Calibration::load(&a.calibration)?;
+    let calibration = match &a.calibration {
+        Some(p) => Calibration::load(p)?,
+        None => crate::defaults::calibration(&a.turbine)?,
+    };
     let class = match a.iec_class.to_ascii_uppercase().as_str() {
         "A" => IecTurbulenceClass::A,
         "B" => IecTurbulenceClass::B,
@@ -288,7 +292,10 @@ fn write_outputs(a: &Args, turbine: &Turbine, runs: &[Run]) -> Result<(), super:
         a.duration,
         a.skip_start,
         a.controller.display(),
-        a.calibration.display()
+        a.calibration.as_ref().map_or_else(
+            || format!("the shipped default of {}", a.turbine),
+            |p| p.display().to_string()
+        )
     ));
     s.paragraphs.extend(verdict);
     s.tables.push(Table {
