@@ -104,8 +104,9 @@ pub struct CalibrateArgs {
     /// Folder for the report and figures (default: `<out>-report` beside the output).
     #[arg(long)]
     report_dir: Option<PathBuf>,
-    /// Default thrust estimator.
-    #[arg(long, default_value = "akf", value_parser = ["akf", "kf-rls"])]
+    /// Default estimator: `akf` or `kf-rls` (two stages), or `fused` (one extended
+    /// Kalman filter, tower and rotor together; the records need generator torque).
+    #[arg(long, default_value = "akf", value_parser = ["akf", "kf-rls", "fused"])]
     thrust_estimator: String,
     /// Thrust process noise [N²/s] (tuned on the data when absent).
     #[arg(long)]
@@ -220,6 +221,16 @@ pub fn print_summary(o: &Outcome) {
         t.forgetting_factor,
         t.deflection_noise_std_m
     );
+    if let Some(f) = &o.calibration.fused {
+        println!(
+            "fused: q_v = {:.3e} m²/s³, q_b = {:.1e} N²/s, σ_ω = {} rad/s, J = {:.4e} kg·m², G = {}",
+            f.wind_process_noise_m2_per_s3,
+            f.thrust_bias_process_noise_n2_per_s,
+            f.rotor_speed_noise_std_rad_s,
+            f.drivetrain.inertia_kg_m2,
+            f.drivetrain.gearbox_ratio
+        );
+    }
     if let crate::inverter::Inverter::Mlp { network, .. } = &o.calibration.inverter {
         let t = &o.training;
         println!(
@@ -327,6 +338,33 @@ pub fn print_cross_record(c: &crate::pipeline::CrossRecord) {
         println!(
             "  {} candidate structures refused (unstable on some fold; listed in the report)",
             c.refused.len()
+        );
+    }
+    if let Some(f) = &c.fused {
+        println!(
+            "fused estimator, cross-record on the same fold models ({}; chosen by the same yardstick among {} settings):",
+            f.noise.label(),
+            f.candidates.len()
+        );
+        println!(
+            "  {:<22} {:>8} {:>9} {:>9} {:>7} {:>7}",
+            "record", "T corr", "V RMSE", "V bias", "V corr", "V lag"
+        );
+        for e in &f.rows {
+            println!(
+                "  {:<22} {:>8.3} {:>9.3} {:>+9.3} {:>7.3} {:>7.2}",
+                e.record,
+                e.thrust.correlation,
+                e.wind.rmse,
+                e.wind.bias,
+                e.wind.correlation,
+                e.wind.lag_s
+            );
+        }
+        let m = f.mean();
+        println!(
+            "  {:<22} {:>8.3} {:>9.3} {:>+9.3} {:>7.3} {:>7.2}",
+            "mean", m[0], m[1], m[2], m[3], m[4]
         );
     }
 }

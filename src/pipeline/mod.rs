@@ -14,6 +14,7 @@
 pub mod crossval;
 pub mod data;
 pub mod fir;
+pub mod fused;
 pub mod metrics;
 pub mod report;
 
@@ -24,7 +25,8 @@ pub use metrics::Metrics;
 use crate::aero::turbine::Turbine;
 use crate::aero::RotorTable;
 use crate::calibration::{
-    Calibration, Limits, ThrustEstimatorSettings, ThrustMethod, TurbineInfo, SCHEMA_VERSION,
+    Calibration, FusedCalibration, Limits, ThrustEstimatorSettings, ThrustMethod, TurbineInfo,
+    SCHEMA_VERSION,
 };
 use crate::estimator::{Measurements, Overrides, WindSpeedEstimator};
 use crate::inverter::{Domain, Inverter, TableInverter};
@@ -314,6 +316,9 @@ pub struct Fitting {
     table_ds: Dataset,
     table_domain: Domain,
     opts: CalibrateOptions,
+    /// The fused section (rotor table, drivetrain, untuned noises) if the method is
+    /// fused; its initial wind is set per fit from the records.
+    fused: Option<FusedCalibration>,
 }
 
 /// Samples between two record rows the inverter trains on: at 80 Hz, 10 Hz is plenty
@@ -353,6 +358,27 @@ impl Fitting {
             table_ds,
             table_domain,
             opts: opts.clone(),
+            fused: (opts.method == ThrustMethod::Fused)
+                .then(|| fused::section(turbine, rotor_table, 10.0)),
+        })
+    }
+
+    /// The two-stage method of the fits: the options' method, or akf when that is fused
+    /// (a fused calibration keeps tuned two-stage settings, for the FMU's
+    /// `thrust_estimator` parameter).
+    pub fn two_stage_method(&self) -> ThrustMethod {
+        match self.opts.method {
+            ThrustMethod::Fused => ThrustMethod::Akf,
+            m => m,
+        }
+    }
+
+    /// The fused section for fits on `parts` (initial wind: their mean wind), if the
+    /// method is fused.
+    pub fn fused_section(&self, parts: &[Signals]) -> Option<FusedCalibration> {
+        self.fused.clone().map(|f| FusedCalibration {
+            initial_wind_m_s: mean_wind(parts).max(1.0),
+            ..f
         })
     }
 
@@ -427,7 +453,7 @@ impl Fitting {
             },
             tower_model: model,
             thrust_estimator: ThrustEstimatorSettings {
-                method: self.opts.method,
+                method: self.two_stage_method(),
                 forgetting_factor: gamma,
                 thrust_process_noise_n2_per_s: q_n2_per_s,
                 deflection_noise_std_m: self.opts.deflection_noise_std_m,
@@ -438,6 +464,7 @@ impl Fitting {
             limits: Limits {
                 min_rotor_speed_rad_s: self.min_rotor_speed_rad_s,
             },
+            fused: None,
             provenance: serde_json::Value::Null,
         };
         cal.validate()?;
@@ -451,6 +478,16 @@ pub fn mean_thrust(parts: &[Signals]) -> f64 {
         &parts
             .iter()
             .flat_map(|s| s.thrust_n.iter().copied())
+            .collect::<Vec<_>>(),
+    )
+}
+
+/// Mean reference wind over records [m/s].
+pub fn mean_wind(parts: &[Signals]) -> f64 {
+    signal_mean(
+        &parts
+            .iter()
+            .flat_map(|s| s.wind_m_s.iter().copied())
             .collect::<Vec<_>>(),
     )
 }
@@ -540,6 +577,9 @@ pub fn calibrate(
             )));
         }
     }
+    if opts.method == ThrustMethod::Fused {
+        fused::require_generator_torque(records)?;
+    }
     let rho = turbine.environment.air_density_kg_m3;
     let radius = turbine.rotor.rotor_radius_m;
     progress("computing the BEM rotor table");
@@ -570,15 +610,16 @@ pub fn calibrate(
         ));
         let identification = fitting.identify(records, &cross.structure)?;
         let (inverter, training, ds) = fitting.fit_inverter(records)?;
-        let cal = fitting.calibration(
+        let mut cal = fitting.calibration(
             identification.model.clone(),
             inverter,
             mean_thrust(records),
             cross.q_n2_per_s,
             cross.gamma,
         )?;
-        let validation: Vec<Evaluation> = cross.rows.iter().map(|r| r.estimator.clone()).collect();
-        let tuning = cross
+        let mut validation: Vec<Evaluation> =
+            cross.rows.iter().map(|r| r.estimator.clone()).collect();
+        let mut tuning: Vec<(String, f64)> = cross
             .candidates
             .iter()
             .map(|c| {
@@ -591,6 +632,23 @@ pub fn calibrate(
                 )
             })
             .collect();
+        if let Some(fc) = &cross.fused {
+            cal.fused = fitting.fused_section(records);
+            fused::finish(&mut cal, &fc.noise)?;
+            validation = fc.rows.clone();
+            tuning.extend(fc.candidates.iter().map(|c| {
+                (
+                    format!(
+                        "{}: thrust corr {:.3}, wind corr {:.3}, lag {:.2} s",
+                        c.noise.label(),
+                        c.thrust_corr,
+                        c.wind_corr,
+                        c.wind_lag_s
+                    ),
+                    c.wind_rmse_m_s,
+                )
+            }));
+        }
         (
             cal,
             identification,
@@ -627,7 +685,22 @@ pub fn calibrate(
             opts.forgetting_factor.unwrap_or(0.97),
         )?;
         progress("tuning the thrust estimator");
-        let tuning = tune(&mut cal, &noisy(&id_parts, opts.seed)?, opts, rho)?;
+        let noisy_id = noisy(&id_parts, opts.seed)?;
+        let mut tuning = tune(&mut cal, &noisy_id, opts, rho)?;
+        if let Some(section) = fitting.fused_section(&id_parts) {
+            // One record: no other record to score on, so the fused settings are tuned
+            // on the head of the record with its own model (in-sample).
+            progress("tuning the fused estimator (in-sample: one record)");
+            cal.fused = Some(section);
+            let pairs: Vec<(&Calibration, &Signals)> = noisy_id.iter().map(|s| (&cal, s)).collect();
+            let cands = fused::score_grid(&pairs, rho, opts.lag_limit_s)?;
+            tuning.extend(
+                cands
+                    .iter()
+                    .map(|c| (format!("{} (in-sample)", c.noise.label()), c.wind_rmse_m_s)),
+            );
+            fused::finish(&mut cal, &cands[0].noise)?;
+        }
         progress("validating on the held-out data");
         let val_parts = noisy(&val_parts, opts.seed + 1000)?;
         let mut validation = Vec::new();
@@ -794,7 +867,9 @@ fn tune(
     };
     let gammas: Vec<f64> = match (opts.method, opts.forgetting_factor) {
         (_, Some(g)) => vec![g],
-        (ThrustMethod::Akf, None) => vec![cal.thrust_estimator.forgetting_factor],
+        (ThrustMethod::Akf | ThrustMethod::Fused, None) => {
+            vec![cal.thrust_estimator.forgetting_factor]
+        }
         (ThrustMethod::KfRls, None) => vec![0.9, 0.95, 0.97, 0.99],
     };
     let mut log = Vec::new();

@@ -189,6 +189,9 @@ pub fn write(o: &Outcome, dir: &Path) -> Result<(), Box<dyn std::error::Error>> 
     rep.sections.push(inputs_section(o));
     if let Some(c) = &o.cross_record {
         rep.sections.push(cross_record_section(c));
+        if let Some(f) = &c.fused {
+            rep.sections.push(fused_section(f, &c.structure.label()));
+        }
     } else {
         let mut s = Section::new("Thrust estimator tuning (identification data)");
         s.tables.push(Table {
@@ -403,5 +406,62 @@ fn cross_record_section(c: &super::CrossRecord) -> Section {
         s.paragraphs
             .push(format!("Structures refused: {}", c.refused.join("; ")));
     }
+    s
+}
+
+/// The fused estimator's leave-one-record-out rows and its tuning.
+fn fused_section(f: &super::fused::FusedCross, structure: &str) -> Section {
+    let mut s = Section::new("Fused estimator, cross-record (leave one record out)");
+    s.paragraphs.push(format!(
+        "One extended Kalman filter with the wind, the rotor speed and a thrust bias as \
+         states beside the tower model's ({structure}, the fold models above), driven by \
+         the measured generator torque and pitch. Chosen by the same yardstick (lowest mean \
+         wind RMSE among the settings within the lag limit): {}.",
+        f.noise.label()
+    ));
+    let mut t = evaluation_table(&f.rows);
+    let m = f.mean();
+    t.rows.push(vec![
+        "mean".into(),
+        String::new(),
+        format!("{:.3}", m[0]),
+        String::new(),
+        format!("{:.3}", m[1]),
+        format!("{:+.3}", m[2]),
+        format!("{:.3}", m[3]),
+        format!("{:.2}", m[4]),
+        String::new(),
+    ]);
+    s.tables.push(t);
+    s.paragraphs.push(format!(
+        "The settings scored (of {}; mean over the left-out records, fast figures):",
+        f.candidates.len()
+    ));
+    s.tables.push(Table {
+        headers: [
+            "setting",
+            "thrust corr",
+            "wind RMSE [m/s]",
+            "wind corr",
+            "wind lag [s]",
+        ]
+        .iter()
+        .map(|h| h.to_string())
+        .collect(),
+        rows: f
+            .candidates
+            .iter()
+            .take(20)
+            .map(|k| {
+                vec![
+                    k.noise.label(),
+                    format!("{:.3}", k.thrust_corr),
+                    format!("{:.3}", k.wind_rmse_m_s),
+                    format!("{:.3}", k.wind_corr),
+                    format!("{:.2}", k.wind_lag_s),
+                ]
+            })
+            .collect(),
+    });
     s
 }

@@ -19,7 +19,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::StandardNormal;
 use std::f64::consts::PI;
 use towerwse::calibration::{
-    Calibration, Limits, ThrustEstimatorSettings, ThrustMethod, TurbineInfo, SCHEMA_VERSION,
+    AeroTable, Calibration, DrivetrainInfo, FusedCalibration, Limits, ThrustEstimatorSettings,
+    ThrustMethod, TurbineInfo, SCHEMA_VERSION,
 };
 use towerwse::inverter::{Inverter, TableInverter};
 use towerwse::model::TowerModel;
@@ -176,6 +177,7 @@ pub fn calibration(method: ThrustMethod) -> Calibration {
         limits: Limits {
             min_rotor_speed_rad_s: 0.5,
         },
+        fused: None,
         provenance: serde_json::json!({
             "tool": concat!("towerwse ", env!("CARGO_PKG_VERSION")),
             "made_by": "tests/support/synthetic.rs",
@@ -184,6 +186,50 @@ pub fn calibration(method: ThrustMethod) -> Calibration {
         }),
     };
     cal.validate().expect("the synthetic calibration is valid");
+    cal
+}
+
+/// The analytic power coefficient of the synthetic rotor: peak 0.48 at λ = 7.5 [1].
+pub fn synthetic_cp(tsr: f64, pitch_rad: f64) -> f64 {
+    0.48 * (-((tsr - 7.5) / 4.0).powi(2)).exp() * (-pitch_rad / 0.3).exp()
+}
+
+/// [`calibration`] with the fused estimator: a fused section from the analytic Ct and Cp
+/// on λ 1..16, β 0..0.5 rad, and a 3.2e6 kg·m² drivetrain with gearbox ratio 88.
+pub fn fused_calibration() -> Calibration {
+    let mut cal = calibration(ThrustMethod::Akf);
+    let tsr: Vec<f64> = (0..=60).map(|i| 1.0 + 0.25 * i as f64).collect();
+    let pitch: Vec<f64> = (0..=25).map(|i| 0.02 * i as f64).collect();
+    let (mut ct, mut cq) = (Vec::new(), Vec::new());
+    for &b in &pitch {
+        for &l in &tsr {
+            ct.push(synthetic_ct(l, b));
+            cq.push(synthetic_cp(l, b) / l);
+        }
+    }
+    cal.fused = Some(FusedCalibration {
+        rotor_table: AeroTable {
+            tsr,
+            pitch_rad: pitch,
+            ct,
+            cq,
+        },
+        drivetrain: DrivetrainInfo {
+            inertia_kg_m2: 3.2e6,
+            gearbox_ratio: 88.0,
+            gearbox_efficiency: 1.0,
+        },
+        wind_process_noise_m2_per_s3: 0.5,
+        thrust_bias_process_noise_n2_per_s: 1e5,
+        rotor_speed_process_noise_rad2_per_s3: 1e-6,
+        rotor_speed_noise_std_rad_s: 0.01,
+        initial_wind_m_s: 11.0,
+        initial_wind_std_m_s: 3.0,
+        initial_thrust_bias_std_n: 1e5,
+    });
+    cal.thrust_estimator.method = ThrustMethod::Fused;
+    cal.validate()
+        .expect("the synthetic fused calibration is valid");
     cal
 }
 
