@@ -82,9 +82,11 @@ pub struct Estimates {
     pub normalised_thrust: f64,
     /// True when the wind estimate is inside the inverter's domain and ω is high enough.
     pub valid: bool,
-    /// Deflection innovation: measured minus predicted [m].
+    /// Deflection innovation: measured minus predicted [m] (0 when the model's first
+    /// output is not the deflection).
     pub deflection_innovation_m: f64,
-    /// Predicted deflection before the measurement [m].
+    /// Predicted deflection before the measurement [m] (0 when the model's first output
+    /// is not the deflection).
     pub deflection_prediction_m: f64,
     /// Standard deviation of the wind estimate [m/s] (fused; 0 for the two-stage
     /// estimators, which give none).
@@ -145,6 +147,9 @@ pub struct WindSpeedEstimator {
     half_pi_r4_m4: f64,
     /// The tower signals the model's outputs are, in order.
     signals: Vec<TowerSignal>,
+    /// The model's first output is the deflection: the filters' first-output innovation
+    /// and prediction are then the deflection outputs (else those are 0).
+    deflection_first: bool,
     /// The measured outputs of the current step (preallocated, one per model output).
     y: Vec<f64>,
     /// An input the calibration needs has not been provided: every estimate is flagged
@@ -200,10 +205,21 @@ impl WindSpeedEstimator {
                 why: "must be finite and >= 0 [rad/s]",
             });
         }
+        let signals = cal
+            .tower_model
+            .output_signals()
+            .map_err(|_| EstimatorError::UnknownOutput)?;
+        // The filters report their first output's innovation: the deflection's only
+        // when the model's first output is the deflection.
+        let deflection_first = signals.first() == Some(&TowerSignal::Deflection);
         let mut initial = Estimates {
             thrust_n: t.initial_thrust_n,
             thrust_std_n: t.initial_thrust_std_n,
-            deflection_prediction_m: cal.tower_model.output_offset[0],
+            deflection_prediction_m: if deflection_first {
+                cal.tower_model.output_offset[0]
+            } else {
+                0.0
+            },
             ..Estimates::default()
         };
         let stage = if settings.method == ThrustMethod::Fused {
@@ -248,13 +264,10 @@ impl WindSpeedEstimator {
         } else {
             Stage::TwoStage(Box::new(ThrustEstimator::new(&cal.tower_model, &settings)?))
         };
-        let signals = cal
-            .tower_model
-            .output_signals()
-            .map_err(|_| EstimatorError::UnknownOutput)?;
         Ok(WindSpeedEstimator {
             y: vec![0.0; signals.len()],
             signals,
+            deflection_first,
             inputs_missing: false,
             stage,
             inverter: cal.inverter.clone(),
@@ -297,8 +310,16 @@ impl WindSpeedEstimator {
                         tip_speed_ratio: r.tip_speed_ratio,
                         normalised_thrust: r.thrust_n / r4,
                         valid: r.inside && r.wind_speed_m_s.is_finite() && !self.inputs_missing,
-                        deflection_innovation_m: r.innovation,
-                        deflection_prediction_m: r.predicted_output,
+                        deflection_innovation_m: if self.deflection_first {
+                            r.innovation
+                        } else {
+                            0.0
+                        },
+                        deflection_prediction_m: if self.deflection_first {
+                            r.predicted_output
+                        } else {
+                            0.0
+                        },
                         wind_speed_std_m_s: r.wind_speed_std_m_s,
                         aerodynamic_torque_n_m: r.aerodynamic_torque_n_m,
                     };
@@ -318,11 +339,16 @@ impl WindSpeedEstimator {
         };
         let th: ThrustEstimate = filter.step(&self.y);
         let r = self.rotor_radius_m;
+        let deflection_first = self.deflection_first;
         let mut e = Estimates {
             thrust_n: th.thrust_n,
             thrust_std_n: th.thrust_std_n,
-            deflection_innovation_m: th.innovation,
-            deflection_prediction_m: th.predicted_output,
+            deflection_innovation_m: if deflection_first { th.innovation } else { 0.0 },
+            deflection_prediction_m: if deflection_first {
+                th.predicted_output
+            } else {
+                0.0
+            },
             ..self.last
         };
         if turning {
