@@ -57,4 +57,9 @@ fn nrel5mw_cross_record_thrust_is_within_the_linear_bound() {
     for s in &c.structure.signals {
         assert!(inputs.contains(&s.fmu_input()), "{inputs:?}");
     }
+    // And the FMU admits it as it stands (build-fmu and fmi2Instantiate run this check):
+    // a model with several tower signals was once refused.
+    if let Err(e) = towerwse::fmi2::admission::admit(&out.calibration) {
+        panic!("the FMU refuses the calibration `calibrate` made: {e}");
+    }
 }

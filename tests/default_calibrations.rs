@@ -117,9 +117,9 @@ fn build_fmu_packages_the_defaults() {
 }
 
 // Measured (README, "Default calibrations"; wind RMSE, corr, lag, thrust corr):
-// WindPACT U08 0.501 0.905 0.34 0.969, U14 0.564 0.946 0.23 0.935;
-// 5 MW U08 0.519 0.930 0.52 0.977, U14 0.637 0.923 0.43 0.884. Limits with a margin.
-const WP_U08: (f64, f64, f64, f64) = (0.55, 0.89, 0.4, 0.95);
-const WP_U14: (f64, f64, f64, f64) = (0.62, 0.93, 0.3, 0.92);
-const NREL_U08: (f64, f64, f64, f64) = (0.57, 0.915, 0.6, 0.96);
-const NREL_U14: (f64, f64, f64, f64) = (0.7, 0.905, 0.5, 0.86);
+// WindPACT U08 0.406 0.936 0.36 0.977, U14 0.553 0.947 0.23 0.940;
+// 5 MW U08 0.492 0.938 0.55 0.981, U14 0.622 0.927 0.45 0.887. Limits with a margin.
+const WP_U08: (f64, f64, f64, f64) = (0.46, 0.92, 0.45, 0.96);
+const WP_U14: (f64, f64, f64, f64) = (0.61, 0.93, 0.3, 0.92);
+const NREL_U08: (f64, f64, f64, f64) = (0.55, 0.92, 0.62, 0.96);
+const NREL_U14: (f64, f64, f64, f64) = (0.68, 0.91, 0.52, 0.86);
