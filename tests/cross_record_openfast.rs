@@ -61,6 +61,11 @@ fn nrel5mw_cross_record_thrust_is_within_the_linear_bound() {
     for s in &c.structure.signals {
         assert!(inputs.contains(&s.fmu_input()), "{inputs:?}");
     }
+    // And the FMU admits it as it stands (build-fmu and fmi2Instantiate run this check):
+    // a model with several tower signals was once refused.
+    if let Err(e) = towerwse::fmi2::admission::admit(&out.calibration) {
+        panic!("the FMU refuses the calibration `calibrate` made: {e}");
+    }
     // Side by side: the paper's estimators, the chosen one, and ROSCO's WE_Vw from the
     // rosco.csv beside the runs (measured RMSE 0.978, 0.828, 0.602 and 0.503 m/s; ROSCO's
     // lag 1.88 s).
@@ -118,4 +123,9 @@ fn windpact_fused_cross_record_beats_the_two_stage_estimator() {
     assert!(lag.abs() < 0.4, "fused wind lag {lag:.2} s");
     // The validation rows the calibration reports are the fused ones.
     assert_eq!(out.validation, f.rows);
+    // And the FMU admits it as it stands (build-fmu and fmi2Instantiate run this check):
+    // a model with several tower signals was once refused.
+    if let Err(e) = towerwse::fmi2::admission::admit(&out.calibration) {
+        panic!("the FMU refuses the calibration `calibrate` made: {e}");
+    }
 }
