@@ -1,7 +1,13 @@
 //! Generates, from `modelDescription/variables.json` (the single source of truth):
 //! - `$OUT_DIR/variables.rs`: value references, the variable table and the GUID;
 //! - `$OUT_DIR/modelDescription.xml.in`: the model description, with `@stepSize@` and
-//!   `@start:NAME@` placeholders that `towerwse build-fmu` fills from the calibration.
+//!   `@start:NAME@` placeholders that `towerwse build-fmu` fills from the calibration;
+//!
+//! and, from `modelDescription/plant.json`, the plant FMU's table and model description
+//! (`build/plant.rs`).
+
+#[path = "build/plant.rs"]
+mod plant;
 
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -274,6 +280,7 @@ fn main() {
     std::fs::write(out.join("variables.rs"), rs).expect("OUT_DIR is writable");
     std::fs::write(out.join("modelDescription.xml.in"), x).expect("OUT_DIR is writable");
     std::fs::write(out.join("snapshot_fields.rs"), snap).expect("OUT_DIR is writable");
+    plant::generate(&out);
 }
 
 /// `ThrustEstimator` -> `thrust_estimator`.

@@ -93,3 +93,47 @@ def kf_rls_fmu(fmu, calibration, build_dir) -> Path:
 def case() -> dict:
     """The synthetic tower case, 120 s at 80 Hz."""
     return helpers.synthetic_case(120.0, seed=7)
+
+
+# ---------------------------------------------------------------------------------------
+# The plant FMU and the closed loop (``towerwse build-fmu --plant``, ``build-ssp``). The
+# plant's library is target/fmu-plant/libtowerwse.so (built by scripts/test.sh, or by
+# towerwse itself if it is missing).
+
+# The closed loop's case: unseen by the default calibrations (their records use seeds
+# from 5000 and IEC classes).
+CLOSED_LOOP = dict(wind_speed=15.0, turbulence_intensity=0.14, seed=7, duration=300.0)
+
+
+def towerwse(*args) -> None:
+    exe = helpers.ROOT / "target" / "release" / "towerwse"
+    subprocess.run([str(exe), *map(str, args)], cwd=helpers.ROOT, check=True, capture_output=True)
+
+
+@pytest.fixture(scope="session")
+def plant_fmu(build_dir, fmu) -> Path:
+    """``towerwse build-fmu --plant --turbine windpact-1.5mw`` (after the ``fmu`` fixture,
+    which builds the crate)."""
+    out = build_dir / "TowerPlant.fmu"
+    towerwse("build-fmu", "--plant", "--turbine", "windpact-1.5mw", "--out", out)
+    return out
+
+
+@pytest.fixture(scope="session")
+def plant_unzipped(plant_fmu, build_dir) -> Path:
+    return helpers.extract_to(plant_fmu, build_dir / "plant-unzipped")
+
+
+def closed_loop_ssp(build_dir: Path, turbine: str) -> Path:
+    out = build_dir / f"closed-loop-{turbine}.ssp"
+    args = ["build-ssp", "--turbine", turbine, "--out", out]
+    for k, v in CLOSED_LOOP.items():
+        args += ["--" + k.replace("_", "-"), v]
+    towerwse(*args)
+    return out
+
+
+@pytest.fixture(scope="session")
+def windpact_ssp(build_dir, fmu) -> Path:
+    """``towerwse build-ssp --turbine windpact-1.5mw`` with the ``CLOSED_LOOP`` case."""
+    return closed_loop_ssp(build_dir, "windpact-1.5mw")

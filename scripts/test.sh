@@ -10,6 +10,8 @@ cargo clippy --release --all-targets -- -D warnings
 cargo clippy --release --lib --no-default-features -- -D warnings
 # The FMU's runtime library (no `offline` feature, stripped): target/fmu/libtowerwse.so
 cargo build --profile fmu --lib --no-default-features
+# The plant FMU's library (the simulator as an FMU, feature `plant`): target/fmu-plant/
+cargo build --profile fmu-plant --lib --no-default-features --features plant
 cargo build --release
 cargo test --release
 RUSTDOCFLAGS="-D warnings" cargo doc --release --no-deps --quiet

@@ -13,7 +13,9 @@
 //! [`calibration`], [`estimator`], [`inverter`] and [`fmi2`]. Everything else is the
 //! offline half (identification, BEM, training, simulation, reports, the command line)
 //! and is compiled only with the default-on `offline` feature; the FMU's library is
-//! built without it.
+//! built without it. The `plant` feature (part of `offline`) adds the simulator's
+//! numerics ([`aero`], [`wind`], [`sim`]) and the plant FMU ([`fmi2::plant`]) to the
+//! runtime, for the plant FMU's library.
 #![warn(missing_docs)]
 #![deny(unsafe_code)]
 #![allow(rustdoc::broken_intra_doc_links)]
@@ -26,7 +28,7 @@ pub mod linalg;
 pub mod model;
 pub mod serde_matrix;
 
-#[cfg(feature = "offline")]
+#[cfg(feature = "plant")]
 pub mod aero;
 #[cfg(feature = "offline")]
 pub mod cli;
@@ -42,8 +44,10 @@ pub mod pipeline;
 pub mod report;
 #[cfg(feature = "offline")]
 pub mod signal;
-#[cfg(feature = "offline")]
+#[cfg(feature = "plant")]
 pub mod sim;
+#[cfg(feature = "offline")]
+pub mod ssp;
 #[cfg(feature = "offline")]
 pub mod study;
 #[cfg(feature = "offline")]
@@ -57,5 +61,5 @@ extern crate self as towerwse;
 pub(crate) mod synthetic;
 #[cfg(feature = "offline")]
 pub mod train;
-#[cfg(feature = "offline")]
+#[cfg(feature = "plant")]
 pub mod wind;

@@ -1,5 +1,6 @@
 //! `towerwse build-fmu`.
 
+use crate::aero::turbine::Turbine;
 use crate::calibration::Calibration;
 use crate::fmi2::package;
 use std::path::PathBuf;
@@ -20,10 +21,29 @@ pub struct Args {
     /// The FMU's shared library (default: libtowerwse.so next to this executable).
     #[arg(long)]
     library: Option<PathBuf>,
+    /// Package the plant FMU instead: the built-in simulator of `--turbine` (a built-in
+    /// name or a turbine file) under its own controller, in a turbulent wind.
+    #[arg(long, conflicts_with = "calibration")]
+    plant: bool,
 }
 
 /// Run `build-fmu`.
 pub fn run(a: Args) -> Result<(), super::CliError> {
+    if a.plant {
+        let turbine = Turbine::load(&a.turbine)?;
+        let lib = match a.library {
+            Some(l) => l,
+            None => package::find_plant_library()?,
+        };
+        crate::fmi2::plant::package::build_plant_fmu(&turbine, &lib, &a.out)?;
+        println!(
+            "wrote {} (plant: turbine {}, step {} s)",
+            a.out.display(),
+            turbine.name,
+            crate::fmi2::plant::variables::DEFAULT_STEP_SIZE_S
+        );
+        return Ok(());
+    }
     let cal = match &a.calibration {
         Some(p) => Calibration::load(p)?,
         None => crate::defaults::calibration(&a.turbine)?,

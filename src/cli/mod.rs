@@ -1,6 +1,7 @@
 //! The `towerwse` command line: the offline half (calibrate, package) and the demo.
 
 mod build_fmu;
+mod build_ssp;
 pub mod calibrate;
 mod demo;
 mod make_defaults;
@@ -23,6 +24,8 @@ pub struct Cli {
 enum Command {
     /// Package a calibration into an FMI 2.0 co-simulation FMU.
     BuildFmu(build_fmu::Args),
+    /// Write the closed loop (plant FMU feeding the estimator FMU) as an SSP 1.0 file.
+    BuildSsp(build_ssp::Args),
     /// Calibrate a turbine from simulation records: identification, BEM, inverter training.
     Calibrate(calibrate::CalibrateArgs),
     /// Identify the tower model alone.
@@ -46,6 +49,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match cli.command {
         Command::BuildFmu(a) => build_fmu::run(a),
+        Command::BuildSsp(a) => build_ssp::run(a),
         Command::Demo(a) => demo::run(a),
         Command::MakeDefaults(a) => make_defaults::run(a),
         Command::Calibrate(a) => calibrate::run_calibrate(a),

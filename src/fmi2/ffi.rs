@@ -1,21 +1,23 @@
-//! The FMI 2.0 C ABI: thin `extern "C"` shims over [`Instance`].
+//! The FMI 2.0 C ABI: thin `extern "C"` shims over [`Component`], which forwards to the
+//! model the instance was made for (the estimator, or with the `plant` feature the plant).
 //!
 //! This file holds all of the crate's `unsafe` code. Every export
 //! - catches panics (`catch_unwind`): a caught panic returns `fmi2Fatal` and never
 //!   unwinds into the host;
 //! - checks its pointers: a null instance or a null array with a nonzero length
 //!   returns `fmi2Error`;
-//! - forwards to the safe [`Instance`] method of the same name.
+//! - forwards to the safe [`Component`] method of the same name.
 //!
 //! Signatures are checked against the official headers through `fmi-sys`'s generated
 //! `fmi2*TYPE` function-pointer types (see the `const` block at the end).
 
 #![allow(non_snake_case)]
 
-use super::instance::{Instance, Logger, Status};
+use super::component::{Component, ComponentState};
+use super::instance::{Logger, Status};
+use super::plant::variables::PlantValue;
 use super::resource::resource_path;
-use super::snapshot::{encode, Snapshot};
-use super::variables::{Value, GUID};
+use super::variables::Value;
 use fmi_sys::fmi2::*;
 use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -76,14 +78,14 @@ fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
 fn with_instance(
     c: fmi2Component,
     f: &str,
-    body: impl FnOnce(&mut Instance) -> Status,
+    body: impl FnOnce(&mut Component) -> Status,
 ) -> fmi2Status {
     if c.is_null() {
         return ERROR;
     }
     // SAFETY: a non-null component was returned by fmi2Instantiate and, by the FMI
     // contract, not yet freed; the master does not call one instance concurrently.
-    let inst = unsafe { &mut *(c as *mut Instance) };
+    let inst = unsafe { &mut *(c as *mut Component) };
     if inst.state() == super::fsm::State::Fatal {
         return FATAL;
     }
@@ -102,7 +104,7 @@ fn with_instance(
 /// # Safety
 /// `ptr` must point to `n` valid elements when non-null.
 unsafe fn slice<'a, T>(
-    inst: &mut Instance,
+    inst: &mut Component,
     f: &str,
     what: &str,
     ptr: *const T,
@@ -124,7 +126,7 @@ unsafe fn slice<'a, T>(
 /// # Safety
 /// `ptr` must point to `n` writable elements when non-null.
 unsafe fn slice_mut<'a, T>(
-    inst: &mut Instance,
+    inst: &mut Component,
     f: &str,
     what: &str,
     ptr: *mut T,
@@ -202,16 +204,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             );
         }
         // SAFETY: null or NUL-terminated.
-        match unsafe { c_str(fmuGUID) } {
-            Some(g) if g == GUID => {}
-            other => {
-                let m = format!(
-                    "GUID `{}` does not match this FMU's `{GUID}`",
-                    other.unwrap_or("(null)")
-                );
-                return fail(&logger, &m);
-            }
-        }
+        let guid = unsafe { c_str(fmuGUID) };
         // SAFETY: null or NUL-terminated.
         let resources = match unsafe { c_str(fmuResourceLocation) } {
             None | Some("") => None,
@@ -220,9 +213,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 Err(e) => return fail(&logger, &e.to_string()),
             },
         };
-        match Instance::new(Box::new(logger), loggingOn != 0, resources) {
+        match Component::instantiate(guid, Box::new(logger), loggingOn != 0, resources) {
             Ok(inst) => Box::into_raw(Box::new(inst)) as fmi2Component,
-            Err((logger, e)) => fail(logger.as_ref(), &e.to_string()),
+            Err((logger, e)) => fail(logger.as_ref(), &e),
         }
     }))
     .unwrap_or(std::ptr::null_mut())
@@ -235,7 +228,7 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     }
     let _ = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: created by Box::into_raw in fmi2Instantiate; freed exactly once.
-        drop(unsafe { Box::from_raw(c as *mut Instance) });
+        drop(unsafe { Box::from_raw(c as *mut Component) });
     }));
 }
 
@@ -270,11 +263,11 @@ pub extern "C" fn fmi2SetupExperiment(
     _toleranceDefined: fmi2Boolean,
     _tolerance: fmi2Real,
     startTime: fmi2Real,
-    _stopTimeDefined: fmi2Boolean,
-    _stopTime: fmi2Real,
+    stopTimeDefined: fmi2Boolean,
+    stopTime: fmi2Real,
 ) -> fmi2Status {
     with_instance(c, "fmi2SetupExperiment", |inst| {
-        inst.setup_experiment(startTime)
+        inst.setup_experiment(startTime, (stopTimeDefined != 0).then_some(stopTime))
     })
 }
 
@@ -306,7 +299,7 @@ pub extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
 ///
 /// # Safety
 /// `vr` and `value` hold `nvr` elements when non-null (FMI contract).
-unsafe fn get<T: Value>(
+unsafe fn get<T: Value + PlantValue>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -327,7 +320,7 @@ unsafe fn get<T: Value>(
 ///
 /// # Safety
 /// `vr` and `value` hold `nvr` elements when non-null (FMI contract).
-unsafe fn set<T: Value>(
+unsafe fn set<T: Value + PlantValue>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -482,7 +475,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
             *slot = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
         } else {
             // SAFETY: a non-null slot holds a state this FMU returned earlier.
-            unsafe { *(*slot as *mut Snapshot) = snap };
+            unsafe { *(*slot as *mut ComponentState) = snap };
         }
         Status::Ok
     })
@@ -495,7 +488,7 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstat
             return inst.error("fmi2SetFMUstate", "FMUstate is NULL");
         }
         // SAFETY: a non-null state was returned by fmi2GetFMUstate or fmi2DeSerializeFMUstate.
-        let snap = unsafe { &*(FMUstate as *const Snapshot) };
+        let snap = unsafe { &*(FMUstate as *const ComponentState) };
         inst.restore(snap)
     })
 }
@@ -512,8 +505,8 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
         // SAFETY: a valid pointer to the master's slot.
         let slot = unsafe { &mut *FMUstate };
         if !slot.is_null() {
-            // SAFETY: the slot holds a Box<Snapshot> made by this FMU; freed once.
-            drop(unsafe { Box::from_raw(*slot as *mut Snapshot) });
+            // SAFETY: the slot holds a Box<ComponentState> made by this FMU; freed once.
+            drop(unsafe { Box::from_raw(*slot as *mut ComponentState) });
             *slot = std::ptr::null_mut();
         }
         Status::Ok
@@ -531,7 +524,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
             return inst.error("fmi2SerializedFMUstateSize", "FMUstate or size is NULL");
         }
         // SAFETY: a state made by this FMU, and a valid out pointer.
-        unsafe { *size = encode(&*(FMUstate as *const Snapshot)).len() };
+        unsafe { *size = (*(FMUstate as *const ComponentState)).encode().len() };
         Status::Ok
     })
 }
@@ -549,7 +542,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
             return inst.error(F, "FMUstate is NULL");
         }
         // SAFETY: a state made by this FMU.
-        let bytes = encode(unsafe { &*(FMUstate as *const Snapshot) });
+        let bytes = unsafe { &*(FMUstate as *const ComponentState) }.encode();
         if size < bytes.len() {
             return inst.error(
                 F,
@@ -610,7 +603,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
             *slot = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
         } else {
             // SAFETY: a non-null slot holds a state this FMU returned earlier.
-            unsafe { *(*slot as *mut Snapshot) = snap };
+            unsafe { *(*slot as *mut ComponentState) = snap };
         }
         Status::Ok
     })

@@ -5,18 +5,23 @@
 //! - [`admission`]: loading a calibration and building its estimator, as the FMU does;
 //! - [`fsm`]: the state machine's allowed-call masks;
 //! - [`instance`]: one instance's semantics in safe Rust;
+//! - [`component`]: the model an instance is of (estimator or plant), chosen by GUID;
+//! - [`plant`]: the plant FMU (the built-in simulator; its instance needs the `plant`
+//!   feature);
 //! - [`snapshot`]: saved and serialised FMU states;
 //! - [`resource`]: `fmuResourceLocation` decoding;
 //! - `ffi`: the exported C functions, the only `unsafe` code of the runtime;
 //! - [`package`] (offline): writing the FMU zip.
 
 pub mod admission;
+pub mod component;
 #[allow(unsafe_code)]
 mod ffi;
 pub mod fsm;
 pub mod instance;
 #[cfg(feature = "offline")]
 pub mod package;
+pub mod plant;
 pub mod resource;
 pub mod snapshot;
 pub mod variables;

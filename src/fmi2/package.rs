@@ -20,7 +20,7 @@ use std::path::{Path, PathBuf};
 #[derive(Debug, thiserror::Error)]
 pub enum PackageError {
     /// The shared library was not found.
-    #[error("the FMU's shared library was not found (looked for {looked}); build it with `cargo build --profile fmu --lib --no-default-features` or pass --library")]
+    #[error("the FMU's shared library was not found (looked for {looked}); build it with `cargo build --profile fmu --lib --no-default-features` (the plant's: `cargo build --profile fmu-plant --lib --no-default-features --features plant`) or pass --library")]
     LibraryNotFound {
         /// The paths tried.
         looked: String,
@@ -104,14 +104,33 @@ fn fmt(v: f64) -> String {
 /// The cargo profile that builds the FMU's runtime library (see `Cargo.toml`).
 pub const FMU_PROFILE: &str = "fmu";
 
+/// The cargo profile that builds the plant FMU's library (the runtime plus the `plant`
+/// feature; see `Cargo.toml`).
+pub const PLANT_PROFILE: &str = "fmu-plant";
+
 /// Find the FMU's runtime library, the crate built without the `offline` feature:
 /// `$TOWERWSE_LIBRARY`, else `<target>/fmu/libtowerwse.so` in the cargo target folder that
 /// holds the running executable (`towerwse` in `target/release`, tests in
 /// `target/*/deps`). If it is not there and the crate's sources are (a cargo checkout),
 /// it is built with `cargo build --profile fmu --lib --no-default-features`.
 pub fn find_library() -> Result<PathBuf, PackageError> {
+    find_built("TOWERWSE_LIBRARY", FMU_PROFILE, &[])
+}
+
+/// Find the plant FMU's library as [`find_library`] finds the estimator's:
+/// `$TOWERWSE_PLANT_LIBRARY`, else `<target>/fmu-plant/libtowerwse.so`, else built with
+/// `cargo build --profile fmu-plant --lib --no-default-features --features plant`.
+pub fn find_plant_library() -> Result<PathBuf, PackageError> {
+    find_built(
+        "TOWERWSE_PLANT_LIBRARY",
+        PLANT_PROFILE,
+        &["--features", "plant"],
+    )
+}
+
+fn find_built(env: &str, profile: &str, features: &[&str]) -> Result<PathBuf, PackageError> {
     let mut looked = Vec::new();
-    if let Ok(p) = std::env::var("TOWERWSE_LIBRARY") {
+    if let Ok(p) = std::env::var(env) {
         let p = PathBuf::from(p);
         if p.is_file() {
             return Ok(p);
@@ -120,7 +139,7 @@ pub fn find_library() -> Result<PathBuf, PackageError> {
     }
     let target = target_dir();
     if let Some(t) = &target {
-        let p = t.join(FMU_PROFILE).join(LIBRARY_FILE);
+        let p = t.join(profile).join(LIBRARY_FILE);
         if p.is_file() {
             return Ok(p);
         }
@@ -130,7 +149,8 @@ pub fn find_library() -> Result<PathBuf, PackageError> {
     if manifest.is_file() {
         let target = target.unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target"));
         eprintln!(
-            "building the FMU's runtime library: cargo build --profile {FMU_PROFILE} --lib --no-default-features"
+            "building the FMU's library: cargo build --profile {profile} --lib --no-default-features {}",
+            features.join(" ")
         );
         let status =
             std::process::Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
@@ -138,16 +158,17 @@ pub fn find_library() -> Result<PathBuf, PackageError> {
                     "build",
                     "--quiet",
                     "--profile",
-                    FMU_PROFILE,
+                    profile,
                     "--lib",
                     "--no-default-features",
-                    "--manifest-path",
                 ])
+                .args(features)
+                .arg("--manifest-path")
                 .arg(&manifest)
                 .arg("--target-dir")
                 .arg(&target)
                 .status();
-        let p = target.join(FMU_PROFILE).join(LIBRARY_FILE);
+        let p = target.join(profile).join(LIBRARY_FILE);
         if matches!(status, Ok(s) if s.success()) && p.is_file() {
             return Ok(p);
         }

@@ -10,6 +10,7 @@
 //! Q̇g = (Q_cmd − Q_g) / τ_Q                  (τ_Q = 0: Q_g = Q_cmd, ServoDyn's way)
 //! ```
 
+#[cfg(feature = "offline")]
 use super::discon::DisconError;
 use crate::aero::error::AeroError;
 
@@ -20,6 +21,7 @@ pub enum SimError {
     #[error(transparent)]
     Aero(#[from] AeroError),
     /// The controller library failed.
+    #[cfg(feature = "offline")]
     #[error(transparent)]
     Controller(#[from] DisconError),
     /// A controller of another kind failed.

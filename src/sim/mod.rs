@@ -7,17 +7,27 @@
 //! - [`discon`]: a Bladed-style controller library (`DISCON`, e.g. ROSCO) in the loop;
 //! - [`steady`]: steady operating points;
 //! - [`tower_forcing`]: the generalised force on the tower mode;
+//! - [`cosim`]: the closed loop stepped from outside, one communication step at a time
+//!   (the plant FMU's numerics);
 //! - [`run`]: time integration into an OpenFAST-named [`crate::io::Record`];
 //! - [`validate`]: the simulator against an OpenFAST run on the same wind.
+//!
+//! With the `plant` feature alone (the plant FMU's library) only the numerics are
+//! compiled; `discon`, `run` and `validate` need `offline`.
 
 pub mod control;
 pub mod controller;
+pub mod cosim;
+#[cfg(feature = "offline")]
 pub mod discon;
 pub mod plant;
+#[cfg(feature = "offline")]
 pub mod run;
 pub mod steady;
 pub mod tower_forcing;
+#[cfg(feature = "offline")]
 pub mod validate;
 
 pub use control::{Actuators, Commands, Measurements, SimError, TurbineControl};
+#[cfg(feature = "offline")]
 pub use run::{simulate, simulate_with, SimOptions};

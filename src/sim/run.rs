@@ -3,7 +3,6 @@
 use super::control::{Actuators, Commands, Measurements, SimError, TurbineControl};
 use super::controller::Controller;
 use super::plant::{Plant, PlantState, Sample};
-use super::steady::operating_point;
 use crate::aero::error::AeroError;
 use crate::aero::turbine::Turbine;
 use crate::io::{Channel, Record};
@@ -33,28 +32,10 @@ impl Default for SimOptions {
     }
 }
 
-/// The steady start at `opts.initial_wind_m_s`: rotor speed, pitch and tower
-/// deflection of the operating point, and the generator torque that balances its
-/// aerodynamic torque.
+/// The steady start at `opts.initial_wind_m_s` (at least 1 m/s): see
+/// [`steady_start`](super::steady::steady_start).
 pub fn initial_state(turbine: &Turbine, opts: &SimOptions) -> Result<PlantState, AeroError> {
-    let op = operating_point(turbine, opts.initial_wind_m_s.max(1.0))?;
-    let n = turbine.drivetrain.gearbox_ratio;
-    let eta = turbine.drivetrain.gearbox_efficiency;
-    let aero_torque = op.power_w / op.rotor_speed_rad_s.max(1e-6);
-    let k = turbine.drivetrain.torsional_stiffness_n_m_per_rad;
-    Ok(PlantState {
-        time_s: 0.0,
-        azimuth_rad: 0.0,
-        rotor_speed_rad_s: op.rotor_speed_rad_s,
-        generator_lss_speed_rad_s: op.rotor_speed_rad_s,
-        // The steady shaft carries the aerodynamic torque.
-        drivetrain_twist_rad: if k > 0.0 { aero_torque / k } else { 0.0 },
-        tower_top_m: op.tower_top_m,
-        tower_top_velocity_m_s: 0.0,
-        tower_top_acceleration_m_s2: 0.0,
-        pitch_rad: op.pitch_rad,
-        generator_torque_n_m: aero_torque * eta / n,
-    })
+    super::steady::steady_start(turbine, opts.initial_wind_m_s.max(1.0))
 }
 
 fn progress_bar(steps: usize, show: bool) -> indicatif::ProgressBar {

@@ -15,6 +15,7 @@ use crate::aero::turbine::Turbine;
 use std::f64::consts::PI;
 
 use super::controller::Controller;
+use super::plant::PlantState;
 
 /// One steady operating point.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -92,5 +93,28 @@ pub fn operating_point(turbine: &Turbine, v: f64) -> Result<OperatingPoint, Aero
         thrust_n: thrust,
         power_w: 0.5 * rho * PI * r * r * c.cp * v.powi(3),
         tower_top_m: q / k,
+    })
+}
+
+/// The steady start at wind speed `v` [m/s]: rotor speed, pitch and tower deflection of
+/// the operating point, and the generator torque that balances its aerodynamic torque.
+pub fn steady_start(turbine: &Turbine, v: f64) -> Result<PlantState, AeroError> {
+    let op = operating_point(turbine, v)?;
+    let n = turbine.drivetrain.gearbox_ratio;
+    let eta = turbine.drivetrain.gearbox_efficiency;
+    let aero_torque = op.power_w / op.rotor_speed_rad_s.max(1e-6);
+    let k = turbine.drivetrain.torsional_stiffness_n_m_per_rad;
+    Ok(PlantState {
+        time_s: 0.0,
+        azimuth_rad: 0.0,
+        rotor_speed_rad_s: op.rotor_speed_rad_s,
+        generator_lss_speed_rad_s: op.rotor_speed_rad_s,
+        // The steady shaft carries the aerodynamic torque.
+        drivetrain_twist_rad: if k > 0.0 { aero_torque / k } else { 0.0 },
+        tower_top_m: op.tower_top_m,
+        tower_top_velocity_m_s: 0.0,
+        tower_top_acceleration_m_s2: 0.0,
+        pitch_rad: op.pitch_rad,
+        generator_torque_n_m: aero_torque * eta / n,
     })
 }

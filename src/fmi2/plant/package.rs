@@ -1,0 +1,93 @@
+//! Packaging the plant FMU (`towerwse build-fmu --plant`).
+//!
+//! ```text
+//! TowerPlant.fmu
+//! ├── modelDescription.xml              (generated from modelDescription/plant.json)
+//! ├── binaries/linux64/TowerPlant.so    (this crate's cdylib with the `plant` feature)
+//! ├── resources/turbine.json            (the turbine, checked)
+//! └── documentation/index.html
+//! ```
+
+use super::instance::TURBINE_FILE;
+use super::variables::{MODEL_DESCRIPTION, MODEL_IDENTIFIER, VARIABLES};
+use crate::aero::turbine::Turbine;
+use crate::fmi2::package::{PackageError, LIBRARY_FILE, PLATFORM};
+use std::io::Write;
+use std::path::Path;
+
+fn documentation(turbine: &Turbine) -> String {
+    let mut rows = String::new();
+    for v in VARIABLES.iter() {
+        rows.push_str(&format!(
+            "<tr><td><code>{}</code></td><td>{}</td><td>{:?}</td><td>{:?}</td><td>{}</td></tr>\n",
+            v.name, v.vr, v.kind, v.causality, v.range
+        ));
+    }
+    format!(
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{MODEL_IDENTIFIER}</title></head><body>\n\
+         <h1>{MODEL_IDENTIFIER}: the towerwse turbine simulator</h1>\n\
+         <p>Made by towerwse {ver}. Turbine <b>{name}</b> (rotor radius {r} m, hub height {h} m), \
+         under its built-in torque and pitch controller, in a turbulent field generated at \
+         fmi2ExitInitializationMode from the parameters. Each communication step must be an integer \
+         multiple of <code>step_size</code>. Outputs are named like the TowerWSE estimator's inputs.</p>\n\
+         <table border=\"1\"><tr><th>variable</th><th>value reference</th><th>type</th><th>causality</th><th>range</th></tr>\n{rows}</table>\n\
+         </body></html>\n",
+        ver = env!("CARGO_PKG_VERSION"),
+        name = turbine.name.replace('&', "&amp;").replace('<', "&lt;"),
+        r = turbine.rotor.rotor_radius_m,
+        h = turbine.rotor.hub_height_m,
+    )
+}
+
+/// Write the plant FMU of `turbine` to `out`, with the shared library at `library` (built
+/// with the `plant` feature: see [`crate::fmi2::package::find_plant_library`]).
+pub fn build_plant_fmu(turbine: &Turbine, library: &Path, out: &Path) -> Result<(), PackageError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |e: std::io::Error| PackageError::Io {
+            path: path.clone(),
+            message: e.to_string(),
+        }
+    };
+    // The FMU reads the turbine back as it is written here: check it the same way.
+    let json = turbine.to_json_string();
+    Turbine::from_json_str(&json, &turbine.name).map_err(|e| PackageError::Io {
+        path: Path::new(TURBINE_FILE).to_path_buf(),
+        message: e.to_string(),
+    })?;
+    let lib = std::fs::read(library).map_err(io(library))?;
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io(dir))?;
+    }
+    let ext = Path::new(LIBRARY_FILE)
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("so");
+    let file = std::fs::File::create(out).map_err(io(out))?;
+    let mut zip = zip::ZipWriter::new(file);
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .unix_permissions(0o644);
+    let entries: [(String, Vec<u8>); 4] = [
+        (
+            "modelDescription.xml".into(),
+            MODEL_DESCRIPTION.as_bytes().to_vec(),
+        ),
+        (format!("binaries/{PLATFORM}/{MODEL_IDENTIFIER}.{ext}"), lib),
+        (format!("resources/{TURBINE_FILE}"), json.into_bytes()),
+        (
+            "documentation/index.html".into(),
+            documentation(turbine).into_bytes(),
+        ),
+    ];
+    let zerr = |e: zip::result::ZipError| PackageError::Io {
+        path: out.to_path_buf(),
+        message: e.to_string(),
+    };
+    for (name, bytes) in entries {
+        zip.start_file(name, opts).map_err(zerr)?;
+        zip.write_all(&bytes).map_err(io(out))?;
+    }
+    zip.finish().map_err(zerr)?;
+    Ok(())
+}
