@@ -86,6 +86,7 @@ fn both_estimators_track_thrust_and_wind() {
         let (c_min, ew_max) = match method {
             ThrustMethod::KfRls => (0.88, 0.45),
             ThrustMethod::Akf => (0.94, 0.33),
+            ThrustMethod::Fused => unreachable!("only the two-stage estimators run here"),
         };
         assert!(valid, "{} estimate flagged invalid", method.name());
         assert!(c > c_min, "{} thrust correlation {c}", method.name());

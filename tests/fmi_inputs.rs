@@ -123,3 +123,51 @@ fn a_needed_input_never_set_makes_valid_false_and_warns_once() {
         .count();
     assert_eq!(n, 1);
 }
+
+/// The fused estimator needs `generator_torque`: never set, `valid` stays false and one
+/// warning names it; set, the estimates become valid.
+#[test]
+fn fused_without_generator_torque_is_invalid_and_warns_once() {
+    let log = Recorder::default();
+    let dir = tempfile::tempdir().unwrap();
+    synthetic::fused_calibration()
+        .save(&dir.path().join("calibration.json"))
+        .unwrap();
+    let mut inst = Instance::new(Box::new(log.clone()), true, Some(dir.path().to_path_buf()))
+        .map_err(|(_, e)| e)
+        .unwrap();
+    assert_eq!(inst.setup_experiment(0.0), Status::Ok);
+    assert_eq!(inst.enter_initialization_mode(), Status::Ok);
+    assert_eq!(inst.exit_initialization_mode(), Status::Ok);
+    let out = run(&mut inst, Some(vr::TOWER_TOP_DEFLECTION), 0, 400);
+    assert!(
+        out.iter().all(|&(_, v)| !v),
+        "valid without generator torque"
+    );
+    let warnings = |log: &Recorder| -> Vec<String> {
+        log.0
+            .borrow()
+            .iter()
+            .filter(|(s, _)| *s == Status::Warning)
+            .map(|(_, m)| m.clone())
+            .collect()
+    };
+    let w = warnings(&log);
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(w[0].contains("generator_torque"), "{}", w[0]);
+    assert!(!w[0].contains("tower_top_deflection"), "{}", w[0]);
+    // The synthetic case's rotor turns at 2 rad/s: the torque of Cp 0.48 at 11 m/s.
+    let tg =
+        0.5 * 1.225 * std::f64::consts::PI * 35.0f64.powi(2) * 11.0f64.powi(3) * 0.45 / 2.0 / 88.0;
+    assert_eq!(inst.set::<f64>(&[vr::GENERATOR_TORQUE], &[tg]), Status::Ok);
+    let set = run(&mut inst, Some(vr::TOWER_TOP_DEFLECTION), 400, 800);
+    assert!(set[799].1, "valid once the generator torque is set");
+    let mut out = [0.0; 2];
+    assert_eq!(
+        inst.get::<f64>(&[vr::WIND_SPEED_STD, vr::AERODYNAMIC_TORQUE], &mut out),
+        Status::Ok
+    );
+    assert!(out[0] > 0.0 && out[0] < 3.0, "wind std {}", out[0]);
+    assert!(out[1] > 0.0, "aerodynamic torque {}", out[1]);
+    assert_eq!(warnings(&log).len(), 1);
+}

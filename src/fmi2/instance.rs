@@ -54,7 +54,7 @@ pub struct Instance {
     pub(super) inputs: Measurements,
     pub(super) time: f64,
     /// Bit i: the tower-signal input `TowerSignal::ALL[i]` was set since instantiation
-    /// (or the last reset).
+    /// (or the last reset); bit [`GENERATOR_TORQUE_BIT`]: `generator_torque` was.
     inputs_set: u8,
     /// The warning about a needed input never set has been logged.
     warned_unset: bool,
@@ -62,14 +62,35 @@ pub struct Instance {
     nonfinite_logged: bool,
 }
 
-/// Bit mask of the tower-signal inputs a calibration's model reads. Allocates nothing.
-fn needed_inputs(cal: &Calibration) -> u8 {
-    cal.tower_model
+/// The bit of `generator_torque` in the masks of inputs set and needed (after the
+/// tower signals' bits).
+const GENERATOR_TORQUE_BIT: u8 = 1 << TowerSignal::ALL.len();
+
+/// Name of the generator-torque input.
+const GENERATOR_TORQUE: &str = "generator_torque";
+
+/// Bit mask of the inputs the estimator reads: the tower signals of the calibration's
+/// model, and the generator torque if the estimator is `method` fused. Allocates nothing.
+fn needed_inputs(cal: &Calibration, method: ThrustMethod) -> u8 {
+    let tower = cal
+        .tower_model
         .output_channels
         .iter()
         .filter_map(|c| TowerSignal::from_channel(c))
         .filter_map(|s| TowerSignal::ALL.iter().position(|&t| t == s))
-        .fold(0, |m, i| m | (1 << i))
+        .fold(0, |m, i| m | (1 << i));
+    if method == ThrustMethod::Fused {
+        tower | GENERATOR_TORQUE_BIT
+    } else {
+        tower
+    }
+}
+
+/// The input named by bit `i` of the masks.
+fn input_name(i: usize) -> &'static str {
+    TowerSignal::ALL
+        .get(i)
+        .map_or(GENERATOR_TORQUE, |s| s.fmu_input())
 }
 
 /// The variables of checked value references (see `Instance::lookup`).
@@ -369,6 +390,7 @@ impl Instance {
                 return self.error(f, &format!("`{}` = {x}: {range}", v.name));
             }
         }
+        let method_before = self.overrides.method;
         let mut s = Settable {
             inputs: &mut self.inputs,
             overrides: &mut self.overrides,
@@ -376,12 +398,21 @@ impl Instance {
         for (&r, &c) in vrs.iter().zip(values) {
             T::set(&mut s, r, T::from_c(c));
         }
+        if self.overrides.method == Some(ThrustMethod::Fused) && self.calibration.fused.is_none() {
+            self.overrides.method = method_before;
+            return self.error(
+                f,
+                "`thrust_estimator` = 3 (fused): the loaded calibration has no `fused` section (calibrate with --thrust-estimator fused)",
+            );
+        }
         for v in resolve(vrs, T::KIND) {
             if let Some(i) = TowerSignal::ALL
                 .iter()
                 .position(|t| t.fmu_input() == v.name)
             {
                 self.inputs_set |= 1 << i;
+            } else if v.name == GENERATOR_TORQUE {
+                self.inputs_set |= GENERATOR_TORQUE_BIT;
             }
         }
         Status::Ok
@@ -473,17 +504,16 @@ impl Instance {
             );
             return self.error(F, &m);
         }
-        let missing = needed_inputs(&self.calibration) & !self.inputs_set;
+        let missing = needed_inputs(&self.calibration, self.method()) & !self.inputs_set;
         if missing != 0 && !self.warned_unset {
             self.warned_unset = true;
-            let names: Vec<&str> = TowerSignal::ALL
-                .iter()
-                .enumerate()
-                .filter(|(i, _)| missing & (1 << i) != 0)
-                .map(|(_, s)| s.fmu_input())
+            let names: Vec<&str> = (0..=TowerSignal::ALL.len())
+                .filter(|i| missing & (1 << i) != 0)
+                .map(input_name)
                 .collect();
             let m = format!(
-                "the calibration reads the input(s) {} but they were never set: `valid` stays false until they are",
+                "the calibration's estimator ({}) reads the input(s) {} but they were never set: `valid` stays false until they are",
+                self.method().name(),
                 names.join(", ")
             );
             self.log(Status::Warning, "logStatusWarning", &m);
