@@ -1,7 +1,8 @@
 //! The FMI 2.0 C ABI: thin `extern "C"` shims over [`Component`], which forwards to the
 //! model the instance was made for (the estimator, or with the `plant` feature the plant).
 //!
-//! This file holds all of the crate's `unsafe` code. Every export
+//! With `fmi3::ffi` (and the controller loader `sim::discon`), this file holds the crate's
+//! `unsafe` code. Every export
 //! - catches panics (`catch_unwind`): a caught panic returns `fmi2Fatal` and never
 //!   unwinds into the host;
 //! - checks its pointers: a null instance or a null array with a nonzero length
@@ -10,11 +11,14 @@
 //!
 //! Signatures are checked against the official headers through `fmi-sys`'s generated
 //! `fmi2*TYPE` function-pointer types (see the `const` block at the end).
+//!
+//! The pointer helpers ([`slice`], [`slice_mut`], [`c_str`]) serve `fmi3::ffi` too.
 
 #![allow(non_snake_case)]
 
+use super::api::FMI2;
 use super::component::{Component, ComponentState};
-use super::instance::{Logger, Status};
+use super::instance::{Instance, Logger, Status};
 use super::plant::variables::PlantValue;
 use super::resource::resource_path;
 use super::variables::Value;
@@ -64,7 +68,7 @@ impl Logger for CallbackLogger {
     }
 }
 
-fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
+pub(crate) fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
     if let Some(s) = p.downcast_ref::<&str>() {
         (*s).to_string()
     } else if let Some(s) = p.downcast_ref::<String>() {
@@ -99,12 +103,30 @@ fn with_instance(
     }
 }
 
+/// What the pointer helpers report a bad pointer to: an instance of either FMI version.
+pub(crate) trait Reports {
+    /// Log an error and enter the error state.
+    fn report(&mut self, function: &str, message: &str) -> Status;
+}
+
+impl Reports for Instance {
+    fn report(&mut self, function: &str, message: &str) -> Status {
+        self.error(function, message)
+    }
+}
+
+impl Reports for Component {
+    fn report(&mut self, function: &str, message: &str) -> Status {
+        self.error(function, message)
+    }
+}
+
 /// Borrow a C array, or `None` (after logging) if it is null with a nonzero length.
 ///
 /// # Safety
 /// `ptr` must point to `n` valid elements when non-null.
-unsafe fn slice<'a, T>(
-    inst: &mut Component,
+pub(crate) unsafe fn slice<'a, T>(
+    inst: &mut impl Reports,
     f: &str,
     what: &str,
     ptr: *const T,
@@ -114,7 +136,7 @@ unsafe fn slice<'a, T>(
         return Some(&[]);
     }
     if ptr.is_null() {
-        inst.error(f, &format!("{what} is NULL but its length is {n}"));
+        inst.report(f, &format!("{what} is NULL but its length is {n}"));
         return None;
     }
     // SAFETY: the caller guarantees n valid elements at a non-null ptr.
@@ -125,8 +147,8 @@ unsafe fn slice<'a, T>(
 ///
 /// # Safety
 /// `ptr` must point to `n` writable elements when non-null.
-unsafe fn slice_mut<'a, T>(
-    inst: &mut Component,
+pub(crate) unsafe fn slice_mut<'a, T>(
+    inst: &mut impl Reports,
     f: &str,
     what: &str,
     ptr: *mut T,
@@ -136,7 +158,7 @@ unsafe fn slice_mut<'a, T>(
         return Some(&mut []);
     }
     if ptr.is_null() {
-        inst.error(f, &format!("{what} is NULL but its length is {n}"));
+        inst.report(f, &format!("{what} is NULL but its length is {n}"));
         return None;
     }
     // SAFETY: the caller guarantees n writable elements at a non-null ptr.
@@ -145,7 +167,7 @@ unsafe fn slice_mut<'a, T>(
 
 /// # Safety
 /// `s` is null or a NUL-terminated string.
-unsafe fn c_str<'a>(s: *const c_char) -> Option<&'a str> {
+pub(crate) unsafe fn c_str<'a>(s: *const c_char) -> Option<&'a str> {
     if s.is_null() {
         return None;
     }
@@ -305,10 +327,11 @@ unsafe fn get<T: Value + PlantValue>(
     nvr: usize,
     value: *mut T::C,
 ) -> fmi2Status {
-    with_instance(c, T::GET, |inst| {
+    let f = FMI2.getter(T::KIND);
+    with_instance(c, f, |inst| {
         // SAFETY: vr and value hold nvr elements when non-null (FMI contract).
-        let (Some(vr), Some(value)) = (unsafe { slice(inst, T::GET, "vr", vr, nvr) }, unsafe {
-            slice_mut(inst, T::GET, "value", value, nvr)
+        let (Some(vr), Some(value)) = (unsafe { slice(inst, f, "vr", vr, nvr) }, unsafe {
+            slice_mut(inst, f, "value", value, nvr)
         }) else {
             return Status::Error;
         };
@@ -326,10 +349,11 @@ unsafe fn set<T: Value + PlantValue>(
     nvr: usize,
     value: *const T::C,
 ) -> fmi2Status {
-    with_instance(c, T::SET, |inst| {
+    let f = FMI2.setter(T::KIND);
+    with_instance(c, f, |inst| {
         // SAFETY: vr and value hold nvr elements when non-null (FMI contract).
-        let (Some(vr), Some(value)) = (unsafe { slice(inst, T::SET, "vr", vr, nvr) }, unsafe {
-            slice(inst, T::SET, "value", value, nvr)
+        let (Some(vr), Some(value)) = (unsafe { slice(inst, f, "vr", vr, nvr) }, unsafe {
+            slice(inst, f, "value", value, nvr)
         }) else {
             return Status::Error;
         };

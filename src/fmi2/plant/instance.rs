@@ -15,9 +15,10 @@
 use super::snapshot::{self, PlantSnapshot};
 use super::variables::{self, Causality, Kind, Outputs, Parameters, PlantValue, CATEGORIES};
 use crate::aero::turbine::Turbine;
+use crate::fmi2::api::FMI2;
 use crate::fmi2::fsm::{self, State};
 use crate::fmi2::instance::{Logger, Status};
-use crate::fmi2::variables::Value;
+use crate::fmi2::variables::{Repr, Value};
 use crate::sim::cosim::{ClosedLoop, CosimError, TurbulentWind};
 use std::ffi::CString;
 use std::path::{Path, PathBuf};
@@ -350,20 +351,21 @@ impl PlantInstance {
     /// `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean`. Allocates nothing unless it
     /// fails.
     pub fn get<T: Value + PlantValue>(&mut self, vrs: &[u32], values: &mut [T::C]) -> Status {
-        if !self.allowed(T::GET, fsm::GET) {
+        let f = FMI2.getter(T::KIND);
+        if !self.allowed(f, fsm::GET) {
             return Status::Error;
         }
         if self.state == State::InitializationMode && self.preview_stale {
             if let Err(e) = self.preview() {
-                return self.error(T::GET, &e.to_string());
+                return self.error(f, &e.to_string());
             }
         }
         for (&r, out) in vrs.iter().zip(values.iter_mut()) {
             match T::plant_get(&self.outputs, &self.parameters, r) {
-                Some(x) => *out = x.to_c(),
+                Some(x) => *out = <T::C as Repr<T>>::to_c(x),
                 None => {
                     let m = format!("no {:?} variable has value reference {r}", T::KIND);
-                    return self.error(T::GET, &m);
+                    return self.error(f, &m);
                 }
             }
         }
@@ -373,7 +375,7 @@ impl PlantInstance {
     /// `fmi2SetReal`, `fmi2SetInteger`, `fmi2SetBoolean`: parameters only, before
     /// `fmi2ExitInitializationMode`; every value is checked before any is applied.
     pub fn set<T: Value + PlantValue>(&mut self, vrs: &[u32], values: &[T::C]) -> Status {
-        let f = T::SET;
+        let f = FMI2.setter(T::KIND);
         if !self.allowed(f, fsm::SET_OTHER) {
             return Status::Error;
         }
@@ -392,13 +394,17 @@ impl PlantInstance {
                 );
                 return self.error(f, &m);
             }
-            let x = T::from_c(c);
+            let Some(x) = c.to_rust() else {
+                return self.error(f, &format!("`{}`: the value is not representable", v.name));
+            };
             if let Err(range) = T::plant_check(r, x) {
                 return self.error(f, &format!("`{}` = {x}: {range}", v.name));
             }
         }
         for (&r, &c) in vrs.iter().zip(values) {
-            T::plant_set(&mut self.parameters, r, T::from_c(c));
+            if let Some(x) = c.to_rust() {
+                T::plant_set(&mut self.parameters, r, x);
+            }
         }
         self.preview_stale = !vrs.is_empty() || self.preview_stale;
         Status::Ok
