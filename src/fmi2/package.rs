@@ -172,15 +172,17 @@ pub const PLANT_PROFILE: &str = "fmu-plant";
 /// Find the FMU's runtime library, the crate built without the `offline` feature:
 /// `$TOWERWSE_LIBRARY`, else `<target>/fmu/libtowerwse.so` in the cargo target folder that
 /// holds the running executable (`towerwse` in `target/release`, tests in
-/// `target/*/deps`). If it is not there and the crate's sources are (a cargo checkout),
-/// it is built with `cargo build --profile fmu --lib --no-default-features`.
+/// `target/*/deps`). In a cargo checkout (the crate's sources are there) it is first
+/// brought up to date with `cargo build --profile fmu --lib --no-default-features` (a
+/// no-op when it is), so that a library left by older sources is never packaged.
 pub fn find_library() -> Result<PathBuf, PackageError> {
     find_built("TOWERWSE_LIBRARY", FMU_PROFILE, &[])
 }
 
 /// Find the plant FMU's library as [`find_library`] finds the estimator's:
-/// `$TOWERWSE_PLANT_LIBRARY`, else `<target>/fmu-plant/libtowerwse.so`, else built with
-/// `cargo build --profile fmu-plant --lib --no-default-features --features plant`.
+/// `$TOWERWSE_PLANT_LIBRARY`, else, in a cargo checkout, brought up to date with
+/// `cargo build --profile fmu-plant --lib --no-default-features --features plant`, else
+/// `<target>/fmu-plant/libtowerwse.so`.
 pub fn find_plant_library() -> Result<PathBuf, PackageError> {
     find_built(
         "TOWERWSE_PLANT_LIBRARY",
@@ -199,20 +201,11 @@ fn find_built(env: &str, profile: &str, features: &[&str]) -> Result<PathBuf, Pa
         looked.push(p);
     }
     let target = target_dir();
-    if let Some(t) = &target {
-        let p = t.join(profile).join(LIBRARY_FILE);
-        if p.is_file() {
-            return Ok(p);
-        }
-        looked.push(p);
-    }
     let manifest = Path::new(env!("CARGO_MANIFEST_DIR")).join("Cargo.toml");
     if manifest.is_file() {
-        let target = target.unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target"));
-        eprintln!(
-            "building the FMU's library: cargo build --profile {profile} --lib --no-default-features {}",
-            features.join(" ")
-        );
+        let target = target
+            .clone()
+            .unwrap_or_else(|| Path::new(env!("CARGO_MANIFEST_DIR")).join("target"));
         let status =
             std::process::Command::new(std::env::var("CARGO").unwrap_or_else(|_| "cargo".into()))
                 .args([
@@ -233,6 +226,13 @@ fn find_built(env: &str, profile: &str, features: &[&str]) -> Result<PathBuf, Pa
         if matches!(status, Ok(s) if s.success()) && p.is_file() {
             return Ok(p);
         }
+    }
+    if let Some(t) = &target {
+        let p = t.join(profile).join(LIBRARY_FILE);
+        if p.is_file() {
+            return Ok(p);
+        }
+        looked.push(p);
     }
     Err(PackageError::LibraryNotFound {
         looked: looked
