@@ -1,7 +1,13 @@
 //! Generates, from `modelDescription/variables.json` (the single source of truth):
 //! - `$OUT_DIR/variables.rs`: value references, the variable table and the GUID;
 //! - `$OUT_DIR/modelDescription.xml.in`: the model description, with `@stepSize@` and
-//!   `@start:NAME@` placeholders that `towerwse build-fmu` fills from the calibration.
+//!   `@start:NAME@` placeholders that `towerwse build-fmu` fills from the calibration;
+//!
+//! and, from `modelDescription/plant.json`, the plant FMU's table and model description
+//! (`build/plant.rs`).
+
+#[path = "build/plant.rs"]
+mod plant;
 
 use serde::Deserialize;
 use std::collections::BTreeMap;
@@ -253,6 +259,7 @@ fn main() {
     )
     .expect("OUT_DIR is writable");
     std::fs::write(out.join("snapshot_fields.rs"), snap).expect("OUT_DIR is writable");
+    plant::generate(&out);
 }
 
 /// `<UnitDefinitions>`: the known units the variables use (the same in FMI 2.0 and 3.0).

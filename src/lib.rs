@@ -14,7 +14,9 @@
 //! [`calibration`], [`estimator`], [`inverter`], [`fmi2`] and [`fmi3`]. Everything else is the
 //! offline half (identification, BEM, training, simulation, reports, the command line)
 //! and is compiled only with the default-on `offline` feature; the FMU's library is
-//! built without it.
+//! built without it. The `plant` feature (part of `offline`) adds the simulator's
+//! numerics ([`aero`], [`wind`], [`sim`]) and the plant FMU ([`fmi2::plant`]) to the
+//! runtime, for the plant FMU's library.
 #![warn(missing_docs)]
 #![deny(unsafe_code)]
 #![allow(rustdoc::broken_intra_doc_links)]
@@ -28,7 +30,7 @@ pub mod linalg;
 pub mod model;
 pub mod serde_matrix;
 
-#[cfg(feature = "offline")]
+#[cfg(feature = "plant")]
 pub mod aero;
 #[cfg(feature = "offline")]
 pub mod cli;
@@ -44,8 +46,10 @@ pub mod pipeline;
 pub mod report;
 #[cfg(feature = "offline")]
 pub mod signal;
-#[cfg(feature = "offline")]
+#[cfg(feature = "plant")]
 pub mod sim;
+#[cfg(feature = "offline")]
+pub mod ssp;
 #[cfg(feature = "offline")]
 pub mod study;
 #[cfg(feature = "offline")]
@@ -59,5 +63,5 @@ extern crate self as towerwse;
 pub(crate) mod synthetic;
 #[cfg(feature = "offline")]
 pub mod train;
-#[cfg(feature = "offline")]
+#[cfg(feature = "plant")]
 pub mod wind;

@@ -1,5 +1,6 @@
 //! `towerwse build-fmu`.
 
+use crate::aero::turbine::Turbine;
 use crate::calibration::Calibration;
 use crate::fmi2::package::{self, FmiVersion};
 use std::path::PathBuf;
@@ -20,6 +21,10 @@ pub struct Args {
     /// The FMU's shared library (default: libtowerwse.so next to this executable).
     #[arg(long)]
     library: Option<PathBuf>,
+    /// Package the plant FMU instead: the built-in simulator of `--turbine` (a built-in
+    /// name or a turbine file) under its own controller, in a turbulent wind (FMI 2.0).
+    #[arg(long, conflicts_with = "calibration")]
+    plant: bool,
     /// FMI version of the FMU: 2 (FMI 2.0) or 3 (FMI 3.0); both are co-simulation FMUs
     /// of the same estimator, with the same shared library.
     #[arg(long, default_value = "2", value_parser = parse_version)]
@@ -36,6 +41,24 @@ fn parse_version(s: &str) -> Result<FmiVersion, String> {
 
 /// Run `build-fmu`.
 pub fn run(a: Args) -> Result<(), super::CliError> {
+    if a.plant {
+        if a.fmi_version != FmiVersion::Fmi2 {
+            return Err("--plant packages an FMI 2.0 FMU only (no --fmi-version 3)".into());
+        }
+        let turbine = Turbine::load(&a.turbine)?;
+        let lib = match a.library {
+            Some(l) => l,
+            None => package::find_plant_library()?,
+        };
+        crate::fmi2::plant::package::build_plant_fmu(&turbine, &lib, &a.out)?;
+        println!(
+            "wrote {} (plant: turbine {}, step {} s)",
+            a.out.display(),
+            turbine.name,
+            crate::fmi2::plant::variables::DEFAULT_STEP_SIZE_S
+        );
+        return Ok(());
+    }
     let cal = match &a.calibration {
         Some(p) => Calibration::load(p)?,
         None => crate::defaults::calibration(&a.turbine)?,

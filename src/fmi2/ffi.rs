@@ -1,4 +1,5 @@
-//! The FMI 2.0 C ABI: thin `extern "C"` shims over [`Instance`].
+//! The FMI 2.0 C ABI: thin `extern "C"` shims over [`Component`], which forwards to the
+//! model the instance was made for (the estimator, or with the `plant` feature the plant).
 //!
 //! With `fmi3::ffi` (and the controller loader `sim::discon`), this file holds the crate's
 //! `unsafe` code. Every export
@@ -6,7 +7,7 @@
 //!   unwinds into the host;
 //! - checks its pointers: a null instance or a null array with a nonzero length
 //!   returns `fmi2Error`;
-//! - forwards to the safe [`Instance`] method of the same name.
+//! - forwards to the safe [`Component`] method of the same name.
 //!
 //! Signatures are checked against the official headers through `fmi-sys`'s generated
 //! `fmi2*TYPE` function-pointer types (see the `const` block at the end).
@@ -16,10 +17,11 @@
 #![allow(non_snake_case)]
 
 use super::api::FMI2;
+use super::component::{Component, ComponentState};
 use super::instance::{Instance, Logger, Status};
+use super::plant::variables::PlantValue;
 use super::resource::resource_path;
-use super::snapshot::{encode, Snapshot};
-use super::variables::{Value, GUID};
+use super::variables::Value;
 use fmi_sys::fmi2::*;
 use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -80,14 +82,14 @@ pub(crate) fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
 fn with_instance(
     c: fmi2Component,
     f: &str,
-    body: impl FnOnce(&mut Instance) -> Status,
+    body: impl FnOnce(&mut Component) -> Status,
 ) -> fmi2Status {
     if c.is_null() {
         return ERROR;
     }
     // SAFETY: a non-null component was returned by fmi2Instantiate and, by the FMI
     // contract, not yet freed; the master does not call one instance concurrently.
-    let inst = unsafe { &mut *(c as *mut Instance) };
+    let inst = unsafe { &mut *(c as *mut Component) };
     if inst.state() == super::fsm::State::Fatal {
         return FATAL;
     }
@@ -101,12 +103,30 @@ fn with_instance(
     }
 }
 
+/// What the pointer helpers report a bad pointer to: an instance of either FMI version.
+pub(crate) trait Reports {
+    /// Log an error and enter the error state.
+    fn report(&mut self, function: &str, message: &str) -> Status;
+}
+
+impl Reports for Instance {
+    fn report(&mut self, function: &str, message: &str) -> Status {
+        self.error(function, message)
+    }
+}
+
+impl Reports for Component {
+    fn report(&mut self, function: &str, message: &str) -> Status {
+        self.error(function, message)
+    }
+}
+
 /// Borrow a C array, or `None` (after logging) if it is null with a nonzero length.
 ///
 /// # Safety
 /// `ptr` must point to `n` valid elements when non-null.
 pub(crate) unsafe fn slice<'a, T>(
-    inst: &mut Instance,
+    inst: &mut impl Reports,
     f: &str,
     what: &str,
     ptr: *const T,
@@ -116,7 +136,7 @@ pub(crate) unsafe fn slice<'a, T>(
         return Some(&[]);
     }
     if ptr.is_null() {
-        inst.error(f, &format!("{what} is NULL but its length is {n}"));
+        inst.report(f, &format!("{what} is NULL but its length is {n}"));
         return None;
     }
     // SAFETY: the caller guarantees n valid elements at a non-null ptr.
@@ -128,7 +148,7 @@ pub(crate) unsafe fn slice<'a, T>(
 /// # Safety
 /// `ptr` must point to `n` writable elements when non-null.
 pub(crate) unsafe fn slice_mut<'a, T>(
-    inst: &mut Instance,
+    inst: &mut impl Reports,
     f: &str,
     what: &str,
     ptr: *mut T,
@@ -138,7 +158,7 @@ pub(crate) unsafe fn slice_mut<'a, T>(
         return Some(&mut []);
     }
     if ptr.is_null() {
-        inst.error(f, &format!("{what} is NULL but its length is {n}"));
+        inst.report(f, &format!("{what} is NULL but its length is {n}"));
         return None;
     }
     // SAFETY: the caller guarantees n writable elements at a non-null ptr.
@@ -206,16 +226,7 @@ pub unsafe extern "C" fn fmi2Instantiate(
             );
         }
         // SAFETY: null or NUL-terminated.
-        match unsafe { c_str(fmuGUID) } {
-            Some(g) if g == GUID => {}
-            other => {
-                let m = format!(
-                    "GUID `{}` does not match this FMU's `{GUID}`",
-                    other.unwrap_or("(null)")
-                );
-                return fail(&logger, &m);
-            }
-        }
+        let guid = unsafe { c_str(fmuGUID) };
         // SAFETY: null or NUL-terminated.
         let resources = match unsafe { c_str(fmuResourceLocation) } {
             None | Some("") => None,
@@ -224,9 +235,9 @@ pub unsafe extern "C" fn fmi2Instantiate(
                 Err(e) => return fail(&logger, &e.to_string()),
             },
         };
-        match Instance::new(Box::new(logger), loggingOn != 0, resources) {
+        match Component::instantiate(guid, Box::new(logger), loggingOn != 0, resources) {
             Ok(inst) => Box::into_raw(Box::new(inst)) as fmi2Component,
-            Err((logger, e)) => fail(logger.as_ref(), &e.to_string()),
+            Err((logger, e)) => fail(logger.as_ref(), &e),
         }
     }))
     .unwrap_or(std::ptr::null_mut())
@@ -239,7 +250,7 @@ pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
     }
     let _ = catch_unwind(AssertUnwindSafe(|| {
         // SAFETY: created by Box::into_raw in fmi2Instantiate; freed exactly once.
-        drop(unsafe { Box::from_raw(c as *mut Instance) });
+        drop(unsafe { Box::from_raw(c as *mut Component) });
     }));
 }
 
@@ -274,11 +285,11 @@ pub extern "C" fn fmi2SetupExperiment(
     _toleranceDefined: fmi2Boolean,
     _tolerance: fmi2Real,
     startTime: fmi2Real,
-    _stopTimeDefined: fmi2Boolean,
-    _stopTime: fmi2Real,
+    stopTimeDefined: fmi2Boolean,
+    stopTime: fmi2Real,
 ) -> fmi2Status {
     with_instance(c, "fmi2SetupExperiment", |inst| {
-        inst.setup_experiment(startTime)
+        inst.setup_experiment(startTime, (stopTimeDefined != 0).then_some(stopTime))
     })
 }
 
@@ -310,7 +321,7 @@ pub extern "C" fn fmi2Reset(c: fmi2Component) -> fmi2Status {
 ///
 /// # Safety
 /// `vr` and `value` hold `nvr` elements when non-null (FMI contract).
-unsafe fn get<T: Value>(
+unsafe fn get<T: Value + PlantValue>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -332,7 +343,7 @@ unsafe fn get<T: Value>(
 ///
 /// # Safety
 /// `vr` and `value` hold `nvr` elements when non-null (FMI contract).
-unsafe fn set<T: Value>(
+unsafe fn set<T: Value + PlantValue>(
     c: fmi2Component,
     vr: *const fmi2ValueReference,
     nvr: usize,
@@ -488,7 +499,7 @@ pub unsafe extern "C" fn fmi2GetFMUstate(
             *slot = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
         } else {
             // SAFETY: a non-null slot holds a state this FMU returned earlier.
-            unsafe { *(*slot as *mut Snapshot) = snap };
+            unsafe { *(*slot as *mut ComponentState) = snap };
         }
         Status::Ok
     })
@@ -501,7 +512,7 @@ pub unsafe extern "C" fn fmi2SetFMUstate(c: fmi2Component, FMUstate: fmi2FMUstat
             return inst.error("fmi2SetFMUstate", "FMUstate is NULL");
         }
         // SAFETY: a non-null state was returned by fmi2GetFMUstate or fmi2DeSerializeFMUstate.
-        let snap = unsafe { &*(FMUstate as *const Snapshot) };
+        let snap = unsafe { &*(FMUstate as *const ComponentState) };
         inst.restore(snap)
     })
 }
@@ -518,8 +529,8 @@ pub unsafe extern "C" fn fmi2FreeFMUstate(
         // SAFETY: a valid pointer to the master's slot.
         let slot = unsafe { &mut *FMUstate };
         if !slot.is_null() {
-            // SAFETY: the slot holds a Box<Snapshot> made by this FMU; freed once.
-            drop(unsafe { Box::from_raw(*slot as *mut Snapshot) });
+            // SAFETY: the slot holds a Box<ComponentState> made by this FMU; freed once.
+            drop(unsafe { Box::from_raw(*slot as *mut ComponentState) });
             *slot = std::ptr::null_mut();
         }
         Status::Ok
@@ -537,7 +548,7 @@ pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
             return inst.error("fmi2SerializedFMUstateSize", "FMUstate or size is NULL");
         }
         // SAFETY: a state made by this FMU, and a valid out pointer.
-        unsafe { *size = encode(&*(FMUstate as *const Snapshot)).len() };
+        unsafe { *size = (*(FMUstate as *const ComponentState)).encode().len() };
         Status::Ok
     })
 }
@@ -555,7 +566,7 @@ pub unsafe extern "C" fn fmi2SerializeFMUstate(
             return inst.error(F, "FMUstate is NULL");
         }
         // SAFETY: a state made by this FMU.
-        let bytes = encode(unsafe { &*(FMUstate as *const Snapshot) });
+        let bytes = unsafe { &*(FMUstate as *const ComponentState) }.encode();
         if size < bytes.len() {
             return inst.error(
                 F,
@@ -616,7 +627,7 @@ pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
             *slot = Box::into_raw(Box::new(snap)) as fmi2FMUstate;
         } else {
             // SAFETY: a non-null slot holds a state this FMU returned earlier.
-            unsafe { *(*slot as *mut Snapshot) = snap };
+            unsafe { *(*slot as *mut ComponentState) = snap };
         }
         Status::Ok
     })

@@ -7,6 +7,9 @@
 //! - [`admission`]: loading a calibration and building its estimator, as the FMU does;
 //! - [`fsm`]: the state machine's allowed-call masks;
 //! - [`instance`]: one instance's semantics in safe Rust;
+//! - [`component`]: the model an instance is of (estimator or plant), chosen by GUID;
+//! - [`plant`]: the plant FMU (the built-in simulator; its instance needs the `plant`
+//!   feature);
 //! - [`snapshot`]: saved and serialised FMU states;
 //! - [`resource`]: `fmuResourceLocation` decoding;
 //! - `ffi`: the exported C functions, with `fmi3::ffi` the only `unsafe` code of the
@@ -15,12 +18,14 @@
 
 pub mod admission;
 pub mod api;
+pub mod component;
 #[allow(unsafe_code)]
 pub(crate) mod ffi;
 pub mod fsm;
 pub mod instance;
 #[cfg(feature = "offline")]
 pub mod package;
+pub mod plant;
 pub mod resource;
 pub mod snapshot;
 pub mod variables;
