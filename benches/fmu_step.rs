@@ -191,6 +191,24 @@ impl<'a> Fmu<'a> {
         if let Inv::Mlp = inv {
             cal.inverter = mlp_inverter();
         }
+        Fmu::with_calibration(api, cal)
+    }
+
+    /// An initialised instance of the shipped default calibration `name`
+    /// (`calibrations/NAME.json`), its thrust estimator replaced by `method`.
+    fn shipped(api: &'a Api, name: &str, method: ThrustMethod) -> Fmu<'a> {
+        let path = Path::new(env!("CARGO_MANIFEST_DIR"))
+            .join("calibrations")
+            .join(format!("{name}.json"));
+        let mut cal = towerwse::calibration::Calibration::load(&path)
+            .unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        cal.thrust_estimator.method = method;
+        Fmu::with_calibration(api, cal)
+    }
+
+    /// An initialised instance on `cal`, written to its own resources folder.
+    fn with_calibration(api: &'a Api, cal: towerwse::calibration::Calibration) -> Fmu<'a> {
+        let method = cal.thrust_estimator.method;
         if let Err(e) = towerwse::fmi2::admission::admit(&cal) {
             panic!("the FMU would refuse the bench's calibration: {e}");
         }
@@ -358,13 +376,14 @@ fn bench(c: &mut Criterion) {
     let trivial_dir = tempfile::tempdir().expect("a temporary folder");
     let trivial_api = Api::load(&trivial_library(trivial_dir.path()));
     let mut g = c.benchmark_group("SetReal+DoStep+GetReal");
+    let mut cycles = Vec::new();
     for method in [
         None,
         Some(ThrustMethod::Akf),
         Some(ThrustMethod::KfRls),
         Some(ThrustMethod::Fused),
     ] {
-        let (mut fmu, id) = match method {
+        let (fmu, id) = match method {
             None => (
                 Fmu::trivial(&trivial_api),
                 BenchmarkId::new("trivial-y=ku", 1),
@@ -374,6 +393,16 @@ fn bench(c: &mut Criterion) {
                 BenchmarkId::new(format!("{}/table", m.name()), 2),
             ),
         };
+        cycles.push((fmu, id));
+    }
+    // The shipped WindPACT default (`akf`, its MLP inverter), and its model and inverter
+    // with the `kf-rls` thrust stage.
+    for m in [ThrustMethod::Akf, ThrustMethod::KfRls] {
+        let fmu = Fmu::shipped(&api, "windpact-1.5mw", m);
+        let id = BenchmarkId::new(format!("{}/windpact-1.5mw-default", m.name()), 2);
+        cycles.push((fmu, id));
+    }
+    for (mut fmu, id) in cycles {
         let mut k = 0;
         let mut out = [0.0; 4];
         g.bench_function(id, |b| {

@@ -99,6 +99,20 @@ impl Estimates {
     /// Replace every non-finite value by the last one (`held`), and clear `valid` if
     /// any was replaced. Returns true if any was.
     fn hold_nonfinite(&mut self, held: &Estimates) -> bool {
+        // `x * 0` is 0 for finite x and NaN otherwise: the common case, all finite, in
+        // one comparison.
+        let probe = self.thrust_n * 0.0
+            + self.thrust_std_n * 0.0
+            + self.wind_speed_m_s * 0.0
+            + self.tip_speed_ratio * 0.0
+            + self.normalised_thrust * 0.0
+            + self.deflection_innovation_m * 0.0
+            + self.deflection_prediction_m * 0.0
+            + self.wind_speed_std_m_s * 0.0
+            + self.aerodynamic_torque_n_m * 0.0;
+        if probe == 0.0 {
+            return false;
+        }
         let mut any = false;
         for (x, h) in [
             (&mut self.thrust_n, held.thrust_n),

@@ -74,21 +74,39 @@ const GENERATOR_TORQUE_BIT: u8 = 1 << TowerSignal::ALL.len();
 /// Name of the generator-torque input.
 const GENERATOR_TORQUE: &str = "generator_torque";
 
-/// Bit mask of the inputs the estimator reads: the tower signals of the calibration's
-/// model, and the generator torque if the estimator is `method` fused. Allocates nothing.
-fn needed_inputs(cal: &Calibration, method: ThrustMethod) -> u8 {
-    let tower = cal
-        .tower_model
-        .output_channels
+/// Bit mask of the inputs `estimator` reads: the tower signals of its model, and the
+/// generator torque if it is `method` fused. Allocates nothing.
+fn needed_inputs(estimator: &WindSpeedEstimator, method: ThrustMethod) -> u8 {
+    let tower = estimator
+        .signals()
         .iter()
-        .filter_map(|c| TowerSignal::from_channel(c))
-        .filter_map(|s| TowerSignal::ALL.iter().position(|&t| t == s))
+        .filter_map(|s| TowerSignal::ALL.iter().position(|t| t == s))
         .fold(0, |m, i| m | (1 << i));
     if method == ThrustMethod::Fused {
         tower | GENERATOR_TORQUE_BIT
     } else {
         tower
     }
+}
+
+/// The value references of the tower-signal inputs, in the order of
+/// [`TowerSignal::ALL`] (the bits of the masks; checked against the names in the tests).
+const TOWER_INPUT_VRS: [u32; 3] = [
+    variables::vr::TOWER_TOP_DEFLECTION,
+    variables::vr::TOWER_TOP_ACCELERATION,
+    variables::vr::TOWER_BASE_MOMENT,
+];
+
+/// The bit of Real variable `vr` in the masks of inputs set and needed (0 if it is no
+/// input the masks track).
+fn input_bit(vr: u32) -> u8 {
+    if vr == variables::vr::GENERATOR_TORQUE {
+        return GENERATOR_TORQUE_BIT;
+    }
+    TOWER_INPUT_VRS
+        .iter()
+        .position(|&v| v == vr)
+        .map_or(0, |i| 1 << i)
 }
 
 /// The input named by bit `i` of the masks.
@@ -453,6 +471,9 @@ impl Instance {
             if let Some(x) = c.to_rust() {
                 T::set(&mut s, r, x);
             }
+            if T::KIND == Kind::Real {
+                self.inputs_set |= input_bit(r);
+            }
         }
         if self.overrides.method == Some(ThrustMethod::Fused) && self.calibration.fused.is_none() {
             self.overrides.method = method_before;
@@ -460,16 +481,6 @@ impl Instance {
                 f,
                 "`thrust_estimator` = 3 (fused): the loaded calibration has no `fused` section (calibrate with --thrust-estimator fused)",
             );
-        }
-        for v in resolve(vrs, T::KIND) {
-            if let Some(i) = TowerSignal::ALL
-                .iter()
-                .position(|t| t.fmu_input() == v.name)
-            {
-                self.inputs_set |= 1 << i;
-            } else if v.name == GENERATOR_TORQUE {
-                self.inputs_set |= GENERATOR_TORQUE_BIT;
-            }
         }
         Status::Ok
     }
@@ -553,14 +564,15 @@ impl Instance {
             );
             return self.error(f, &m);
         }
-        let k = (h / ts).round();
+        // The nearest integer to h / Ts (a truncating cast: `round` is a libm call).
+        let k = ((h / ts).min(1e15) + 0.5) as u64 as f64;
         if k < 1.0 || (h - k * ts).abs() > 1e-6 * ts {
             let m = format!(
                 "communicationStepSize h = {h} s is not an integer multiple of the model's sample time Ts = {ts} s (the model is discrete; use h = k * Ts)"
             );
             return self.error(f, &m);
         }
-        let missing = needed_inputs(&self.calibration, self.method()) & !self.inputs_set;
+        let missing = needed_inputs(&self.estimator, self.method()) & !self.inputs_set;
         if missing != 0 && !self.warned_unset {
             self.warned_unset = true;
             let names: Vec<&str> = (0..=TowerSignal::ALL.len())
@@ -672,5 +684,26 @@ impl Instance {
             calibration: raw.calibration,
             estimator: est,
         })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn tower_input_bits_follow_the_signals() {
+        for (s, &r) in TowerSignal::ALL.iter().zip(&TOWER_INPUT_VRS) {
+            let v = variables::by_vr(r, Kind::Real).expect("a Real variable");
+            assert_eq!(v.name, s.fmu_input());
+            assert_eq!(v.causality, Causality::Input);
+        }
+        let torque = variables::by_vr(variables::vr::GENERATOR_TORQUE, Kind::Real).unwrap();
+        assert_eq!(torque.name, GENERATOR_TORQUE);
+        assert_eq!(
+            input_bit(variables::vr::GENERATOR_TORQUE),
+            GENERATOR_TORQUE_BIT
+        );
+        assert_eq!(input_bit(variables::vr::ROTOR_SPEED), 0);
     }
 }

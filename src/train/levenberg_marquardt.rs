@@ -15,6 +15,8 @@
 //! μ ← μ·μ_inc and the system is solved again, until μ > μ_max. After every epoch the
 //! validation MSE is checked: `max_fail` successive epochs without a new best stop the
 //! training, and the weights of the best validation epoch are returned (early stopping).
+//! The activation is [`tanh`], the runtime network's own, so the trained weights see
+//! bit-identical activations in training and in the FMU.
 //! Training also stops at `max_epochs`, when `‖∇MSE‖ = 2‖Jᵀe‖/Σw < min_grad`, or when the
 //! training MSE reaches `goal`. Initial weights: Nguyen-Widrow (`β = 0.7 H^{1/2}` for the
 //! hidden rows, biases spread over `[-β, β]`) or uniform, from a ChaCha8 generator seeded
@@ -26,6 +28,7 @@ use rand_chacha::ChaCha8Rng;
 
 use super::report::{set_errors, SetErrors};
 use super::{Dataset, Scaling, Split, TrainError};
+use crate::inverter::mlp::tanh;
 use crate::inverter::{Domain, Inverter, Mlp};
 
 /// How the weights start.
@@ -229,7 +232,7 @@ impl Subset {
 fn forward(x: &[f64], h: usize, s0: f64, s1: f64) -> f64 {
     let mut y = x[4 * h];
     for p in x[..4 * h].chunks_exact(4) {
-        y += p[3] * (p[2] + p[0] * s0 + p[1] * s1).tanh();
+        y += p[3] * tanh(p[2] + p[0] * s0 + p[1] * s1);
     }
     y
 }
@@ -243,7 +246,7 @@ fn jacobian(x: &[f64], h: usize, d: &Subset, jt: &mut DMatrix<f64>, e: &mut DVec
         let (s0, s1, sw) = (d.s0[i], d.s1[i], d.sqrt_w[i]);
         let mut y = x[4 * h];
         for (p, c) in x[..4 * h].chunks_exact(4).zip(col.chunks_exact_mut(4)) {
-            let a = (p[2] + p[0] * s0 + p[1] * s1).tanh();
+            let a = tanh(p[2] + p[0] * s0 + p[1] * s1);
             y += p[3] * a;
             let g = sw * p[3] * (1.0 - a * a);
             c[0] = g * s0;

@@ -36,40 +36,37 @@
 //! matrix is inverted per step). `Pb` is the variance of the thrust estimate.
 //! `docs/method.md` §4.1 gives the paper's filter form too; with the identified
 //! steady-state gain the predictor form needs one product fewer.
+//!
+//! Per step, one product ([`RowMajor`]) of a matrix fixed at construction gives
+//! `z̄`, `Bs`, `x̄(k+1|k) = (A - Kf C) x̄ + Kf y` and `M(k+1)` from `[x̄; M; y; 1]`; the
+//! outputs agree with the textbook recursion to a few ulp of the scaled thrust (measured
+//! in `fused_step_matches_the_textbook_form`).
 
-use super::{scale_outputs, EstimatorError, EstimatorSettings, NoiseCovariances, ThrustEstimate};
+use super::affine::RowMajor;
+use super::{EstimatorError, EstimatorSettings, NoiseCovariances, ThrustEstimate};
 use crate::linalg::steady_state_kalman;
 use crate::model::TowerModel;
-use nalgebra::{DMatrix, DVector};
+use nalgebra::DMatrix;
 
 /// Kalman filter + RLS thrust estimator. All buffers are allocated in [`KfRls::new`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct KfRls {
     model: TowerModel,
-    /// Kalman gain of the no-input filter.
-    kf: DMatrix<f64>,
-    /// A - Kf C.
-    f: DMatrix<f64>,
-    /// B as a vector.
-    b: DVector<f64>,
-    /// D as a vector.
-    d: DVector<f64>,
-    /// Re⁻¹.
-    re_inv: DMatrix<f64>,
+    /// `[z̄; Bs; x̄(k+1|k); M(k+1)] = G [x̄; M; y; 1]`: `2p + 2n` rows, `2n + p + 1`
+    /// columns.
+    step: RowMajor,
+    /// Re⁻¹, row by row (p × p).
+    re_inv: RowMajor,
     gamma: f64,
     t0_s: f64,
     p0_s: f64,
-    // State.
-    x: DVector<f64>,
-    m: DVector<f64>,
+    /// `[x̄; M; y; 1]`: the state (x̄, M), the scaled measurement of the step, and 1.
+    v: Vec<f64>,
     t_s: f64,
     pb: f64,
     // Scratch.
-    y_s: DVector<f64>,
-    z: DVector<f64>,
-    bs: DVector<f64>,
-    w: DVector<f64>,
-    xn: DVector<f64>,
+    out: Vec<f64>,
+    w: Vec<f64>,
 }
 
 impl KfRls {
@@ -108,24 +105,30 @@ impl KfRls {
             .try_inverse()
             .ok_or(EstimatorError::SingularInnovation)?;
         let p0 = (s.initial_thrust_std_n / model.input_scale_n).powi(2);
+        let f = &model.a - &kf * &model.c;
+        // G = [-C 0 I 0; 0 C 0 D; F 0 Kf 0; 0 F 0 B].
+        let (rows, cols) = (2 * p + 2 * n, 2 * n + p + 1);
+        let mut gm = DMatrix::zeros(rows, cols);
+        gm.view_mut((0, 0), (p, n)).copy_from(&(-&model.c));
+        gm.view_mut((0, 2 * n), (p, p)).fill_diagonal(1.0);
+        gm.view_mut((p, n), (p, n)).copy_from(&model.c);
+        gm.view_mut((p, cols - 1), (p, 1)).copy_from(&model.d);
+        gm.view_mut((2 * p, 0), (n, n)).copy_from(&f);
+        gm.view_mut((2 * p, 2 * n), (n, p)).copy_from(&kf);
+        gm.view_mut((2 * p + n, n), (n, n)).copy_from(&f);
+        gm.view_mut((2 * p + n, cols - 1), (n, 1))
+            .copy_from(&model.b);
         let mut e = KfRls {
-            f: &model.a - &kf * &model.c,
-            kf,
-            b: model.b.column(0).into_owned(),
-            d: model.d.column(0).into_owned(),
-            re_inv,
+            step: RowMajor::new(&gm),
+            re_inv: RowMajor::new(&re_inv),
             gamma: g,
             t0_s: model.to_scaled_input(s.initial_thrust_n),
             p0_s: p0,
-            x: DVector::zeros(n),
-            m: DVector::zeros(n),
+            v: vec![0.0; cols],
             t_s: 0.0,
             pb: p0,
-            y_s: DVector::zeros(p),
-            z: DVector::zeros(p),
-            bs: DVector::zeros(p),
-            w: DVector::zeros(p),
-            xn: DVector::zeros(n),
+            out: vec![0.0; rows],
+            w: vec![0.0; p],
             model: model.clone(),
         };
         e.reset();
@@ -134,8 +137,10 @@ impl KfRls {
 
     /// Return to the initial state.
     pub fn reset(&mut self) {
-        self.x.fill(0.0);
-        self.m.fill(0.0);
+        self.v.fill(0.0);
+        if let Some(one) = self.v.last_mut() {
+            *one = 1.0;
+        }
         self.t_s = self.t0_s;
         self.pb = self.p0_s;
     }
@@ -143,34 +148,30 @@ impl KfRls {
     /// Advance one sample. Allocates nothing.
     pub fn step(&mut self, y: &[f64]) -> ThrustEstimate {
         let mdl = &self.model;
-        scale_outputs(mdl, y, &mut self.y_s);
-        // z̄ = y - C x̄ ; Bs = C M + D.
-        self.z.copy_from(&self.y_s);
-        self.z.gemv(-1.0, &mdl.c, &self.x, 1.0);
-        self.bs.copy_from(&self.d);
-        self.bs.gemv(1.0, &mdl.c, &self.m, 1.0);
-        // Innovation with the current input estimate, before the update.
-        let r0 = self.z[0] - self.bs[0] * self.t_s;
-        let predicted = self.y_s[0] - r0;
-        // RLS.
-        self.w.gemv(1.0, &self.re_inv, &self.bs, 0.0);
-        let pb_pred = self.pb / self.gamma;
-        let d = self.bs.dot(&self.w);
-        let denom = 1.0 + pb_pred * d;
-        // Kb = pb_pred w' / denom ; residual r = z̄ - Bs T.
-        let mut kb_r = 0.0;
-        for i in 0..self.z.len() {
-            kb_r += self.w[i] * (self.z[i] - self.bs[i] * self.t_s);
+        let (n, p) = (mdl.order(), mdl.outputs());
+        for (i, v) in self.v[2 * n..2 * n + p].iter_mut().enumerate() {
+            *v = mdl.to_scaled_output(i, y.get(i).copied().unwrap_or(f64::NAN));
         }
+        self.step.apply(&self.v, &mut self.out);
+        let (z, rest) = self.out.split_at(p);
+        let (bs, next) = rest.split_at(p);
+        // Innovation with the current input estimate, before the update.
+        let r0 = z[0] - bs[0] * self.t_s;
+        let predicted = self.v[2 * n] - r0;
+        // RLS: w = Re⁻¹ Bs, Kb = pb_pred w' / (1 + pb_pred Bs' w), residual z̄ - Bs T.
+        self.re_inv.apply(bs, &mut self.w);
+        let pb_pred = self.pb / self.gamma;
+        let mut d = 0.0;
+        let mut kb_r = 0.0;
+        for i in 0..p {
+            d += bs[i] * self.w[i];
+            kb_r += self.w[i] * (z[i] - bs[i] * self.t_s);
+        }
+        let denom = 1.0 + pb_pred * d;
         self.t_s += pb_pred * kb_r / denom;
         self.pb = pb_pred / denom;
-        // Propagate the no-input filter and the sensitivity.
-        self.xn.gemv(1.0, &mdl.a, &self.x, 0.0);
-        self.xn.gemv(1.0, &self.kf, &self.z, 1.0);
-        std::mem::swap(&mut self.x, &mut self.xn);
-        self.xn.gemv(1.0, &self.f, &self.m, 0.0);
-        self.xn += &self.b;
-        std::mem::swap(&mut self.m, &mut self.xn);
+        // The no-input filter's and the sensitivity's next values.
+        self.v[..2 * n].copy_from_slice(next);
         ThrustEstimate {
             thrust_n: mdl.from_scaled_input(self.t_s),
             thrust_std_n: self.pb.max(0.0).sqrt() * mdl.input_scale_n,
@@ -181,7 +182,7 @@ impl KfRls {
 
     /// Dynamic state `[x̄, M, T, Pb]`.
     pub fn state(&self) -> Vec<f64> {
-        let mut v: Vec<f64> = self.x.iter().chain(self.m.iter()).copied().collect();
+        let mut v = self.v[..2 * self.model.order()].to_vec();
         v.push(self.t_s);
         v.push(self.pb);
         v
@@ -189,14 +190,77 @@ impl KfRls {
 
     /// Restore [`KfRls::state`].
     pub fn set_state(&mut self, s: &[f64]) -> bool {
-        let n = self.x.len();
+        let n = self.model.order();
         if s.len() != 2 * n + 2 {
             return false;
         }
-        self.x.copy_from_slice(&s[..n]);
-        self.m.copy_from_slice(&s[n..2 * n]);
+        self.v[..2 * n].copy_from_slice(&s[..2 * n]);
         self.t_s = s[2 * n];
         self.pb = s[2 * n + 1];
         true
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::calibration::ThrustMethod;
+    use nalgebra::DVector;
+
+    #[test]
+    fn fused_step_matches_the_textbook_form() {
+        // Two outputs; q = 0 and no sensor noise, so Kf = K and Re the identified ones.
+        let ts = 0.0125;
+        let (w, z) = (2.0 * std::f64::consts::PI * 0.4, 0.02);
+        let mdl = TowerModel {
+            sample_time_s: ts,
+            a: DMatrix::from_row_slice(2, 2, &[1.0, ts, -w * w * ts, 1.0 - 2.0 * z * w * ts]),
+            b: DMatrix::from_row_slice(2, 1, &[0.0, 0.05]),
+            c: DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.3, 0.8]),
+            d: DMatrix::from_row_slice(2, 1, &[0.0, 0.1]),
+            k: DMatrix::from_row_slice(2, 2, &[0.3, 0.05, 0.2, 0.1]),
+            innovation_covariance: DMatrix::from_row_slice(2, 2, &[1e-3, 1e-4, 1e-4, 2e-3]),
+            input_scale_n: 1e5,
+            input_offset_n: 2e5,
+            output_scale: vec![0.05, 0.5],
+            output_offset: vec![0.2, 0.1],
+            output_channels: vec!["TTDspFA".into(), "YawBrTAxp".into()],
+        };
+        let s = EstimatorSettings {
+            method: ThrustMethod::KfRls,
+            forgetting_factor: 0.995,
+            thrust_process_noise_n2_per_s: 0.0,
+            deflection_noise_std_m: 0.0,
+            initial_thrust_n: 2.5e5,
+            initial_thrust_std_n: 1e5,
+        };
+        let mut e = KfRls::new(&mdl, &s).unwrap();
+        let re_inv = mdl.innovation_covariance.clone().try_inverse().unwrap();
+        let f = &mdl.a - &mdl.k * &mdl.c;
+        let (mut x, mut m) = (DVector::zeros(2), DVector::zeros(2));
+        let mut t = mdl.to_scaled_input(s.initial_thrust_n);
+        let mut pb = (s.initial_thrust_std_n / mdl.input_scale_n).powi(2);
+        let mut worst: f64 = 0.0;
+        for k in 0..4000 {
+            let tk = k as f64 * ts;
+            let y = [0.2 + 0.03 * (2.1 * tk).sin(), 0.1 + 0.2 * (5.3 * tk).cos()];
+            let est = e.step(&y);
+            let ys = DVector::from_fn(2, |i, _| mdl.to_scaled_output(i, y[i]));
+            let zb = &ys - &mdl.c * &x;
+            let bs = &mdl.c * &m + mdl.d.column(0);
+            let wv = &re_inv * &bs;
+            let pp = pb / s.forgetting_factor;
+            let denom = 1.0 + pp * bs.dot(&wv);
+            t += pp * wv.dot(&(&zb - &bs * t)) / denom;
+            pb = pp / denom;
+            x = &mdl.a * &x + &mdl.k * &zb;
+            m = &f * &m + mdl.b.column(0);
+            worst = worst.max((est.thrust_n - mdl.from_scaled_input(t)).abs() / mdl.input_scale_n);
+            worst = worst
+                .max((est.thrust_std_n - pb.sqrt() * mdl.input_scale_n).abs() / mdl.input_scale_n);
+        }
+        eprintln!("kf-rls: largest scaled difference from the textbook form {worst:e}");
+        // In scaled units (thrust / input scale): a few ulp of the thrust's range.
+        assert!(worst < 1e-13, "largest scaled difference {worst:e}");
     }
 }

@@ -9,6 +9,7 @@
 //! - [`Akf`]: an augmented Kalman filter with the thrust as a random-walk state
 //!   (Lourens et al. 2012), with steady-state gains from the Riccati equation.
 
+mod affine;
 mod akf;
 mod kf_rls;
 
@@ -179,12 +180,5 @@ impl ThrustEstimator {
             ThrustEstimator::KfRls(e) => e.set_state(s),
             ThrustEstimator::Akf(e) => e.set_state(s),
         }
-    }
-}
-
-/// Scale the measured outputs into a preallocated vector.
-fn scale_outputs(model: &TowerModel, y: &[f64], out: &mut nalgebra::DVector<f64>) {
-    for i in 0..out.len() {
-        out[i] = model.to_scaled_output(i, y.get(i).copied().unwrap_or(f64::NAN));
     }
 }
