@@ -123,3 +123,137 @@ const WP_U08: (f64, f64, f64, f64) = (0.46, 0.92, 0.45, 0.96);
 const WP_U14: (f64, f64, f64, f64) = (0.61, 0.93, 0.3, 0.92);
 const NREL_U08: (f64, f64, f64, f64) = (0.55, 0.92, 0.62, 0.96);
 const NREL_U14: (f64, f64, f64, f64) = (0.68, 0.91, 0.52, 0.86);
+
+/// `build-fmu` run as a user runs it: the default FMU of `turbine` in `dir`.
+fn default_fmu(dir: &std::path::Path, turbine: &str) -> std::path::PathBuf {
+    let lib = towerwse::fmi2::package::find_library().expect("the cdylib is built by cargo test");
+    let fmu = dir.join(format!("{turbine}.fmu"));
+    let out = Command::new(env!("CARGO_BIN_EXE_towerwse"))
+        .args(["build-fmu", "--turbine", turbine, "--library"])
+        .arg(&lib)
+        .arg("--out")
+        .arg(&fmu)
+        .output()
+        .unwrap();
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    fmu
+}
+
+/// The packaged default FMUs, run through their C ABI over the whole of each shared
+/// OpenFAST run (start-up included, no added noise) and scored from 60 s on: what a
+/// user's fmpy script or `towerwse evaluate` sees. Limits: (max wind RMSE [m/s], min
+/// wind corr., max |lag| [s], min thrust corr.), the measured figures with a margin.
+#[test]
+fn packaged_default_fmus_on_openfast_runs() {
+    use towerwse::demo::score::score_fmu;
+    // Measured (wind RMSE, corr, lag, thrust corr): WindPACT U08 0.366 0.950 0.36 0.983,
+    // U14 0.534 0.950 0.23 0.944; 5 MW U08 0.472 0.943 0.55 0.983, U14 0.622 0.928 0.45 0.889.
+    let cases = [
+        (
+            "windpact-1.5mw",
+            "WP1.5MW/U08_B_s2001/U08_B_s2001",
+            (0.42, 0.93, 0.45, 0.97),
+        ),
+        (
+            "windpact-1.5mw",
+            "WP1.5MW/U14_B_s2003/U14_B_s2003",
+            (0.59, 0.93, 0.3, 0.92),
+        ),
+        (
+            "nrel-5mw",
+            "NREL5MW/U08_B_s1001/U08_B_s1001",
+            (0.53, 0.92, 0.62, 0.97),
+        ),
+        (
+            "nrel-5mw",
+            "NREL5MW/U14_B_s1003/U14_B_s1003",
+            (0.68, 0.91, 0.52, 0.87),
+        ),
+    ];
+    let dir = tempfile::tempdir().unwrap();
+    for (turbine, run, (rmse, corr, lag, tcorr)) in cases {
+        let Some(path) = support::shared(&format!("reference/openfast-runs/{run}.outb")) else {
+            continue;
+        };
+        let fmu = default_fmu(dir.path(), turbine);
+        let s = Signals::read(&path, &ChannelMap::default(), 0.0).unwrap();
+        let e = score_fmu(&fmu, &s, 1.225, 60.0).unwrap();
+        eprintln!(
+            "{turbine} FMU on {run}: wind {} | thrust {} kN | valid {:.3}",
+            e.wind,
+            e.thrust.scaled(1e-3),
+            e.valid_fraction
+        );
+        assert!(e.wind.rmse <= rmse, "{run}: wind RMSE {}", e.wind.rmse);
+        assert!(
+            e.wind.correlation >= corr,
+            "{run}: corr {}",
+            e.wind.correlation
+        );
+        assert!(e.wind.lag_s.abs() <= lag, "{run}: lag {}", e.wind.lag_s);
+        assert!(
+            e.thrust.correlation >= tcorr,
+            "{run}: thrust {}",
+            e.thrust.correlation
+        );
+        assert_eq!(e.valid_fraction, 1.0, "{run}");
+        // The FMU ran over the whole record: one output per input sample.
+        assert_eq!(e.outputs.wind_speed_m_s.len(), s.len());
+    }
+}
+
+/// `towerwse evaluate` prints the per-record table and writes its report; a missing FMU
+/// and a scored window past the record's end are refused by name.
+#[test]
+fn evaluate_command_scores_an_fmu_and_refuses_bad_input() {
+    let Some(run) = support::shared("reference/openfast-runs/WP1.5MW/U14_B_s2003/U14_B_s2003.outb")
+    else {
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let fmu = default_fmu(dir.path(), "windpact-1.5mw");
+    let evaluate = |extra: &[&str], fmu: &std::path::Path| {
+        Command::new(env!("CARGO_BIN_EXE_towerwse"))
+            .arg("evaluate")
+            .arg("--fmu")
+            .arg(fmu)
+            .arg("--data")
+            .arg(&run)
+            .args(extra)
+            .output()
+            .unwrap()
+    };
+    let report = dir.path().join("report");
+    let out = evaluate(&["--out-dir", report.to_str().unwrap()], &fmu);
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let line = text
+        .lines()
+        .find(|l| l.starts_with("| U14_B_s2003 |"))
+        .unwrap_or_else(|| panic!("no row for the record in:\n{text}"));
+    let rmse: f64 = line.split('|').nth(2).unwrap().trim().parse().unwrap();
+    assert!(rmse > 0.0 && rmse < 0.6, "{line}");
+    assert!(report.join("report.md").is_file());
+    assert!(report.join("U14_B_s2003_time_series.png").is_file());
+    let csv = std::fs::read_to_string(report.join("U14_B_s2003.csv")).unwrap();
+    assert_eq!(csv.lines().count(), 660 * 80 + 2, "header + every sample");
+
+    let missing = dir.path().join("nope.fmu");
+    let out = evaluate(&[], &missing);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success() && err.contains("nope.fmu"), "{err}");
+    let out = evaluate(&["--score-from", "5000"], &fmu);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("--score-from"),
+        "{err}"
+    );
+}

@@ -110,6 +110,7 @@ fn imported_fmu_tracks_the_synthetic_case() {
         rotor_speed_rad_s: case.rotor_speed_rad_s.clone(),
         pitch_rad: case.pitch_rad.clone(),
         air_density_kg_m3: 1.225,
+        ..Inputs::default()
     };
     let mut rmses = Vec::new();
     for (method, c_min, w_max) in [
@@ -148,6 +149,7 @@ fn imported_fmu_reproduces_the_rust_estimator_exactly() {
         rotor_speed_rad_s: case.rotor_speed_rad_s.clone(),
         pitch_rad: case.pitch_rad.clone(),
         air_density_kg_m3: 1.225,
+        ..Inputs::default()
     };
     let out = runner::run(&fmu, &inputs, &[]).unwrap();
     // The same calibration after a JSON round trip, as the FMU reads it.

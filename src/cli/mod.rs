@@ -4,6 +4,7 @@ mod build_fmu;
 mod build_ssp;
 pub mod calibrate;
 mod demo;
+mod evaluate;
 mod make_defaults;
 mod simulate;
 mod study;
@@ -38,6 +39,8 @@ enum Command {
     Study(study::Args),
     /// Compare the simulator with OpenFAST runs on the same TurbSim wind.
     ValidateSim(validate_sim::Args),
+    /// Score a packaged FMU on measured records (OpenFAST outputs) through its C ABI.
+    Evaluate(evaluate::Args),
     /// Build the default FMU and run it through its C ABI on a built-in case.
     Demo(demo::Args),
     /// Make the shipped default calibrations (`calibrations/`) from the built-in simulator.
@@ -57,6 +60,7 @@ pub fn main() -> ExitCode {
         Command::RotorTable(a) => calibrate::run_rotor_table(a),
         Command::Simulate(a) => simulate::run(a),
         Command::ValidateSim(a) => validate_sim::run(a),
+        Command::Evaluate(a) => evaluate::run(a),
         Command::Study(a) => study::run(a),
     };
     match result {

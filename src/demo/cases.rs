@@ -205,6 +205,7 @@ pub fn run_case(
             rotor_speed_rad_s: s.rotor_speed_rad_s.clone(),
             pitch_rad: s.pitch_rad.clone(),
             air_density_kg_m3: rho,
+            ..Inputs::default()
         },
         &[],
     )?;

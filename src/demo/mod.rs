@@ -14,6 +14,7 @@
 pub mod cases;
 mod figures;
 pub mod runner;
+pub mod score;
 
 pub use cases::{Case, CaseResult, TestCase};
 

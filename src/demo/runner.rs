@@ -20,6 +20,42 @@ pub struct Inputs {
     pub pitch_rad: Vec<f64>,
     /// Air density [kg/m³].
     pub air_density_kg_m3: f64,
+    /// Tower-top fore-aft acceleration [m/s²], if measured (left unset otherwise).
+    pub acceleration_m_s2: Option<Vec<f64>>,
+    /// Tower-base fore-aft bending moment [N·m], if measured.
+    pub base_moment_n_m: Option<Vec<f64>>,
+    /// Generator torque [N·m], if measured.
+    pub generator_torque_n_m: Option<Vec<f64>>,
+}
+
+impl Inputs {
+    /// Every measurement a record holds, at its sample time: what a master connected to
+    /// all of the turbine's sensors would feed the FMU.
+    #[cfg(feature = "offline")]
+    pub fn from_signals(s: &crate::pipeline::Signals, air_density_kg_m3: f64) -> Inputs {
+        Inputs {
+            step_s: s.dt_s,
+            deflection_m: s.deflection_m.clone(),
+            rotor_speed_rad_s: s.rotor_speed_rad_s.clone(),
+            pitch_rad: s.pitch_rad.clone(),
+            air_density_kg_m3,
+            acceleration_m_s2: s.acceleration_m_s2.clone(),
+            base_moment_n_m: s.base_moment_n_m.clone(),
+            generator_torque_n_m: s.generator_torque_n_m.clone(),
+        }
+    }
+
+    /// The optional inputs that are present, with their value references.
+    fn optional(&self) -> Vec<(u32, &[f64])> {
+        [
+            (vr::TOWER_TOP_ACCELERATION, &self.acceleration_m_s2),
+            (vr::TOWER_BASE_MOMENT, &self.base_moment_n_m),
+            (vr::GENERATOR_TORQUE, &self.generator_torque_n_m),
+        ]
+        .into_iter()
+        .filter_map(|(r, v)| v.as_deref().map(|v| (r, v)))
+        .collect()
+    }
 }
 
 /// What the FMU estimated, one value per communication step.
@@ -33,6 +69,8 @@ pub struct Outputs {
     pub wind_speed_m_s: Vec<f64>,
     /// Tip-speed ratio [1].
     pub tip_speed_ratio: Vec<f64>,
+    /// Standard deviation of the wind estimate [m/s] (0 unless the estimator is fused).
+    pub wind_speed_std_m_s: Vec<f64>,
     /// Validity flag.
     pub valid: Vec<bool>,
 }
@@ -61,6 +99,16 @@ pub enum RunError {
     /// The input series have different lengths.
     #[error("inputs have different lengths: deflection {0}, rotor speed {1}, pitch {2}")]
     Lengths(usize, usize, usize),
+    /// An optional input series has a different length from the deflection's.
+    #[error("input {vr} has {found} samples, the deflection {expected}")]
+    OptionalLength {
+        /// Value reference of the input.
+        vr: u32,
+        /// Samples of the deflection.
+        expected: usize,
+        /// Samples of this input.
+        found: usize,
+    },
 }
 
 /// Import `fmu`, instantiate it, and step it over `inputs`; `set_up` may set
@@ -73,6 +121,14 @@ pub fn run(fmu: &Path, inputs: &Inputs, parameters: &[(u32, f64)]) -> Result<Out
             inputs.rotor_speed_rad_s.len(),
             inputs.pitch_rad.len(),
         ));
+    }
+    let optional = inputs.optional();
+    if let Some(&(vr, v)) = optional.iter().find(|(_, v)| v.len() != n) {
+        return Err(RunError::OptionalLength {
+            vr,
+            expected: n,
+            found: v.len(),
+        });
     }
     let imp_err = |e: fmi::Error| RunError::Import {
         path: fmu.to_path_buf(),
@@ -107,8 +163,11 @@ pub fn run(fmu: &Path, inputs: &Inputs, parameters: &[(u32, f64)]) -> Result<Out
         vr::THRUST_STD,
         vr::WIND_SPEED,
         vr::TIP_SPEED_RATIO,
+        vr::WIND_SPEED_STD,
     ];
-    let mut vals = [0.0; 4];
+    let mut vals = [0.0; 5];
+    let optional_vrs: Vec<u32> = optional.iter().map(|&(r, _)| r).collect();
+    let mut optional_vals = vec![0.0; optional.len()];
     let mut valid = [0i32];
     for k in 0..n {
         let t = k as f64 * inputs.step_s;
@@ -121,6 +180,13 @@ pub fn run(fmu: &Path, inputs: &Inputs, parameters: &[(u32, f64)]) -> Result<Out
             ],
         )
         .map_err(call("fmi2SetReal", t))?;
+        if !optional.is_empty() {
+            for (slot, (_, v)) in optional_vals.iter_mut().zip(&optional) {
+                *slot = v[k];
+            }
+            inst.set_real(&optional_vrs, &optional_vals)
+                .map_err(call("fmi2SetReal", t))?;
+        }
         inst.do_step(t, inputs.step_s, true)
             .map_err(call("fmi2DoStep", t))?;
         inst.get_real(&outs, &mut vals)
@@ -131,6 +197,7 @@ pub fn run(fmu: &Path, inputs: &Inputs, parameters: &[(u32, f64)]) -> Result<Out
         out.thrust_std_n.push(vals[1]);
         out.wind_speed_m_s.push(vals[2]);
         out.tip_speed_ratio.push(vals[3]);
+        out.wind_speed_std_m_s.push(vals[4]);
         out.valid.push(valid[0] != 0);
     }
     inst.terminate()
