@@ -181,7 +181,7 @@ fn packaged_default_fmus_on_openfast_runs() {
         };
         let fmu = default_fmu(dir.path(), turbine);
         let s = Signals::read(&path, &ChannelMap::default(), 0.0).unwrap();
-        let e = score_fmu(&fmu, &s, 1.225, 60.0).unwrap();
+        let e = score_fmu(&fmu, &s, 1.225, 60.0, &[]).unwrap();
         eprintln!(
             "{turbine} FMU on {run}: wind {} | thrust {} kN | valid {:.3}",
             e.wind,
@@ -206,8 +206,9 @@ fn packaged_default_fmus_on_openfast_runs() {
     }
 }
 
-/// `towerwse evaluate` prints the per-record table and writes its report; a missing FMU
-/// and a scored window past the record's end are refused by name.
+/// `towerwse evaluate` prints the per-record table and writes its report; `--set` reaches
+/// the FMU; a missing FMU, an unknown parameter and a scored window past the record's end
+/// are refused by name.
 #[test]
 fn evaluate_command_scores_an_fmu_and_refuses_bad_input() {
     let Some(run) = support::shared("reference/openfast-runs/WP1.5MW/U14_B_s2003/U14_B_s2003.outb")
@@ -250,6 +251,27 @@ fn evaluate_command_scores_an_fmu_and_refuses_bad_input() {
     let out = evaluate(&[], &missing);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success() && err.contains("nope.fmu"), "{err}");
+    let out = evaluate(&["--set", "rotor_radius=40"], &fmu);
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        !out.status.success() && err.contains("`rotor_radius` is not a real parameter"),
+        "{err}"
+    );
+    // A parameter set before initialisation reaches the FMU: a much larger thrust
+    // process noise changes the estimate.
+    let out = evaluate(&["--set", "thrust_process_noise=1e14"], &fmu);
+    let noisy = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let row = |t: &str| {
+        t.lines()
+            .find(|l| l.starts_with("| U14"))
+            .map(str::to_string)
+    };
+    assert_ne!(row(&noisy), row(&text), "{noisy}");
     let out = evaluate(&["--score-from", "5000"], &fmu);
     let err = String::from_utf8_lossy(&out.stderr);
     assert!(

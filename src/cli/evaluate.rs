@@ -28,6 +28,10 @@ pub struct Args {
     /// Air density fed to the FMU [kg/m³].
     #[arg(long, default_value_t = 1.225)]
     air_density: f64,
+    /// Set a real parameter of the FMU before initialisation, e.g.
+    /// `thrust_process_noise=1e9` (repeatable; names as in its modelDescription.xml).
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    set: Vec<String>,
     /// Folder for a report (table, time series CSV and figures); none if absent.
     #[arg(long)]
     out_dir: Option<PathBuf>,
@@ -76,6 +80,34 @@ fn name_of(p: &Path) -> String {
         .unwrap_or_else(|| "record".into())
 }
 
+/// The value reference and value of a `--set NAME=VALUE`.
+fn parameter(text: &str) -> Result<(u32, f64), super::CliError> {
+    use crate::fmi2::variables::{Causality, Kind, VARIABLES};
+    let (name, value) = text
+        .split_once('=')
+        .ok_or_else(|| format!("--set {text}: expected NAME=VALUE"))?;
+    let settable: Vec<&str> = VARIABLES
+        .iter()
+        .filter(|v| v.kind == Kind::Real && v.causality == Causality::Parameter)
+        .map(|v| v.name)
+        .collect();
+    let var = VARIABLES
+        .iter()
+        .find(|v| v.name == name.trim())
+        .filter(|v| v.kind == Kind::Real && v.causality == Causality::Parameter)
+        .ok_or_else(|| {
+            format!(
+                "--set {text}: `{name}` is not a real parameter of the FMU (those are: {})",
+                settable.join(", ")
+            )
+        })?;
+    let v: f64 = value
+        .trim()
+        .parse()
+        .map_err(|e| format!("--set {text}: value `{value}`: {e}"))?;
+    Ok((var.vr, v))
+}
+
 /// Run `evaluate`.
 pub fn run(a: Args) -> Result<(), super::CliError> {
     if !a.fmu.is_file() {
@@ -89,11 +121,16 @@ pub fn run(a: Args) -> Result<(), super::CliError> {
         .into());
     }
     let map = ChannelMap::with_overrides(&a.channel)?;
+    let parameters = a
+        .set
+        .iter()
+        .map(|p| parameter(p))
+        .collect::<Result<Vec<_>, _>>()?;
     let mut scores = Vec::new();
     let mut rows = Vec::new();
     for p in &a.data {
         let signals = Signals::read(p, &map, 0.0)?;
-        let s = score_fmu(&a.fmu, &signals, a.air_density, a.score_from)?;
+        let s = score_fmu(&a.fmu, &signals, a.air_density, a.score_from, &parameters)?;
         rows.push(row(&name_of(p), &s));
         scores.push((signals, s));
     }

@@ -64,13 +64,15 @@ pub enum ScoreError {
 /// Shortest scored window [s]: the lag search needs a few seconds either side.
 const MIN_WINDOW_S: f64 = 20.0;
 
-/// Run `fmu` over `signals` (air density `air_density_kg_m3` [kg/m³]) and score it from
-/// record time `score_from_s` [s] on.
+/// Run `fmu` over `signals` (air density `air_density_kg_m3` [kg/m³]), with `parameters`
+/// (value reference, value) set before initialisation, and score it from record time
+/// `score_from_s` [s] on.
 pub fn score_fmu(
     fmu: &Path,
     signals: &Signals,
     air_density_kg_m3: f64,
     score_from_s: f64,
+    parameters: &[(u32, f64)],
 ) -> Result<FmuScore, ScoreError> {
     let record = signals.path.clone();
     let n = signals.len();
@@ -86,11 +88,15 @@ pub fn score_fmu(
             score_from_s,
         });
     }
-    let outputs = runner::run(fmu, &Inputs::from_signals(signals, air_density_kg_m3), &[])
-        .map_err(|source| ScoreError::Run {
-            record: record.clone(),
-            source,
-        })?;
+    let outputs = runner::run(
+        fmu,
+        &Inputs::from_signals(signals, air_density_kg_m3),
+        parameters,
+    )
+    .map_err(|source| ScoreError::Run {
+        record: record.clone(),
+        source,
+    })?;
     let metrics = |est: &[f64], truth: &[f64]| {
         Metrics::of(&est[k0..], &truth[k0..], signals.dt_s).map_err(|source| ScoreError::Metrics {
             record: record.clone(),
