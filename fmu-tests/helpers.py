@@ -25,6 +25,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import (
     FMU2Slave,
+    fmi2LastSuccessfulTime,
     fmi2CallbackFunctions,
     fmi2CallbackLoggerTYPE,
     fmi2CallbackAllocateMemoryTYPE,
@@ -109,26 +110,29 @@ def unique(prefix: str) -> str:
 # Slaves
 
 
-class Slave:
-    """An instantiated FMU2Slave on an extracted FMU, logging into ``LOG``.
+class _Slave:
+    """What the FMI 2.0 and FMI 3.0 slaves share: variables by name, inputs, outputs,
+    stepping, the log. ``vr`` maps variable names to value references (from the model
+    description); ``prefix`` is the FMI functions' prefix (``fmi2``, ``fmi3``) that
+    messages start with. Subclasses supply the typed calls (``*_vr``)."""
 
-    ``vr`` maps variable names to value references (from the model description).
-    """
+    prefix = ""
 
-    def __init__(self, unzipped: Path, name: str | None = None, guid: str | None = None,
-                 logging_on: bool = False):
+    def _open(self, unzipped: Path, slave_class, name: str, guid: str | None):
         self.md = read_model_description(str(unzipped))
         self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.name = name or unique("tw")
-        self.fmu = FMU2Slave(
+        self.name = name
+        self.fmu = slave_class(
             guid=guid or self.md.guid,
             unzipDirectory=str(unzipped),
             modelIdentifier=self.md.coSimulation.modelIdentifier,
             instanceName=self.name,
         )
         self.ts = float(self.md.defaultExperiment.stepSize)
+
+    def _instantiate(self, **kw):
         try:
-            self.fmu.instantiate(callbacks=CALLBACKS, loggingOn=logging_on)
+            self.fmu.instantiate(**kw)
         except Exception:
             self.fmu.freeLibrary()
             raise
@@ -137,22 +141,28 @@ class Slave:
         return messages(self.name, min_status)
 
     def initialise(self, reals: dict | None = None, integers: dict | None = None):
-        self.fmu.setupExperiment(startTime=0.0)
-        self.fmu.enterInitializationMode()
+        self.enter_initialisation()
         for k, v in (reals or {}).items():
-            self.fmu.setReal([self.vr[k]], [v])
+            self.set_real_vr([self.vr[k]], [v])
         for k, v in (integers or {}).items():
-            self.fmu.setInteger([self.vr[k]], [v])
+            self.set_integer_vr([self.vr[k]], [v])
         self.fmu.exitInitializationMode()
 
     def set_inputs(self, deflection, rotor_speed, pitch):
-        self.fmu.setReal(
+        self.set_real_vr(
             [self.vr["tower_top_deflection"], self.vr["rotor_speed"], self.vr["blade_pitch"]],
             [deflection, rotor_speed, pitch],
         )
 
+    def set(self, name: str, value: float):
+        """Set the real variable ``name``."""
+        self.set_real_vr([self.vr[name]], [value])
+
     def get(self, *names) -> list[float]:
-        return self.fmu.getReal([self.vr[n] for n in names])
+        return self.get_real_vr([self.vr[n] for n in names])
+
+    def valid(self) -> bool:
+        return bool(self.get_boolean_vr([self.vr["valid"]])[0])
 
     def run(self, case: dict, start: int, stop: int, outputs=("thrust", "wind_speed")):
         """Step over samples ``start..stop`` of ``case``; one row of ``outputs`` per step."""
@@ -161,7 +171,7 @@ class Slave:
         for k in range(start, stop):
             self.set_inputs(case["deflection"][k], case["rotor_speed"][k], case["pitch"][k])
             self.fmu.doStep(k * self.ts, self.ts)
-            out[k - start] = self.fmu.getReal(vrs)
+            out[k - start] = self.get_real_vr(vrs)
         return out
 
     def free(self):
@@ -170,16 +180,48 @@ class Slave:
         self.fmu.freeInstance()
 
 
-@contextlib.contextmanager
-def slave(unzipped: Path, **kw):
-    s = Slave(unzipped, **kw)
-    try:
-        yield s
-    finally:
-        s.free()
+class Slave(_Slave):
+    """An instantiated FMU2Slave on an extracted FMU, logging into ``LOG``."""
+
+    prefix = "fmi2"
+
+    def __init__(self, unzipped: Path, name: str | None = None, guid: str | None = None,
+                 logging_on: bool = False):
+        self._open(unzipped, FMU2Slave, name or unique("tw"), guid)
+        self._instantiate(callbacks=CALLBACKS, loggingOn=logging_on)
+
+    def enter_initialisation(self):
+        self.fmu.setupExperiment(startTime=0.0)
+        self.fmu.enterInitializationMode()
+
+    def step(self, t: float, h: float) -> float:
+        """One doStep; the communication point reached (fmi2LastSuccessfulTime) [s]."""
+        self.fmu.doStep(t, h)
+        return self.fmu.getRealStatus(fmi2LastSuccessfulTime)
+
+    def set_real_vr(self, vrs, values):
+        self.fmu.setReal(vrs, values)
+
+    def get_real_vr(self, vrs):
+        return self.fmu.getReal(vrs)
+
+    def set_integer_vr(self, vrs, values):
+        self.fmu.setInteger(vrs, values)
+
+    def get_integer_vr(self, vrs):
+        return self.fmu.getInteger(vrs)
+
+    def set_string_vr(self, vrs, values):
+        self.fmu.setString(vrs, values)
+
+    def get_string_vr(self, vrs) -> list[str]:
+        return [v.decode() for v in self.fmu.getString(vrs)]
+
+    def get_boolean_vr(self, vrs):
+        return self.fmu.getBoolean(vrs)
 
 
-class Slave3:
+class Slave3(_Slave):
     """An instantiated FMU3Slave (FMI 3.0 co-simulation) on an extracted FMU, logging
     into ``LOG``, with the same methods as ``Slave``.
 
@@ -187,74 +229,61 @@ class Slave3:
     that records its name.
     """
 
+    prefix = "fmi3"
+
     def __init__(self, unzipped: Path, name: str | None = None, guid: str | None = None,
                  logging_on: bool = False, event_mode_used: bool = False):
-        self.md = read_model_description(str(unzipped))
-        self.vr = {v.name: v.valueReference for v in self.md.modelVariables}
-        self.name = name or unique("tw3")
-        self.fmu = FMU3Slave(
-            guid=guid or self.md.guid,
-            unzipDirectory=str(unzipped),
-            modelIdentifier=self.md.coSimulation.modelIdentifier,
-            instanceName=self.name,
-        )
-        self.ts = float(self.md.defaultExperiment.stepSize)
+        self._open(unzipped, FMU3Slave, name or unique("tw3"), guid)
         me = self.name
 
         def log_message(env, status, category, message):
             LOG.append((me, status, (category or b"").decode("utf-8", "replace"),
                         (message or b"").decode("utf-8", "replace")))
 
-        try:
-            self.fmu.instantiate(loggingOn=logging_on, eventModeUsed=event_mode_used,
-                                 logMessage=log_message)
-        except Exception:
-            self.fmu.freeLibrary()
-            raise
+        self._instantiate(loggingOn=logging_on, eventModeUsed=event_mode_used,
+                          logMessage=log_message)
 
-    def log(self, min_status: int = OK) -> list[str]:
-        return messages(self.name, min_status)
-
-    def initialise(self, reals: dict | None = None, integers: dict | None = None):
+    def enter_initialisation(self):
         self.fmu.enterInitializationMode(startTime=0.0)
-        for k, v in (reals or {}).items():
-            self.fmu.setFloat64([self.vr[k]], [v])
-        for k, v in (integers or {}).items():
-            self.fmu.setInt64([self.vr[k]], [v])
-        self.fmu.exitInitializationMode()
 
-    def set_inputs(self, deflection, rotor_speed, pitch):
-        self.fmu.setFloat64(
-            [self.vr["tower_top_deflection"], self.vr["rotor_speed"], self.vr["blade_pitch"]],
-            [deflection, rotor_speed, pitch],
-        )
+    def step(self, t: float, h: float) -> float:
+        """One doStep; the communication point reached (lastSuccessfulTime) [s]."""
+        return self.fmu.doStep(t, h)[3]
 
-    def get(self, *names) -> list[float]:
-        return self.fmu.getFloat64([self.vr[n] for n in names])
+    def set_real_vr(self, vrs, values):
+        self.fmu.setFloat64(vrs, values)
 
-    def run(self, case: dict, start: int, stop: int, outputs=("thrust", "wind_speed")):
-        """Step over samples ``start..stop`` of ``case``; one row of ``outputs`` per step."""
-        vrs = [self.vr[n] for n in outputs]
-        out = np.empty((stop - start, len(vrs)))
-        for k in range(start, stop):
-            self.set_inputs(case["deflection"][k], case["rotor_speed"][k], case["pitch"][k])
-            self.fmu.doStep(k * self.ts, self.ts)
-            out[k - start] = self.fmu.getFloat64(vrs)
-        return out
+    def get_real_vr(self, vrs):
+        return self.fmu.getFloat64(vrs)
 
-    def free(self):
-        with contextlib.suppress(Exception):
-            self.fmu.terminate()
-        self.fmu.freeInstance()
+    def set_integer_vr(self, vrs, values):
+        self.fmu.setInt64(vrs, values)
+
+    def get_integer_vr(self, vrs):
+        return self.fmu.getInt64(vrs)
+
+    def set_string_vr(self, vrs, values):
+        self.fmu.setString(vrs, values)
+
+    def get_string_vr(self, vrs) -> list[str]:
+        return list(self.fmu.getString(vrs))  # fmpy decodes FMI 3 strings
+
+    def get_boolean_vr(self, vrs):
+        return self.fmu.getBoolean(vrs)
 
 
 @contextlib.contextmanager
-def slave3(unzipped: Path, **kw):
-    s = Slave3(unzipped, **kw)
+def slave(unzipped: Path, version: int = 2, **kw):
+    """An FMI ``version`` (2 or 3) slave on ``unzipped``, freed on exit."""
+    s = (Slave if version == 2 else Slave3)(unzipped, **kw)
     try:
         yield s
     finally:
         s.free()
+
+
+def slave3(unzipped: Path, **kw):
+    return slave(unzipped, version=3, **kw)
 
 
 def expect_error(call, *args, status=ERROR):

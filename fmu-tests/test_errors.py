@@ -1,6 +1,6 @@
-"""Error paths: each gives the documented status and a log message through the logger
-callback, and the host (this pytest process) keeps running: after every test a fresh
-instance is created and stepped."""
+"""Error paths, for the FMI 2.0 and the FMI 3.0 FMU alike (``version``): each gives the
+documented status and a log message through the logger callback, and the host (this
+pytest process) keeps running: after every test a fresh instance is created and stepped."""
 
 import copy
 import math
@@ -12,7 +12,7 @@ import pytest
 from fmpy.fmi2 import fmi2LastSuccessfulTime
 
 import helpers
-from helpers import ERROR
+from helpers import ERROR, WARNING
 
 
 @pytest.fixture(autouse=True)
@@ -21,24 +21,53 @@ def host_survives(unzipped):
     with helpers.slave(unzipped) as s:
         s.initialise()
         s.set_inputs(0.3, 2.0, 0.02)
-        s.fmu.doStep(0.0, s.ts)
-        assert s.fmu.getRealStatus(fmi2LastSuccessfulTime) == s.ts
+        assert s.step(0.0, s.ts) == s.ts
+
+
+@pytest.fixture(params=[2, 3], ids=["fmi2", "fmi3"])
+def version(request) -> int:
+    return request.param
+
+
+@pytest.fixture
+def any_fmu(request, version):
+    """The FMU of this FMI version."""
+    return request.getfixturevalue("fmu" if version == 2 else "fmu3")
+
+
+@pytest.fixture
+def any_unzipped(request, version):
+    """The extracted FMU of this FMI version."""
+    return request.getfixturevalue("unzipped" if version == 2 else "unzipped3")
 
 
 def errors(s):
     return s.log(ERROR)
 
 
+def refused_at_instantiation(unzipped, version, prefix="refused") -> str:
+    """Instantiate ``unzipped``, which must fail; its one error message."""
+    name = helpers.unique(prefix)
+    with pytest.raises(Exception, match="Failed to instantiate"):
+        (helpers.Slave if version == 2 else helpers.Slave3)(unzipped, name=name)
+    (msg,) = helpers.messages(name, ERROR)
+    return msg
+
+
 # ---------------------------------------------------------------------------------------
 # Instantiation
 
+WRONG_GUID = {2: ["fmi2Instantiate:", "GUID"],
+              3: ["fmi3InstantiateCoSimulation:", "instantiationToken"]}
 
-def test_wrong_guid_gives_null_and_a_message(unzipped):
+
+def test_wrong_guid_gives_null_and_a_message(any_unzipped, version):
     name = helpers.unique("guid")
     with pytest.raises(Exception, match="Failed to instantiate"):
-        helpers.Slave(unzipped, name=name, guid="{00000000-0000-0000-0000-000000000000}")
+        (helpers.Slave if version == 2 else helpers.Slave3)(
+            any_unzipped, name=name, guid="{00000000-0000-0000-0000-000000000000}")
     (msg,) = helpers.messages(name, ERROR)
-    assert "fmi2Instantiate" in msg and "GUID" in msg
+    assert msg.startswith(WRONG_GUID[version][0]) and WRONG_GUID[version][1] in msg, msg
     assert "{00000000-0000-0000-0000-000000000000}" in msg
 
 
@@ -46,11 +75,12 @@ def test_wrong_guid_gives_null_and_a_message(unzipped):
 # Calls
 
 
-def test_do_step_before_initialisation_is_an_illegal_call_sequence(unzipped):
-    with helpers.slave(unzipped) as s:
+def test_do_step_before_initialisation_is_an_illegal_call_sequence(any_unzipped, version):
+    with helpers.slave(any_unzipped, version) as s:
         helpers.expect_error(s.fmu.doStep, 0.0, s.ts)
         (msg,) = errors(s)
-        assert msg.startswith("fmi2DoStep:") and "illegal call sequence" in msg
+        assert msg.startswith(f"{s.prefix}DoStep:") and "illegal call sequence" in msg
+        assert "state Instantiated" in msg
         # An error only escalates: the instance stays in the error state until a reset.
         helpers.expect_error(s.fmu.doStep, 0.0, s.ts)
         s.fmu.reset()
@@ -68,119 +98,119 @@ def test_do_step_before_initialisation_is_an_illegal_call_sequence(unzipped):
         (0.0125, 0.03, ["h = 0.03 s", "Ts = 0.0125 s", "integer multiple"]),
     ],
 )
-def test_bad_do_step_arguments(unzipped, t, h, words):
-    with helpers.slave(unzipped) as s:
+def test_bad_do_step_arguments(any_unzipped, version, t, h, words):
+    with helpers.slave(any_unzipped, version) as s:
         s.initialise()
         s.set_inputs(0.3, 2.0, 0.02)
         s.fmu.doStep(0.0, s.ts)
         before = s.get("thrust", "thrust_std", "wind_speed")
         helpers.expect_error(s.fmu.doStep, t, h)
         (msg,) = errors(s)
+        assert msg.startswith(f"{s.prefix}DoStep:"), msg
         for w in words:
             assert w in msg, msg
-        # The failed step did nothing; the outputs may still be read in the error state,
-        # the status (fmi2GetRealStatus) may not.
+        # The failed step did nothing; the outputs may still be read in the error state.
         assert s.get("thrust", "thrust_std", "wind_speed") == before
-        helpers.expect_error(s.fmu.getRealStatus, fmi2LastSuccessfulTime)
+        if version == 2:
+            # fmi2GetRealStatus may not be called in the error state.
+            helpers.expect_error(s.fmu.getRealStatus, fmi2LastSuccessfulTime)
 
 
-def test_a_multiple_of_ts_is_accepted(unzipped):
-    with helpers.slave(unzipped) as s:
+def test_a_multiple_of_ts_is_one_step_of_k_samples(any_unzipped, version):
+    with helpers.slave(any_unzipped, version) as s:
         s.initialise()
-        s.fmu.doStep(0.0, 4 * s.ts)
-        assert s.fmu.getRealStatus(fmi2LastSuccessfulTime) == pytest.approx(4 * s.ts, abs=1e-15)
+        s.set_inputs(0.3, 2.0, 0.02)
+        assert s.step(0.0, 4 * s.ts) == pytest.approx(4 * s.ts, abs=1e-15)
         assert errors(s) == []
 
 
 @pytest.mark.parametrize("kind", ["get", "set"])
-def test_bad_value_reference(unzipped, kind):
-    with helpers.slave(unzipped) as s:
+def test_bad_value_reference(any_unzipped, version, kind):
+    with helpers.slave(any_unzipped, version) as s:
         s.initialise()
         if kind == "get":
-            helpers.expect_error(s.fmu.getReal, [s.vr["thrust"], 9999])
+            helpers.expect_error(s.get_real_vr, [s.vr["thrust"], 9999])
         else:
-            helpers.expect_error(s.fmu.setReal, [9999], [1.0])
+            helpers.expect_error(s.set_real_vr, [9999], [1.0])
         (msg,) = errors(s)
         assert "9999" in msg and "value reference" in msg
+        assert msg.startswith(f"{s.prefix}{kind.capitalize()}"), msg
 
 
-def test_a_boolean_value_reference_is_not_a_real(unzipped):
-    with helpers.slave(unzipped) as s:
+def test_a_boolean_value_reference_is_not_a_real(any_unzipped, version):
+    with helpers.slave(any_unzipped, version) as s:
         s.initialise()
-        helpers.expect_error(s.fmu.setReal, [s.vr["valid"]], [1.0])
+        assert s.valid() is False
+        helpers.expect_error(s.set_real_vr, [s.vr["valid"]], [1.0])
         assert f"value reference {s.vr['valid']}" in errors(s)[0]
 
 
-def test_setting_an_output(unzipped):
-    with helpers.slave(unzipped) as s:
+def test_setting_an_output(any_unzipped, version):
+    with helpers.slave(any_unzipped, version) as s:
         s.initialise()
-        helpers.expect_error(s.fmu.setReal, [s.vr["thrust"]], [1.0])
+        helpers.expect_error(s.set, "thrust", 1.0)
         (msg,) = errors(s)
         assert "`thrust` is an output" in msg
 
 
 @pytest.mark.parametrize(
-    "setter, name, value",
-    [("setReal", "forgetting_factor", 0.9), ("setInteger", "thrust_estimator", 1),
-     ("setString", "calibration", "calibration.json")],
+    "kind, name, value",
+    [("real", "forgetting_factor", 0.9), ("integer", "thrust_estimator", 1),
+     ("string", "calibration", "calibration.json")],
 )
-def test_fixed_parameter_after_initialisation(unzipped, setter, name, value):
-    with helpers.slave(unzipped) as s:
+def test_fixed_parameter_after_initialisation(any_unzipped, version, kind, name, value):
+    with helpers.slave(any_unzipped, version) as s:
         s.initialise()
-        helpers.expect_error(getattr(s.fmu, setter), [s.vr[name]], [value])
+        helpers.expect_error(getattr(s, f"set_{kind}_vr"), [s.vr[name]], [value])
         (msg,) = errors(s)
-        assert f"fixed parameter `{name}`" in msg and "fmi2ExitInitializationMode" in msg
+        assert f"fixed parameter `{name}`" in msg, msg
+        assert f"{s.prefix}ExitInitializationMode" in msg, msg
 
 
 @pytest.mark.parametrize(
-    "name, value, words",
-    [("forgetting_factor", 1.5, ["`forgetting_factor` = 1.5", "(0, 1]"]),
-     ("air_density", -1.0, ["`air_density` = -1", "> 0"]),
-     ("thrust_process_noise", float("nan"), ["`thrust_process_noise` = NaN"]),
-     ("deflection_noise_std", -0.001, ["`deflection_noise_std` = -0.001", ">= 0"])],
+    "kind, name, value, words",
+    [("real", "forgetting_factor", 1.5, ["`forgetting_factor` = 1.5", "(0, 1]"]),
+     ("real", "air_density", -1.0, ["`air_density` = -1", "> 0"]),
+     ("real", "thrust_process_noise", float("nan"), ["`thrust_process_noise` = NaN"]),
+     ("real", "deflection_noise_std", -0.001, ["`deflection_noise_std` = -0.001", ">= 0"]),
+     ("integer", "thrust_estimator", 4, ["must be 1 (kf_rls), 2 (akf) or 3 (fused)"])],
 )
-def test_out_of_range_real(unzipped, name, value, words):
-    with helpers.slave(unzipped) as s:
-        s.fmu.setupExperiment(startTime=0.0)
-        s.fmu.enterInitializationMode()
-        helpers.expect_error(s.fmu.setReal, [s.vr[name]], [value])
+def test_out_of_range_values(any_unzipped, version, kind, name, value, words):
+    with helpers.slave(any_unzipped, version) as s:
+        s.enter_initialisation()
+        helpers.expect_error(getattr(s, f"set_{kind}_vr"), [s.vr[name]], [value])
         (msg,) = errors(s)
+        assert msg.startswith(f"{s.prefix}Set"), msg
         for w in words:
             assert w in msg, msg
 
 
-def test_out_of_range_enumeration(unzipped):
-    with helpers.slave(unzipped) as s:
-        helpers.expect_error(s.fmu.setInteger, [s.vr["thrust_estimator"]], [4])
-        assert "must be 1 (kf_rls), 2 (akf) or 3 (fused)" in errors(s)[0]
-
-
-def test_fused_without_a_fused_section(unzipped):
+def test_fused_without_a_fused_section(any_unzipped, version):
     """3 (fused) is refused when the calibration has no fused section, naming it."""
-    with helpers.slave(unzipped) as s:
-        helpers.expect_error(s.fmu.setInteger, [s.vr["thrust_estimator"]], [3])
+    with helpers.slave(any_unzipped, version) as s:
+        helpers.expect_error(s.set_integer_vr, [s.vr["thrust_estimator"]], [3])
         assert "no `fused` section" in errors(s)[0]
 
 
-def test_calibration_parameter_with_a_missing_absolute_path(unzipped, tmp_path):
+def test_calibration_parameter_with_a_missing_absolute_path(any_unzipped, version, tmp_path):
     missing = tmp_path / "no-such-calibration.json"
-    with helpers.slave(unzipped) as s:
-        helpers.expect_error(s.fmu.setString, [s.vr["calibration"]], [str(missing)])
+    with helpers.slave(any_unzipped, version) as s:
+        helpers.expect_error(s.set_string_vr, [s.vr["calibration"]], [str(missing)])
         (msg,) = errors(s)
         assert str(missing) in msg
 
 
-def test_calibration_parameter_with_another_file(unzipped, calibration, tmp_path):
+def test_calibration_parameter_with_another_file(any_unzipped, version, calibration, tmp_path):
     """The String parameter loads another calibration: kf-rls here."""
     cal = copy.deepcopy(calibration)
     cal["thrust_estimator"]["method"] = "kf-rls"
     path = tmp_path / "other.json"
     path.write_text(json.dumps(cal))
-    with helpers.slave(unzipped) as s:
-        s.fmu.setString([s.vr["calibration"]], [str(path)])
+    with helpers.slave(any_unzipped, version) as s:
+        s.set_string_vr([s.vr["calibration"]], [str(path)])
         s.initialise()
-        assert s.fmu.getInteger([s.vr["thrust_estimator"]]) == [1]
-        assert s.fmu.getString([s.vr["calibration"]]) == [str(path).encode()]
+        assert s.get_integer_vr([s.vr["thrust_estimator"]]) == [1]
+        assert s.get_string_vr([s.vr["calibration"]]) == [str(path)]
 
 
 # ---------------------------------------------------------------------------------------
@@ -287,8 +317,11 @@ def _line_of(text, needle):
     return next(i + 1 for i, line in enumerate(text.splitlines()) if needle in line)
 
 
+INSTANTIATE = {2: "fmi2Instantiate", 3: "fmi3InstantiateCoSimulation"}
+
+
 @pytest.mark.parametrize("what", list(CORRUPTIONS))
-def test_corrupt_calibration_fails_instantiation(fmu, calibration, tmp_path, what):
+def test_corrupt_calibration_fails_instantiation(any_fmu, version, calibration, tmp_path, what):
     edit, words = CORRUPTIONS[what]
     if isinstance(edit, str):
         text = edit
@@ -296,14 +329,13 @@ def test_corrupt_calibration_fails_instantiation(fmu, calibration, tmp_path, wha
         cal = copy.deepcopy(calibration)
         edit(cal)
         text = json.dumps(cal, indent=2).replace("Infinity", "1e400")
-    bad = helpers.repackage(fmu, tmp_path / "bad.fmu", text)
-    unzipped = helpers.extract_to(bad, tmp_path / "bad")
-    name = helpers.unique("corrupt")
-    with pytest.raises(Exception, match="Failed to instantiate"):
-        helpers.Slave(unzipped, name=name)
-    (msg,) = helpers.messages(name, ERROR)
+    bad = helpers.repackage(any_fmu, tmp_path / "bad.fmu", text)
+    # A space and a percent in the path: FMI 2.0 passes it as a URI (decoded by the FMU),
+    # FMI 3.0 as a native path.
+    unzipped = helpers.extract_to(bad, tmp_path / "bad dir 100%")
+    msg = refused_at_instantiation(unzipped, version, "corrupt")
     print(f"\n{what}: {msg}")
-    assert msg.startswith("fmi2Instantiate: calibration ")
+    assert msg.startswith(f"{INSTANTIATE[version]}: calibration "), msg
     assert str(Path(unzipped, "resources", "calibration.json")) in msg
     for w in words:
         assert w in msg, msg
@@ -317,26 +349,20 @@ def test_corrupt_calibration_fails_instantiation(fmu, calibration, tmp_path, wha
 
 @pytest.mark.parametrize("what, field", [("string for a number", "turbine.rotor_radius_m"),
                                          ("huge number", "thrust_estimator.initial_thrust_n")])
-def test_type_errors_name_the_field(fmu, calibration, tmp_path, what, field):
+def test_type_errors_name_the_field(any_fmu, version, calibration, tmp_path, what, field):
     edit, _ = CORRUPTIONS[what]
     cal = copy.deepcopy(calibration)
     edit(cal)
     text = json.dumps(cal, indent=2).replace("Infinity", "1e400")
-    unzipped = helpers.extract_to(helpers.repackage(fmu, tmp_path / "bad.fmu", text), tmp_path / "bad")
-    name = helpers.unique("typeerr")
-    with pytest.raises(Exception, match="Failed to instantiate"):
-        helpers.Slave(unzipped, name=name)
-    (msg,) = helpers.messages(name, ERROR)
+    bad = helpers.repackage(any_fmu, tmp_path / "bad.fmu", text)
+    msg = refused_at_instantiation(helpers.extract_to(bad, tmp_path / "bad"), version, "typeerr")
     assert f"{field}: " in msg, msg
 
 
-def test_missing_calibration_fails_instantiation(fmu, tmp_path):
-    bad = helpers.repackage(fmu, tmp_path / "nocal.fmu", None)
+def test_missing_calibration_fails_instantiation(any_fmu, version, tmp_path):
+    bad = helpers.repackage(any_fmu, tmp_path / "nocal.fmu", None)
     unzipped = helpers.extract_to(bad, tmp_path / "nocal")
-    name = helpers.unique("missing")
-    with pytest.raises(Exception, match="Failed to instantiate"):
-        helpers.Slave(unzipped, name=name)
-    (msg,) = helpers.messages(name, ERROR)
+    msg = refused_at_instantiation(unzipped, version, "missing")
     assert str(Path(unzipped, "resources", "calibration.json")) in msg
     assert "No such file" in msg
 
@@ -361,14 +387,13 @@ def test_resources_path_with_a_space_and_a_percent(fmu, tmp_path):
 # Non-finite estimates
 
 
-def test_outputs_stay_finite_hold_and_log_once(unzipped):
+def test_outputs_stay_finite_hold_and_log_once(any_unzipped, version):
     """An air density of 1e-320 kg/m3 (accepted: > 0) overflows the normalised thrust
     T / (0.5 rho pi R^4 omega^2): the outputs hold their last finite values, valid is
     false, and one warning says so, however many steps it lasts."""
-    from fmpy.fmi2 import fmi2Warning
     names = ["thrust", "thrust_std", "wind_speed", "tip_speed_ratio", "deflection_innovation",
-             "normalised_thrust", "deflection_prediction"]
-    with helpers.slave(unzipped, logging_on=True) as s:
+             "normalised_thrust", "deflection_prediction", "wind_speed_std", "aerodynamic_torque"]
+    with helpers.slave(any_unzipped, version, logging_on=True) as s:
         s.initialise()
         t = 0.0
         for _ in range(200):
@@ -378,14 +403,16 @@ def test_outputs_stay_finite_hold_and_log_once(unzipped):
         before = s.get(*names)
         assert all(math.isfinite(v) for v in before)
         assert s.get("normalised_thrust")[0] > 0
-        s.fmu.setReal([s.vr["air_density"]], [1e-320])
+        s.set("air_density", 1e-320)
         for _ in range(50):
             s.fmu.doStep(t, s.ts)
             t += s.ts
             out = s.get(*names)
             assert all(math.isfinite(v) for v in out), out
-            assert not s.fmu.getBoolean([s.vr["valid"]])[0]
-        assert s.get("normalised_thrust") == before[5:6]
-        warnings = [m for m in s.log(fmi2Warning) if "not finite" in m]
+            assert not s.valid()
+        assert s.get("normalised_thrust") == [before[names.index("normalised_thrust")]]
+        warnings = [m for m in s.log(WARNING) if "not finite" in m]
         assert len(warnings) == 1, warnings
+        assert warnings[0].startswith(f"{s.prefix}DoStep:"), warnings
         assert "valid = false" in warnings[0] and "air density 1e-320" in warnings[0]
+        assert any("initialised: turbine synthetic" in m for m in s.log())

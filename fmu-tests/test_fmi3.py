@@ -4,7 +4,6 @@ description is the FMI 2.0 one's variables in FMI 3.0 form, its outputs equal th
 FMU's on the same inputs, and it keeps the FMI 2.0 FMU's state save and restore and its
 error discipline (fmi3Error and a logged message, never a crash)."""
 
-import copy
 import json
 import math
 import zipfile
@@ -298,15 +297,6 @@ def test_terminate_then_reset_reruns_identically(unzipped3, case):
 # Errors: fmi3Error and a logged message
 
 
-def test_wrong_instantiation_token_gives_null_and_a_message(unzipped3):
-    name = helpers.unique("token")
-    with pytest.raises(Exception, match="Failed to instantiate"):
-        helpers.Slave3(unzipped3, name=name, guid="{00000000-0000-0000-0000-000000000000}")
-    (msg,) = helpers.messages(name, ERROR)
-    assert msg.startswith("fmi3InstantiateCoSimulation:") and "instantiationToken" in msg
-    assert "{00000000-0000-0000-0000-000000000000}" in msg
-
-
 def test_event_mode_is_refused_at_instantiation(unzipped3):
     name = helpers.unique("events")
     with pytest.raises(Exception, match="Failed to instantiate"):
@@ -315,76 +305,22 @@ def test_event_mode_is_refused_at_instantiation(unzipped3):
     assert "hasEventMode = false" in msg and "eventModeUsed" in msg
 
 
-def test_do_step_before_initialisation_is_an_illegal_call_sequence(unzipped3):
+def test_an_int64_beyond_int32_is_refused_whole(unzipped3):
+    """FMI 3.0's Int64 carries values FMI 2.0's Integer cannot: named in full."""
     with helpers.slave3(unzipped3) as s:
-        e = helpers.expect_error(s.fmu.doStep, 0.0, s.ts)
-        assert e.status == fmi3Error
+        s.enter_initialisation()
+        helpers.expect_error(s.fmu.setInt64, [s.vr["thrust_estimator"]], [2**40])
         (msg,) = errors(s)
-        assert msg.startswith("fmi3DoStep:") and "illegal call sequence" in msg
-        assert "state Instantiated" in msg
-        # Only a reset leads out of the error state.
-        helpers.expect_error(s.fmu.doStep, 0.0, s.ts)
-        s.fmu.reset()
-        s.initialise()
-        s.fmu.doStep(0.0, s.ts)
+        assert msg.startswith("fmi3SetInt64:") and "= 1099511627776" in msg, msg
+        assert "must be 1 (kf_rls), 2 (akf) or 3 (fused)" in msg
 
 
-@pytest.mark.parametrize(
-    "t, h, words",
-    [(1.0, 0.0125, ["currentCommunicationPoint = 1 s", "current time 0.0125 s"]),
-     (0.0125, 0.0, ["h = 0 s", "must be > 0"]),
-     (0.0125, 0.01, ["h = 0.01 s", "Ts = 0.0125 s", "integer multiple"])],
-)
-def test_bad_do_step_arguments(unzipped3, t, h, words):
+@pytest.mark.parametrize("kind", ["getInt32", "getFloat32"])
+def test_bad_value_references_of_the_fmi3_types(unzipped3, kind):
+    """Types FMI 2.0 does not have (the common ones are in test_errors.py)."""
     with helpers.slave3(unzipped3) as s:
         s.initialise()
-        s.set_inputs(0.3, 2.0, 0.02)
-        s.fmu.doStep(0.0, s.ts)
-        before = s.get("thrust", "wind_speed")
-        helpers.expect_error(s.fmu.doStep, t, h)
-        (msg,) = errors(s)
-        assert msg.startswith("fmi3DoStep:")
-        for w in words:
-            assert w in msg, msg
-        assert s.get("thrust", "wind_speed") == before
-
-
-def test_a_multiple_of_ts_is_one_step_of_k_samples(unzipped3, case):
-    with helpers.slave3(unzipped3) as s:
-        s.initialise()
-        s.set_inputs(0.3, 2.0, 0.02)
-        event, terminate, early, t = s.fmu.doStep(0.0, 4 * s.ts)
-        assert (event, terminate, early) == (False, False, False)
-        assert t == pytest.approx(4 * s.ts, abs=1e-15)
-        assert errors(s) == []
-
-
-@pytest.mark.parametrize(
-    "setter, name, value, words",
-    [("setFloat64", "forgetting_factor", 1.5, ["fmi3SetFloat64:", "`forgetting_factor` = 1.5", "(0, 1]"]),
-     ("setFloat64", "air_density", -1.0, ["`air_density` = -1", "> 0"]),
-     ("setFloat64", "thrust_process_noise", math.nan, ["`thrust_process_noise` = NaN"]),
-     ("setInt64", "thrust_estimator", 4, ["fmi3SetInt64:", "must be 1 (kf_rls), 2 (akf) or 3 (fused)"]),
-     ("setInt64", "thrust_estimator", 2**40, ["= 1099511627776", "must be 1 (kf_rls), 2 (akf) or 3 (fused)"])],
-)
-def test_out_of_range_values(unzipped3, setter, name, value, words):
-    with helpers.slave3(unzipped3) as s:
-        s.fmu.enterInitializationMode(startTime=0.0)
-        helpers.expect_error(getattr(s.fmu, setter), [s.vr[name]], [value])
-        (msg,) = errors(s)
-        for w in words:
-            assert w in msg, msg
-
-
-@pytest.mark.parametrize("kind", ["getFloat64", "setFloat64", "getInt32", "getFloat32"])
-def test_bad_value_references(unzipped3, kind):
-    with helpers.slave3(unzipped3) as s:
-        s.initialise()
-        call = getattr(s.fmu, kind)
-        if kind.startswith("get"):
-            helpers.expect_error(call, [s.vr["thrust"], 9999] if kind == "getFloat64" else [9999])
-        else:
-            helpers.expect_error(call, [9999], [1.0])
+        helpers.expect_error(getattr(s.fmu, kind), [9999])
         (msg,) = errors(s)
         assert "9999" in msg and "value reference" in msg and msg.startswith(f"fmi3{kind[0].upper()}{kind[1:]}:")
 
@@ -421,18 +357,6 @@ def test_n_values_must_match_the_value_references(unzipped3):
         assert "nValues = 3 but nValueReferences = 2" in errors(s)[0]
 
 
-def test_setting_outputs_and_fixed_parameters(unzipped3):
-    with helpers.slave3(unzipped3) as s:
-        s.initialise()
-        helpers.expect_error(s.fmu.setInt64, [s.vr["thrust_estimator"]], [1])
-        (msg,) = errors(s)
-        assert "fixed parameter `thrust_estimator`" in msg and "fmi3ExitInitializationMode" in msg
-    with helpers.slave3(unzipped3) as s:
-        s.initialise()
-        helpers.expect_error(s.fmu.setFloat64, [s.vr["thrust"]], [1.0])
-        assert "`thrust` is an output" in errors(s)[0]
-
-
 def test_functions_of_capabilities_it_does_not_have(unzipped3):
     with helpers.slave3(unzipped3) as s:
         s.initialise()
@@ -453,69 +377,3 @@ def test_debug_logging_categories(unzipped3):
         (msg,) = errors(s)
         assert msg.startswith("fmi3SetDebugLogging: unknown log category `logNoSuchThing`")
         assert "logStatusError" in msg
-
-
-def test_calibration_parameter_with_another_file(unzipped3, calibration, tmp_path):
-    cal = copy.deepcopy(calibration)
-    cal["thrust_estimator"]["method"] = "kf-rls"
-    path = tmp_path / "other.json"
-    path.write_text(json.dumps(cal))
-    with helpers.slave3(unzipped3) as s:
-        s.fmu.setString([s.vr["calibration"]], [str(path)])
-        s.initialise()
-        assert s.fmu.getInt64([s.vr["thrust_estimator"]]) == [1]
-        assert s.fmu.getString([s.vr["calibration"]]) == [str(path)]  # fmpy decodes FMI 3 strings
-        missing = tmp_path / "no-such.json"
-        s.fmu.reset()
-        helpers.expect_error(s.fmu.setString, [s.vr["calibration"]], [str(missing)])
-        assert str(missing) in errors(s)[0]
-
-
-@pytest.mark.parametrize(
-    "what, edit, words",
-    [("forgetting factor 1.5",
-      lambda c: c["thrust_estimator"].__setitem__("forgetting_factor", 1.5),
-      ["thrust_estimator.forgetting_factor", "is 1.5", "(0, 1]"]),
-     ("unstable A",
-      lambda c: c["tower_model"].__setitem__("a", [[0.0, 1.0001], [-1.0001, 0.0]]),
-      ["tower_model.a", "not stable"]),
-     ("missing field",
-      lambda c: c["thrust_estimator"].pop("forgetting_factor"),
-      ["missing field `forgetting_factor`"])],
-)
-def test_bad_calibration_fails_instantiation(fmu3, calibration, tmp_path, what, edit, words):
-    cal = copy.deepcopy(calibration)
-    edit(cal)
-    bad = helpers.repackage(fmu3, tmp_path / "bad.fmu", cal)
-    unzipped = helpers.extract_to(bad, tmp_path / "bad dir 100%")
-    name = helpers.unique("corrupt3")
-    with pytest.raises(Exception, match="Failed to instantiate"):
-        helpers.Slave3(unzipped, name=name)
-    (msg,) = helpers.messages(name, ERROR)
-    assert msg.startswith("fmi3InstantiateCoSimulation: calibration ")
-    # FMI 3.0 passes the resource folder as a native path: no URI decoding.
-    assert str(unzipped / "resources" / "calibration.json") in msg
-    for w in words:
-        assert w in msg, msg
-
-
-def test_outputs_stay_finite_and_warn_once(unzipped3):
-    from fmpy.fmi3 import fmi3Warning
-    with helpers.slave3(unzipped3, logging_on=True) as s:
-        s.initialise()
-        t = 0.0
-        for _ in range(200):
-            s.set_inputs(0.3, 2.0, 0.02)
-            s.fmu.doStep(t, s.ts)
-            t += s.ts
-        before = s.get(*OUTPUTS)
-        s.fmu.setFloat64([s.vr["air_density"]], [1e-320])
-        for _ in range(20):
-            s.fmu.doStep(t, s.ts)
-            t += s.ts
-            assert all(math.isfinite(v) for v in s.get(*OUTPUTS))
-            assert s.fmu.getBoolean([s.vr["valid"]]) == [False]
-        assert s.get("normalised_thrust") == [before[OUTPUTS.index("normalised_thrust")]]
-        warnings = [m for m in s.log(fmi3Warning) if "not finite" in m]
-        assert len(warnings) == 1 and warnings[0].startswith("fmi3DoStep:"), warnings
-        assert any("initialised: turbine synthetic" in m for m in s.log())
