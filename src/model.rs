@@ -98,12 +98,14 @@ impl TowerModel {
         y_s * self.output_scale[i] + self.output_offset[i]
     }
 
-    /// The tower signals of the outputs, in order; `Err(name)` names the first channel
+    /// The tower signals of the outputs, in order; the error names the first channel
     /// that is not a known tower signal.
-    pub fn output_signals(&self) -> Result<Vec<TowerSignal>, String> {
+    pub fn output_signals(&self) -> Result<Vec<TowerSignal>, UnknownTowerSignal> {
         self.output_channels
             .iter()
-            .map(|c| TowerSignal::from_channel(c).ok_or_else(|| c.clone()))
+            .map(|c| {
+                TowerSignal::from_channel(c).ok_or_else(|| UnknownTowerSignal::Channel(c.clone()))
+            })
             .collect()
     }
 
@@ -197,15 +199,26 @@ impl TowerSignal {
     }
 }
 
+/// A name that is not one of the tower signals.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum UnknownTowerSignal {
+    /// A model output channel that is none of the tower signals' OpenFAST channels.
+    #[error(
+        "channel `{0}` is not a tower signal the estimator reads (TTDspFA, YawBrTAxp or TwrBsMyt)"
+    )]
+    Channel(String),
+    /// A measurement name (`--measurement`) that is none of the tower signals.
+    #[error("unknown measurement `{0}` (expected deflection, acceleration or moment)")]
+    Measurement(String),
+}
+
 impl std::str::FromStr for TowerSignal {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = UnknownTowerSignal;
+    fn from_str(s: &str) -> Result<Self, UnknownTowerSignal> {
         TowerSignal::ALL
             .into_iter()
             .find(|t| t.name() == s)
-            .ok_or_else(|| {
-                format!("unknown measurement `{s}` (expected deflection, acceleration or moment)")
-            })
+            .ok_or_else(|| UnknownTowerSignal::Measurement(s.to_string()))
     }
 }
 

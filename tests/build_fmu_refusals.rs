@@ -103,3 +103,30 @@ fn load_errors_give_the_json_path_of_the_field() {
         .to_string();
     assert!(e.starts_with("tower_model.a"), "{e}");
 }
+
+/// A model output the estimator cannot read is refused naming the field and the channel;
+/// an unknown `--measurement` names itself.
+#[test]
+fn unknown_tower_signals_are_named() {
+    let mut cal = synthetic::calibration(ThrustMethod::Akf);
+    cal.tower_model.output_channels = vec!["NcIMUTAxs".into()];
+    let msg = refusal(&cal);
+    for w in [
+        "tower_model.output_channels",
+        "channel `NcIMUTAxs`",
+        "TTDspFA, YawBrTAxp or TwrBsMyt",
+    ] {
+        assert!(msg.contains(w), "`{w}` in: {msg}");
+    }
+    use towerwse::model::{TowerSignal, UnknownTowerSignal};
+    assert_eq!(
+        "moment".parse::<TowerSignal>(),
+        Ok(TowerSignal::Moment),
+        "a known name parses"
+    );
+    let e = "strain".parse::<TowerSignal>().unwrap_err();
+    assert_eq!(e, UnknownTowerSignal::Measurement("strain".into()));
+    assert!(e
+        .to_string()
+        .contains("expected deflection, acceleration or moment"));
+}

@@ -10,6 +10,7 @@
 //! at the table angles and at least every 0.1° between them, so that linear interpolation
 //! of the result follows the spline to about 10⁻⁵.
 
+use super::smoothing_spline::SplineError;
 use serde::{Deserialize, Serialize};
 
 /// One airfoil polar table.
@@ -35,6 +36,45 @@ pub struct Coefficients {
     pub cl: f64,
     /// Drag coefficient [1].
     pub cd: f64,
+}
+
+/// Why a polar table is unusable.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum PolarError {
+    /// Fewer than two rows.
+    #[error("needs at least 2 rows, has {0}")]
+    TooFewRows(usize),
+    /// A coefficient column is not as long as the angle column.
+    #[error("column lengths differ: alpha {n}, {column} {len}")]
+    ColumnLength {
+        /// Rows of the angle column.
+        n: usize,
+        /// The column that differs (`cl`, `cd`, `cm`).
+        column: &'static str,
+        /// Its length.
+        len: usize,
+    },
+    /// The angles do not increase strictly.
+    #[error("alpha_rad must increase: row {row} ({value}) after {previous}")]
+    NotIncreasing {
+        /// Index of the offending row.
+        row: usize,
+        /// Its angle [rad].
+        value: f64,
+        /// The angle before it [rad].
+        previous: f64,
+    },
+    /// A value is NaN or infinite.
+    #[error("contains a non-finite value")]
+    NonFinite,
+    /// A column could not be smoothed.
+    #[error("{column}: {source}")]
+    Smoothing {
+        /// The column (`cl`, `cd`).
+        column: &'static str,
+        /// Why.
+        source: SplineError,
+    },
 }
 
 impl Polar {
@@ -79,15 +119,17 @@ impl Polar {
     /// `cl_smoothing` and `cd_smoothing` (sums of squared residuals over the table rows; 0
     /// gives the interpolating cubic spline), resampled finely (see the module doc).
     /// Cm is kept linear.
-    pub fn smoothed(&self, cl_smoothing: f64, cd_smoothing: f64) -> Result<Polar, String> {
+    pub fn smoothed(&self, cl_smoothing: f64, cd_smoothing: f64) -> Result<Polar, PolarError> {
         use super::smoothing_spline::SmoothingSpline;
         self.validate()?;
         let x = &self.alpha_rad;
         let k = (x.len() - 1).min(3);
-        let cl =
-            SmoothingSpline::fit(x, &self.cl, k, cl_smoothing).map_err(|e| format!("cl: {e}"))?;
-        let cd =
-            SmoothingSpline::fit(x, &self.cd, k, cd_smoothing).map_err(|e| format!("cd: {e}"))?;
+        let fit = |column: &'static str, y: &[f64], smoothing: f64| {
+            SmoothingSpline::fit(x, y, k, smoothing)
+                .map_err(|source| PolarError::Smoothing { column, source })
+        };
+        let cl = fit("cl", &self.cl, cl_smoothing)?;
+        let cd = fit("cd", &self.cd, cd_smoothing)?;
         let step = 0.1f64.to_radians();
         let mut alpha = Vec::with_capacity(x.len() * 4);
         for w in x.windows(2) {
@@ -108,30 +150,26 @@ impl Polar {
         })
     }
 
-    /// Check lengths, ordering and finiteness; the error text names the column.
-    pub fn validate(&self) -> Result<(), String> {
+    /// Check lengths, ordering and finiteness; the error names the column.
+    pub fn validate(&self) -> Result<(), PolarError> {
         let n = self.alpha_rad.len();
         if n < 2 {
-            return Err(format!("needs at least 2 rows, has {n}"));
+            return Err(PolarError::TooFewRows(n));
         }
-        if self.cl.len() != n || self.cd.len() != n {
-            return Err(format!(
-                "column lengths differ: alpha {n}, cl {}, cd {}",
-                self.cl.len(),
-                self.cd.len()
-            ));
-        }
-        if let Some(cm) = &self.cm {
-            if cm.len() != n {
-                return Err(format!("column lengths differ: alpha {n}, cm {}", cm.len()));
+        let columns = [("cl", Some(self.cl.len())), ("cd", Some(self.cd.len()))]
+            .into_iter()
+            .chain([("cm", self.cm.as_ref().map(Vec::len))]);
+        for (column, len) in columns {
+            if let Some(len) = len.filter(|&l| l != n) {
+                return Err(PolarError::ColumnLength { n, column, len });
             }
         }
         if let Some(i) = (1..n).find(|&i| self.alpha_rad[i] <= self.alpha_rad[i - 1]) {
-            return Err(format!(
-                "alpha_rad must increase: row {i} ({}) after {}",
-                self.alpha_rad[i],
-                self.alpha_rad[i - 1]
-            ));
+            return Err(PolarError::NotIncreasing {
+                row: i,
+                value: self.alpha_rad[i],
+                previous: self.alpha_rad[i - 1],
+            });
         }
         let all = self
             .alpha_rad
@@ -140,7 +178,7 @@ impl Polar {
             .chain(&self.cd)
             .chain(self.cm.iter().flatten());
         if all.into_iter().any(|v| !v.is_finite()) {
-            return Err("contains a non-finite value".into());
+            return Err(PolarError::NonFinite);
         }
         Ok(())
     }
@@ -267,9 +305,9 @@ mod tests {
     fn validation_names_the_problem() {
         let mut p = polar();
         p.alpha_rad[2] = -0.5;
-        assert!(p.validate().unwrap_err().contains("row 2"));
+        assert!(p.validate().unwrap_err().to_string().contains("row 2"));
         let mut p = polar();
         p.cd.pop();
-        assert!(p.validate().unwrap_err().contains("cd 3"));
+        assert!(p.validate().unwrap_err().to_string().contains("cd 3"));
     }
 }

@@ -138,7 +138,7 @@ fn prepare_polars<'a>(
                 .enumerate()
                 .map(|(i, p)| {
                     p.smoothed(cl_smoothing, cd_smoothing)
-                        .map_err(|e| (format!("airfoils[{i}] ({})", p.name), e))
+                        .map_err(|e| (format!("airfoils[{i}] ({})", p.name), e.to_string()))
                 })
                 .collect::<Result<Vec<_>, _>>()
                 .map(Cow::Owned)

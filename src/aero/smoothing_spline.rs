@@ -214,38 +214,78 @@ fn value_at(ls: &LeastSquares, c: &[f64], k: usize, it: usize) -> f64 {
     (0..=k).map(|j| c[base + j] * ls.q[it][j]).sum()
 }
 
+/// Why a smoothing spline cannot be fitted to the data.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum SplineError {
+    /// The degree is outside 1..=5.
+    #[error("spline degree must be 1..=5, is {0}")]
+    Degree(usize),
+    /// `x` and `y` differ in length.
+    #[error("x has {x} points but y has {y}")]
+    Lengths {
+        /// Points in `x`.
+        x: usize,
+        /// Points in `y`.
+        y: usize,
+    },
+    /// Fewer points than the degree needs.
+    #[error("degree {degree} needs at least {} points, has {points}", degree + 1)]
+    TooFewPoints {
+        /// Spline degree.
+        degree: usize,
+        /// Points given.
+        points: usize,
+    },
+    /// The smoothing budget is negative or not finite.
+    #[error("smoothing must be finite and >= 0, is {0}")]
+    Smoothing(f64),
+    /// `x` does not increase strictly.
+    #[error("x must increase: point {point} ({value}) after {previous}")]
+    NotIncreasing {
+        /// Index of the offending point.
+        point: usize,
+        /// Its value.
+        value: f64,
+        /// The value before it.
+        previous: f64,
+    },
+    /// A data value is NaN or infinite.
+    #[error("data contain a non-finite value")]
+    NonFinite,
+}
+
 impl SmoothingSpline {
     /// Fit a smoothing spline of degree `degree` (1..=5) to `(x, y)` with smoothing budget
     /// `smoothing` (sum of squared residuals, ≥ 0), unit weights, over `[x₀, x_{m−1}]`.
     ///
     /// `x` must be strictly increasing with at least `degree + 1` points.
-    pub fn fit(x: &[f64], y: &[f64], degree: usize, smoothing: f64) -> Result<Self, String> {
+    pub fn fit(x: &[f64], y: &[f64], degree: usize, smoothing: f64) -> Result<Self, SplineError> {
         let m = x.len();
         let k = degree;
         if !(1..=5).contains(&k) {
-            return Err(format!("spline degree must be 1..=5, is {k}"));
+            return Err(SplineError::Degree(k));
         }
         if y.len() != m {
-            return Err(format!("x has {m} points but y has {}", y.len()));
+            return Err(SplineError::Lengths { x: m, y: y.len() });
         }
         if m <= k {
-            return Err(format!(
-                "degree {k} needs at least {} points, has {m}",
-                k + 1
-            ));
+            return Err(SplineError::TooFewPoints {
+                degree: k,
+                points: m,
+            });
         }
         if !(smoothing.is_finite() && smoothing >= 0.0) {
-            return Err(format!("smoothing must be finite and >= 0, is {smoothing}"));
+            return Err(SplineError::Smoothing(smoothing));
         }
         if let Some(i) = (1..m).find(|&i| x[i] <= x[i - 1]) {
-            return Err(format!(
-                "x must increase: point {i} ({}) after {}",
-                x[i],
-                x[i - 1]
-            ));
+            return Err(SplineError::NotIncreasing {
+                point: i,
+                value: x[i],
+                previous: x[i - 1],
+            });
         }
         if x.iter().chain(y).any(|v| !v.is_finite()) {
-            return Err("data contain a non-finite value".into());
+            return Err(SplineError::NonFinite);
         }
         let s = smoothing;
         let (k1, k2) = (k + 1, k + 2);

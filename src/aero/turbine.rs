@@ -468,8 +468,9 @@ impl Turbine {
             }
         }
         for (i, p) in self.airfoils.iter().enumerate() {
-            p.validate()
-                .map_err(|reason| bad(&format!("airfoils[{i}] ({})", p.name), reason))?;
+            p.validate().map_err(|reason| {
+                bad(&format!("airfoils[{i}] ({})", p.name), reason.to_string())
+            })?;
         }
         let d = &self.drivetrain;
         positive("drivetrain.gearbox_ratio", d.gearbox_ratio)?;

@@ -476,14 +476,8 @@ pub fn validate_model(m: &TowerModel) -> Result<(), CalibrationError> {
             found: format!("{} names", m.output_channels.len()),
         });
     }
-    if let Err(c) = m.output_signals() {
-        return Err(E::invalid(
-            "tower_model.output_channels",
-            format!(
-                "names `{c}`, which is not a tower signal the estimator reads \
-                 (TTDspFA, YawBrTAxp or TwrBsMyt)"
-            ),
-        ));
+    if let Err(e) = m.output_signals() {
+        return Err(E::invalid("tower_model.output_channels", e.to_string()));
     }
     for (i, &s) in m.output_scale.iter().enumerate() {
         positive(&format!("tower_model.output_scale[{i}]"), s)?;

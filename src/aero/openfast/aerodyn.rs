@@ -74,7 +74,7 @@ pub fn read_airfoil(
     };
     polar
         .validate()
-        .map_err(|reason| af.bad("polar table", "", &reason))?;
+        .map_err(|reason| af.bad("polar table", "", &reason.to_string()))?;
     Ok(polar)
 }
 
