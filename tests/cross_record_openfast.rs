@@ -84,17 +84,64 @@ fn nrel5mw_cross_record_thrust_is_within_the_linear_bound() {
         && e.coherence[1] > 0.8));
 }
 
-/// The fused estimator cross-record on the WindPACT runs: below the best two-stage
-/// estimator's wind RMSE on the same fold models, near what was measured (RMSE 0.331
-/// against 0.415 m/s, corr. 0.970, lag 0.29 s), and the default for records with
-/// generator torque.
+/// The fused estimator cross-record on the NREL 5 MW, one direction to stay cheap: the
+/// fold calibration fitted on the 8 m/s run (deflection + acceleration, n = 4, the
+/// structure the default calibration chooses) and its noise searched and scored on the
+/// 14 m/s run (above rated, the harder one). Measured: wind RMSE 0.420 m/s, bias
+/// −0.027 m/s, corr. 0.959, lag 0.27 s (on this run, the old 40-setting grid's choice
+/// gave 0.564 m/s, corr. 0.928, lag 0.25 s).
 #[test]
-fn windpact_fused_cross_record_beats_the_two_stage_estimator() {
-    let turbine = Turbine::builtin("windpact-1.5mw").unwrap();
+fn nrel5mw_fused_one_direction_tracks_the_wind_above_rated() {
+    use towerwse::model::TowerSignal;
+    let turbine = Turbine::builtin("nrel-5mw").unwrap();
     let opts = CalibrateOptions {
         method: towerwse::calibration::ThrustMethod::Fused,
         ..CalibrateOptions::default()
     };
+    let read = |n: &str| Signals::read(&run(n), &ChannelMap::default(), opts.skip_start_s).unwrap();
+    let (train, left) = (vec![read("U08_B_s1001")], read("U14_B_s1003"));
+    let fitting =
+        pipeline::Fitting::new(&turbine, &pipeline::rotor_table(&turbine).unwrap(), &opts).unwrap();
+    let structure = pipeline::Structure {
+        signals: vec![TowerSignal::Deflection, TowerSignal::Acceleration],
+        order: Some(4),
+    };
+    let model = fitting.identify(&train, &structure).unwrap().model;
+    let (inverter, _, _) = fitting.fit_inverter(&train).unwrap();
+    let mut cal = fitting
+        .calibration(model, inverter, pipeline::mean_thrust(&train), 1e10, 0.97)
+        .unwrap();
+    cal.fused = fitting.fused_section(&train);
+    let rho = turbine.environment.air_density_kg_m3;
+    let f = pipeline::fused::cross_tune(&[(&cal, &left)], rho, opts.lag_limit_s).unwrap();
+    let w = f.rows[0].wind;
+    eprintln!("{}: {w}", f.noise.label());
+    assert!(w.rmse < 0.46, "fused wind RMSE {:.3} m/s", w.rmse);
+    assert!(w.correlation > 0.95, "fused wind corr {:.3}", w.correlation);
+    assert!(w.lag_s.abs() < 0.32, "fused wind lag {:.2} s", w.lag_s);
+    assert!(w.bias.abs() < 0.08, "fused wind bias {:+.3} m/s", w.bias);
+    // The search covered the widened grid: more than the old 40 settings, and the
+    // chosen one is within the lag limit.
+    assert!(f.candidates.len() > 40, "{} settings", f.candidates.len());
+    assert!(f.candidates[0].wind_lag_s.abs() <= opts.lag_limit_s);
+}
+
+/// Issue 9's target from tower-top acceleration alone, through the fused estimator on
+/// the WindPACT runs (both directions; the order fixed at the one the automatic choice
+/// made, n = 2, to stay cheap): an acceleration carries no static thrust, so the
+/// two-stage estimator cannot place the mean wind, but the rotor's power balance does.
+/// Measured: wind RMSE 0.301 m/s, corr. 0.976, lag 0.27 s (target ≤ 0.5 m/s, ≥ 0.95,
+/// ≤ 0.3 s); the two-stage estimator on the same models: 3.6 m/s.
+#[test]
+fn windpact_fused_from_acceleration_alone_meets_the_target() {
+    use towerwse::model::TowerSignal;
+    let turbine = Turbine::builtin("windpact-1.5mw").unwrap();
+    let mut opts = CalibrateOptions {
+        method: towerwse::calibration::ThrustMethod::Fused,
+        measurements: vec![TowerSignal::Acceleration],
+        ..CalibrateOptions::default()
+    };
+    opts.sysid.order = Some(2);
     let records: Vec<Signals> = ["U08_B_s2001", "U14_B_s2003"]
         .iter()
         .map(|n| {
@@ -109,22 +156,24 @@ fn windpact_fused_cross_record_beats_the_two_stage_estimator() {
     assert_eq!(pipeline::default_method(&records), opts.method);
     let out = pipeline::calibrate(&turbine, &records, &opts, &|_| {}).unwrap();
     assert_eq!(out.calibration.thrust_estimator.method, opts.method);
-    assert!(out.calibration.inputs().contains(&"generator_torque"));
+    let inputs = out.calibration.inputs();
+    assert!(inputs.contains(&"generator_torque"), "{inputs:?}");
+    assert!(inputs.contains(&"tower_top_acceleration"), "{inputs:?}");
+    assert!(!inputs.contains(&"tower_top_deflection"), "{inputs:?}");
     let c = out.cross_record.as_ref().unwrap();
     let f = c.fused.as_ref().expect("fused is tuned cross-record");
     let [_, rmse, _, corr, lag] = f.mean();
     let two_stage = c.mean()[1];
     assert!(
-        rmse < two_stage - 0.03,
+        rmse < 0.5 * two_stage,
         "fused {rmse:.3} vs two-stage {two_stage:.3} m/s"
     );
-    assert!(rmse < 0.38, "fused wind RMSE {rmse:.3} m/s");
-    assert!(corr > 0.96, "fused wind corr {corr:.3}");
-    assert!(lag.abs() < 0.4, "fused wind lag {lag:.2} s");
+    assert!(rmse < 0.36, "fused wind RMSE {rmse:.3} m/s");
+    assert!(corr > 0.965, "fused wind corr {corr:.3}");
+    assert!(lag.abs() < 0.32, "fused wind lag {lag:.2} s");
     // The validation rows the calibration reports are the fused ones.
     assert_eq!(out.validation, f.rows);
-    // And the FMU admits it as it stands (build-fmu and fmi2Instantiate run this check):
-    // a model with several tower signals was once refused.
+    // And the FMU admits it as it stands (build-fmu and fmi2Instantiate run this check).
     if let Err(e) = towerwse::fmi2::admission::admit(&out.calibration) {
         panic!("the FMU refuses the calibration `calibrate` made: {e}");
     }

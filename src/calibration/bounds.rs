@@ -105,3 +105,11 @@ pub const DEFLECTION_NOISE_STD_M: Bound = Bound {
     unit: "m",
     why: "a tower-top deflection sensor",
 };
+
+/// Time constant of the fused filter's wind process.
+pub const WIND_TIME_CONSTANT_S: Bound = Bound {
+    min: 0.01,
+    max: 1e4,
+    unit: "s",
+    why: "a turbulence time scale (absent for a random walk)",
+};

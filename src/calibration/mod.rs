@@ -127,6 +127,10 @@ pub struct FusedCalibration {
     pub initial_wind_std_m_s: f64,
     /// Standard deviation of the starting thrust bias [N].
     pub initial_thrust_bias_std_n: f64,
+    /// Time constant of the wind's first-order low-pass (Ornstein-Uhlenbeck) process
+    /// about its running mean [s]; absent: a random walk.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind_time_constant_s: Option<f64>,
 }
 
 /// The turbine the calibration belongs to.
@@ -408,6 +412,13 @@ fn validate_fused(f: &FusedCalibration, radius_m: f64) -> Result<(), Calibration
         "fused.initial_thrust_bias_std_n",
         f.initial_thrust_bias_std_n,
     )?;
+    if let Some(tau) = f.wind_time_constant_s {
+        plausible(
+            "fused.wind_time_constant_s",
+            tau,
+            &bounds::WIND_TIME_CONSTANT_S,
+        )?;
+    }
     Ok(())
 }
 

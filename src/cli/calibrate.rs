@@ -228,10 +228,13 @@ pub fn print_summary(o: &Outcome) {
     );
     if let Some(f) = &o.calibration.fused {
         println!(
-            "fused: q_v = {:.3e} m²/s³, q_b = {:.1e} N²/s, σ_ω = {} rad/s, J = {:.4e} kg·m², G = {}",
+            "fused: q_v = {:.3e} m²/s³ ({}), q_b = {:.1e} N²/s, σ_ω = {} rad/s, q_ω = {:.0e} rad²/s³, J = {:.4e} kg·m², G = {}",
             f.wind_process_noise_m2_per_s3,
+            f.wind_time_constant_s
+                .map_or("random walk".to_string(), |t| format!("τ_v = {t} s")),
             f.thrust_bias_process_noise_n2_per_s,
             f.rotor_speed_noise_std_rad_s,
+            f.rotor_speed_process_noise_rad2_per_s3,
             f.drivetrain.inertia_kg_m2,
             f.drivetrain.gearbox_ratio
         );

@@ -18,12 +18,16 @@
 //! ```text
 //! u_s    = (T(v, ω, β) − T_offset) / T_scale + b               (scaled thrust on the tower)
 //! x[k+1] = A x + B u_s + K e                                    (tower, innovation form)
-//! v[k+1] = v + w_v,             E[w_v²] = q_v Ts                (random walk)
+//! v[k+1] = v̄ + φ (v − v̄) + w_v, E[w_v²] = q_v Ts               (wind, φ = exp(−Ts/τ_v))
 //! ω[k+1] = ω + Ts/J (Q(v, ω, β) − G Tg / η) + w_ω,  E[w_ω²] = q_ω Ts
 //! b[k+1] = b + w_b,             E[w_b²] = q_b Ts / T_scale²
 //! y_s    = C x + D u_s + e,     E[e e'] = Re + σ_y²             (tower signals)
 //! ω_m    = ω + e_ω,             E[e_ω²] = σ_ω²                  (rotor speed)
 //! ```
+//!
+//! The wind is a first-order low-pass (Ornstein-Uhlenbeck) process about its running
+//! mean v̄ (an exponential mean of the filtered wind over [`MEAN_WIND_TIME_CONSTANT_S`]),
+//! with time constant τ_v; τ_v = ∞ (φ = 1) makes it a random walk.
 //!
 //! T and Q come from the smooth Ct/Cq surfaces of [`super::aero_surface`]; J is the
 //! drivetrain's inertia on the low-speed shaft (rotor plus G² times the generator), G the
@@ -53,6 +57,10 @@ use super::aero_surface::{AeroLoads, RotorAero, MIN_WIND_M_S};
 /// torque curve, far below any operating point up to cut-out) a second wind would
 /// balance the same torque; the state is clamped so that the filter cannot wander there.
 pub const MIN_TIP_SPEED_RATIO: f64 = 2.5;
+
+/// Time constant of the running mean v̄ the wind's low-pass process reverts to [s]: an
+/// exponential mean of the filtered wind, slow beside the turbulence the filter tracks.
+pub const MEAN_WIND_TIME_CONSTANT_S: f64 = 60.0;
 use crate::model::TowerModel;
 use nalgebra::{Cholesky, DMatrix, DVector};
 
@@ -107,6 +115,9 @@ pub struct FusedSettings {
     pub initial_wind_std_m_s: f64,
     /// Standard deviation of the starting thrust bias [N].
     pub initial_thrust_bias_std_n: f64,
+    /// Time constant τ_v of the wind's low-pass process about its running mean [s];
+    /// `f64::INFINITY`: a random walk.
+    pub wind_time_constant_s: f64,
 }
 
 impl Default for FusedSettings {
@@ -120,6 +131,7 @@ impl Default for FusedSettings {
             initial_wind_m_s: 10.0,
             initial_wind_std_m_s: 3.0,
             initial_thrust_bias_std_n: 1e5,
+            wind_time_constant_s: f64::INFINITY,
         }
     }
 }
@@ -179,6 +191,12 @@ pub struct FusedFilter {
     z: DVector<f64>,
     p: DMatrix<f64>,
     started: bool,
+    /// Running mean of the filtered wind v̄ [m/s].
+    wind_mean: f64,
+    /// φ = exp(−Ts/τ_v) [1].
+    phi: f64,
+    /// Weight of a new sample in v̄ [1].
+    mean_weight: f64,
     // Scratch.
     f: DMatrix<f64>,
     h: DMatrix<f64>,
@@ -259,6 +277,14 @@ impl FusedFilter {
             s.initial_thrust_bias_std_n >= 0.0,
             "must be finite and >= 0 [N]",
         )?;
+        // Infinite is allowed here (a random walk).
+        if s.wind_time_constant_s.is_nan() || s.wind_time_constant_s <= 0.0 {
+            return Err(FusedError::Setting {
+                name: "wind_time_constant",
+                value: s.wind_time_constant_s,
+                why: "must be > 0 [s] (infinite: a random walk)",
+            });
+        }
         set(
             "drivetrain inertia",
             drive.inertia_kg_m2,
@@ -328,6 +354,9 @@ impl FusedFilter {
             z: DVector::zeros(nz),
             p: DMatrix::zeros(nz, nz),
             started: false,
+            wind_mean: 0.0,
+            phi: (-dt / s.wind_time_constant_s).exp(),
+            mean_weight: 1.0 - (-dt / MEAN_WIND_TIME_CONSTANT_S).exp(),
             f: DMatrix::zeros(nz, nz),
             h: DMatrix::zeros(m, nz),
             ph: DMatrix::zeros(nz, m),
@@ -387,7 +416,11 @@ impl FusedFilter {
         jac: &mut DMatrix<f64>,
     ) {
         let a = self.loads(z, inp);
-        transition(&self.model, &self.drive, z, inp, &a, out, jac);
+        let wind = WindProcess {
+            phi: self.phi,
+            mean_m_s: self.wind_mean,
+        };
+        transition(&self.model, &self.drive, wind, z, inp, &a, out, jac);
     }
 
     /// Measurement prediction `h(z)` (scaled tower outputs, then ω) into `out` and its
@@ -436,6 +469,7 @@ impl FusedFilter {
             }
         }
         self.z[n] = v0;
+        self.wind_mean = v0;
         let a = self.loads(&self.z, inp);
         let u = self.model.to_scaled_input(a.thrust_n);
         for i in 0..n {
@@ -473,9 +507,14 @@ impl FusedFilter {
             self.eps[i] = self.y[i] - self.eps[i];
         }
         let predicted0 = self.y[0] - self.eps[0];
+        let wind = WindProcess {
+            phi: self.phi,
+            mean_m_s: self.wind_mean,
+        };
         transition(
             &self.model,
             &self.drive,
+            wind,
             &self.z,
             inp,
             &a,
@@ -530,6 +569,7 @@ impl FusedFilter {
         let v_max = self.max_wind(inp.rotor_speed_rad_s);
         self.z[n] = self.z[n].clamp(MIN_WIND_M_S, v_max);
         let v_f = v_f.clamp(MIN_WIND_M_S, v_max);
+        self.wind_mean += self.mean_weight * (v_f - self.wind_mean);
         // P ← F P F' + Q − Kp S Kp'.
         let (_, du_dv, du_dw) = scaled_input(&self.model, &self.z, &a);
         let t_omega = [self.f[(n + 1, n)], self.f[(n + 1, n + 1)]];
@@ -537,6 +577,7 @@ impl FusedFilter {
             &self.model,
             [du_dv, du_dw, 1.0],
             t_omega,
+            self.phi,
             &self.p,
             &mut self.nn,
             &mut self.col,
@@ -578,21 +619,23 @@ impl FusedFilter {
         }
     }
 
-    /// The dynamic state: `[started, z, P (row-major)]`.
+    /// The dynamic state: `[started, z, P (row-major), v̄]`.
     pub fn state(&self) -> Vec<f64> {
-        let mut v = Vec::with_capacity(1 + self.z.len() * (1 + self.z.len()));
+        let mut v = Vec::with_capacity(2 + self.z.len() * (1 + self.z.len()));
         v.push(if self.started { 1.0 } else { 0.0 });
         v.extend(self.z.iter());
         v.extend(self.p.transpose().iter());
+        v.push(self.wind_mean);
         v
     }
 
     /// Restore [`FusedFilter::state`]; `false` if the length is wrong.
     pub fn set_state(&mut self, s: &[f64]) -> bool {
         let nz = self.z.len();
-        if s.len() != 1 + nz + nz * nz {
+        if s.len() != 2 + nz + nz * nz {
             return false;
         }
+        self.wind_mean = s[1 + nz + nz * nz];
         self.started = s[0] != 0.0;
         self.z.copy_from_slice(&s[1..1 + nz]);
         for i in 0..nz {
@@ -604,14 +647,15 @@ impl FusedFilter {
     }
 }
 
-/// `out ← F P F'` using F's structure `[A, B gᵀ; 0, T]` (T the identity but for the ω
-/// row `[tv, tw, 0]`): about 2 n² N products instead of 2 N³. `P` is symmetric, so with
+/// `out ← F P F'` using F's structure `[A, B gᵀ; 0, T]` (T diagonal `[φ, 1, 1]` but for
+/// the ω row `[tv, tw, 0]`): about 2 n² N products instead of 2 N³. `P` is symmetric, so with
 /// `M = F P`, `F P F' = (F M')'= F M'`: M is formed column by column, transposed in place,
 /// and each column replaced by F times it. `w` holds N scratch values.
 fn propagate(
     mdl: &TowerModel,
     g: [f64; 3],
     t_omega: [f64; 2],
+    phi: f64,
     p: &DMatrix<f64>,
     out: &mut DMatrix<f64>,
     w: &mut DVector<f64>,
@@ -634,7 +678,7 @@ fn propagate(
                 *o += aik * xk;
             }
         }
-        col[n] = x[n];
+        col[n] = phi * x[n];
         col[n + 1] = t_omega[0] * x[n] + t_omega[1] * x[n + 1];
         col[n + 2] = x[n + 2];
     };
@@ -694,10 +738,22 @@ fn scaled_input(mdl: &TowerModel, z: &DVector<f64>, a: &AeroLoads) -> (f64, f64,
     )
 }
 
+/// The wind's process: `v[k+1] = v̄ + φ (v − v̄)`.
+#[derive(Debug, Clone, Copy)]
+struct WindProcess {
+    /// φ = exp(−Ts/τ_v) [1].
+    phi: f64,
+    /// v̄ [m/s].
+    mean_m_s: f64,
+}
+
 /// `f(z)` and `F` for loads `a` evaluated at z.
+// The model, its drivetrain and wind process, the point, and the two outputs.
+#[allow(clippy::too_many_arguments)]
 fn transition(
     mdl: &TowerModel,
     d: &Drivetrain,
+    wind: WindProcess,
     z: &DVector<f64>,
     inp: &FusedInputs,
     a: &AeroLoads,
@@ -713,7 +769,7 @@ fn transition(
     }
     let k_j = dt / d.inertia_kg_m2;
     let shaft = d.gearbox_ratio * inp.generator_torque_n_m / d.gearbox_efficiency;
-    out[n] = z[n];
+    out[n] = wind.mean_m_s + wind.phi * (z[n] - wind.mean_m_s);
     out[n + 1] = z[n + 1] + k_j * (a.torque_n_m - shaft);
     out[n + 2] = z[n + 2];
     jac.fill(0.0);
@@ -724,7 +780,7 @@ fn transition(
         jac[(i, n + 1)] = bi * du_dw;
         jac[(i, n + 2)] = bi;
     }
-    jac[(n, n)] = 1.0;
+    jac[(n, n)] = wind.phi;
     jac[(n + 1, n)] = k_j * a.d_torque_d_wind;
     jac[(n + 1, n + 1)] = 1.0 + k_j * a.d_torque_d_speed;
     jac[(n + 2, n + 2)] = 1.0;

@@ -246,6 +246,7 @@ impl WindSpeedEstimator {
                 initial_wind_m_s: f.initial_wind_m_s,
                 initial_wind_std_m_s: f.initial_wind_std_m_s,
                 initial_thrust_bias_std_n: f.initial_thrust_bias_std_n,
+                wind_time_constant_s: f.wind_time_constant_s.unwrap_or(f64::INFINITY),
             };
             let d = &f.drivetrain;
             let drive = fused::Drivetrain {

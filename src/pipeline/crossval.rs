@@ -493,8 +493,8 @@ pub fn cross_record(
     }
     let fused = if fitting.fused_section(records).is_some() {
         progress(&format!(
-            "tuning the fused estimator: {} settings on the left-out records",
-            super::fused::grid().len()
+            "tuning the fused estimator: up to {} settings on the left-out records",
+            super::fused::max_settings()
         ));
         let pairs: Vec<(&Calibration, &Signals)> = fold_cals.iter().zip(noisy).collect();
         Some(super::fused::cross_tune(&pairs, rho, opts.lag_limit_s)?)

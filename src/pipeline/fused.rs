@@ -16,22 +16,33 @@ use crate::calibration::{AeroTable, Calibration, DrivetrainInfo, FusedCalibratio
 use crate::estimator::Overrides;
 use serde::{Deserialize, Serialize};
 
-/// Wind random-walk intensities tried [m²/s³].
-pub const WIND_NOISE_GRID: [f64; 5] = [0.03, 0.1, 0.3, 1.0, 3.0];
-/// Thrust-bias random-walk intensities tried [N²/s].
-pub const BIAS_NOISE_GRID: [f64; 4] = [1e6, 1e7, 1e8, 1e9];
-/// Rotor-speed measurement noise tried [rad/s] (the model has no drivetrain torsion).
-pub const SPEED_NOISE_GRID: [f64; 2] = [0.003, 0.03];
+/// Wind process-noise intensities q_v tried [m²/s³] (log-spaced).
+pub const WIND_NOISE_GRID: [f64; 8] = [0.1, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0, 300.0];
+/// Time constants τ_v of the wind's low-pass process tried [s]; infinite: a random walk.
+pub const WIND_TIME_CONSTANT_GRID: [f64; 6] = [f64::INFINITY, 1.5, 3.0, 6.0, 12.0, 24.0];
+/// Thrust-bias random-walk intensities q_b tried [N²/s] (log-spaced).
+pub const BIAS_NOISE_GRID: [f64; 7] = [1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12];
+/// Rotor-speed measurement noise σ_ω tried [rad/s] (log-spaced).
+pub const SPEED_NOISE_GRID: [f64; 5] = [2.5e-4, 5e-4, 1e-3, 2e-3, 4e-3];
+/// Rotor-speed process-noise intensities q_ω tried (the torque model's error over J)
+/// [rad²/s³] (log-spaced).
+pub const SPEED_PROCESS_NOISE_GRID: [f64; 7] = [1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2];
+/// Most passes of the coordinate search over the grids.
+pub const MAX_PASSES: usize = 2;
 
 /// The noise intensities the tuning chooses.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 pub struct FusedNoise {
-    /// Wind random-walk intensity [m²/s³].
+    /// Wind process-noise intensity q_v [m²/s³].
     pub wind_process_noise_m2_per_s3: f64,
+    /// Time constant of the wind's low-pass process [s]; `None`: a random walk.
+    pub wind_time_constant_s: Option<f64>,
     /// Thrust-bias random-walk intensity [N²/s].
     pub thrust_bias_process_noise_n2_per_s: f64,
     /// Rotor-speed measurement noise [rad/s].
     pub rotor_speed_noise_std_rad_s: f64,
+    /// Rotor-speed process-noise intensity [rad²/s³].
+    pub rotor_speed_process_noise_rad2_per_s3: f64,
 }
 
 impl FusedNoise {
@@ -39,38 +50,82 @@ impl FusedNoise {
     pub fn apply(&self, f: &FusedCalibration) -> FusedCalibration {
         FusedCalibration {
             wind_process_noise_m2_per_s3: self.wind_process_noise_m2_per_s3,
+            wind_time_constant_s: self.wind_time_constant_s,
             thrust_bias_process_noise_n2_per_s: self.thrust_bias_process_noise_n2_per_s,
             rotor_speed_noise_std_rad_s: self.rotor_speed_noise_std_rad_s,
+            rotor_speed_process_noise_rad2_per_s3: self.rotor_speed_process_noise_rad2_per_s3,
             ..f.clone()
         }
     }
 
     /// A short label.
     pub fn label(&self) -> String {
+        let tau = match self.wind_time_constant_s {
+            Some(t) => format!("τ_v = {t} s"),
+            None => "random walk".into(),
+        };
         format!(
-            "fused q_v = {:.3e} m²/s³, q_b = {:.1e} N²/s, σ_ω = {} rad/s",
+            "fused q_v = {:.3e} m²/s³ ({tau}), q_b = {:.1e} N²/s, σ_ω = {} rad/s, q_ω = {:.0e} rad²/s³",
             self.wind_process_noise_m2_per_s3,
             self.thrust_bias_process_noise_n2_per_s,
-            self.rotor_speed_noise_std_rad_s
+            self.rotor_speed_noise_std_rad_s,
+            self.rotor_speed_process_noise_rad2_per_s3
         )
+    }
+
+    /// The five coordinates the search moves along (τ_v infinite for a random walk).
+    fn coords(&self) -> [f64; 5] {
+        [
+            self.wind_process_noise_m2_per_s3,
+            self.wind_time_constant_s.unwrap_or(f64::INFINITY),
+            self.rotor_speed_process_noise_rad2_per_s3,
+            self.thrust_bias_process_noise_n2_per_s,
+            self.rotor_speed_noise_std_rad_s,
+        ]
+    }
+
+    /// The setting at coordinates `c` (see [`FusedNoise::coords`]).
+    fn from_coords(c: [f64; 5]) -> FusedNoise {
+        FusedNoise {
+            wind_process_noise_m2_per_s3: c[0],
+            wind_time_constant_s: c[1].is_finite().then_some(c[1]),
+            rotor_speed_process_noise_rad2_per_s3: c[2],
+            thrust_bias_process_noise_n2_per_s: c[3],
+            rotor_speed_noise_std_rad_s: c[4],
+        }
     }
 }
 
-/// The candidate settings: every combination of the grids.
-pub fn grid() -> Vec<FusedNoise> {
+/// The grid of each coordinate of [`FusedNoise::coords`].
+fn axes() -> [&'static [f64]; 5] {
+    [
+        &WIND_NOISE_GRID,
+        &WIND_TIME_CONSTANT_GRID,
+        &SPEED_PROCESS_NOISE_GRID,
+        &BIAS_NOISE_GRID,
+        &SPEED_NOISE_GRID,
+    ]
+}
+
+/// The coarse joint start of the search: τ_v, q_v and q_ω, which trade the wind's
+/// bandwidth against the rotor's and interact too much for a search along one axis at a
+/// time, on a joint grid; q_b and σ_ω in the middle of theirs.
+pub fn coarse_grid() -> Vec<FusedNoise> {
     let mut v = Vec::new();
-    for &qv in &WIND_NOISE_GRID {
-        for &qb in &BIAS_NOISE_GRID {
-            for &sw in &SPEED_NOISE_GRID {
-                v.push(FusedNoise {
-                    wind_process_noise_m2_per_s3: qv,
-                    thrust_bias_process_noise_n2_per_s: qb,
-                    rotor_speed_noise_std_rad_s: sw,
-                });
+    for &tau in &[f64::INFINITY, 1.5, 3.0, 6.0, 12.0] {
+        for &qv in &[0.3, 1.0, 3.0, 10.0, 30.0] {
+            for &qw in &[1e-4, 1e-3] {
+                v.push(FusedNoise::from_coords([qv, tau, qw, 1e11, 1e-3]));
             }
         }
     }
     v
+}
+
+/// Most settings the search scores: the coarse grid and [`MAX_PASSES`] passes over
+/// every axis.
+pub fn max_settings() -> usize {
+    coarse_grid().len() + MAX_PASSES * axes().iter().map(|a| a.len()).sum::<usize>()
 }
 
 /// The mean cross-record score of one fused setting.
@@ -123,13 +178,14 @@ pub fn section(turbine: &Turbine, table: &RotorTable, initial_wind_m_s: f64) -> 
             gearbox_ratio: d.gearbox_ratio,
             gearbox_efficiency: d.gearbox_efficiency,
         },
-        wind_process_noise_m2_per_s3: 0.3,
-        thrust_bias_process_noise_n2_per_s: 1e7,
-        rotor_speed_process_noise_rad2_per_s3: 1e-6,
-        rotor_speed_noise_std_rad_s: 0.01,
+        wind_process_noise_m2_per_s3: 3.0,
+        thrust_bias_process_noise_n2_per_s: 1e10,
+        rotor_speed_process_noise_rad2_per_s3: 3e-4,
+        rotor_speed_noise_std_rad_s: 2e-3,
         initial_wind_m_s: initial_wind_m_s.max(1.0),
         initial_wind_std_m_s: 3.0,
         initial_thrust_bias_std_n: 0.2 * turbine.tower.rotor_mass_kg.max(1.0) * 9.81,
+        wind_time_constant_s: None,
     }
 }
 
@@ -158,51 +214,98 @@ pub fn with_noise(cal: &Calibration, noise: &FusedNoise) -> Result<Calibration, 
     Ok(c)
 }
 
-/// Score every setting of [`grid`]: for each, the mean [`FastScore`] over the pairs
-/// `(calibration, record)` (each calibration fitted without its record). Settings whose
-/// estimate fails or is not finite on some record are dropped. Best first.
+/// The mean [`FastScore`] of `noise` over the pairs `(calibration, record)` (each
+/// calibration fitted without its record); `None` if its estimate fails or is not
+/// finite on some record.
+fn score_one(
+    pairs: &[(&Calibration, &Signals)],
+    noise: &FusedNoise,
+    rho: f64,
+) -> Result<Option<FusedCandidate>, CalibrateError> {
+    let mut acc = FastScore::default();
+    for (cal, s) in pairs {
+        let c = with_noise(cal, noise)?;
+        match run_estimator(&c, &Overrides::default(), s, rho).and_then(|e| fast_score(&e, s)) {
+            Ok(f) if f.wind_rmse.is_finite() => acc.add(&f, pairs.len()),
+            _ => return Ok(None),
+        }
+    }
+    Ok(Some(FusedCandidate {
+        noise: *noise,
+        thrust_corr: acc.thrust_corr,
+        wind_rmse_m_s: acc.wind_rmse,
+        wind_corr: acc.wind_corr,
+        wind_lag_s: acc.wind_lag_s,
+    }))
+}
+
+/// The yardstick's order: settings within the lag limit first, by wind RMSE; then the
+/// others, by their lag.
+fn rank(a: &FusedCandidate, b: &FusedCandidate, lag_limit_s: f64) -> std::cmp::Ordering {
+    let (oa, ob) = (
+        a.wind_lag_s.abs() > lag_limit_s,
+        b.wind_lag_s.abs() > lag_limit_s,
+    );
+    oa.cmp(&ob).then_with(|| {
+        if oa {
+            a.wind_lag_s.abs().total_cmp(&b.wind_lag_s.abs())
+        } else {
+            a.wind_rmse_m_s.total_cmp(&b.wind_rmse_m_s)
+        }
+    })
+}
+
+/// Search the settings by the yardstick: the [`coarse_grid`], then a coordinate search
+/// from its best, each axis in turn over its whole log-spaced grid (q_v, τ_v, q_ω, q_b,
+/// σ_ω), until a pass changes nothing or after [`MAX_PASSES`]. Every setting scored,
+/// best first; settings whose estimate fails on some record are dropped.
 pub fn score_grid(
     pairs: &[(&Calibration, &Signals)],
     rho: f64,
     lag_limit_s: f64,
 ) -> Result<Vec<FusedCandidate>, CalibrateError> {
-    let mut out = Vec::new();
-    for noise in grid() {
-        let mut acc = FastScore::default();
-        let mut ok = true;
-        for (cal, s) in pairs {
-            let c = with_noise(cal, &noise)?;
-            match run_estimator(&c, &Overrides::default(), s, rho).and_then(|e| fast_score(&e, s)) {
-                Ok(f) if f.wind_rmse.is_finite() => acc.add(&f, pairs.len()),
-                _ => {
-                    ok = false;
-                    break;
+    let mut seen: Vec<([f64; 5], Option<FusedCandidate>)> = Vec::new();
+    let mut score = |n: FusedNoise| -> Result<Option<FusedCandidate>, CalibrateError> {
+        let key = n.coords();
+        if let Some((_, c)) = seen.iter().find(|(k, _)| *k == key) {
+            return Ok(c.clone());
+        }
+        let c = score_one(pairs, &n, rho)?;
+        seen.push((key, c.clone()));
+        Ok(c)
+    };
+    let mut best: Option<FusedCandidate> = None;
+    let better = |c: &FusedCandidate, b: &Option<FusedCandidate>| {
+        b.as_ref()
+            .is_none_or(|b| rank(c, b, lag_limit_s) == std::cmp::Ordering::Less)
+    };
+    for n in coarse_grid() {
+        if let Some(c) = score(n)? {
+            if better(&c, &best) {
+                best = Some(c);
+            }
+        }
+    }
+    for _ in 0..MAX_PASSES {
+        let Some(start) = best.clone() else { break };
+        for (axis, grid) in axes().iter().enumerate() {
+            for &g in grid.iter() {
+                let Some(b) = best.clone() else { break };
+                let mut c = b.noise.coords();
+                c[axis] = g;
+                if let Some(cand) = score(FusedNoise::from_coords(c))? {
+                    if better(&cand, &best) {
+                        best = Some(cand);
+                    }
                 }
             }
         }
-        if ok {
-            out.push(FusedCandidate {
-                noise,
-                thrust_corr: acc.thrust_corr,
-                wind_rmse_m_s: acc.wind_rmse,
-                wind_corr: acc.wind_corr,
-                wind_lag_s: acc.wind_lag_s,
-            });
+        if best.as_ref().map(|b| b.noise) == Some(start.noise) {
+            break;
         }
     }
-    // Within the lag limit first, then by wind RMSE; if none is within, the smallest lag
-    // first.
-    let any_within = out.iter().any(|c| c.wind_lag_s.abs() <= lag_limit_s);
-    out.sort_by(|a, b| {
-        let la = a.wind_lag_s.abs() > lag_limit_s;
-        let lb = b.wind_lag_s.abs() > lag_limit_s;
-        if any_within {
-            la.cmp(&lb)
-                .then(a.wind_rmse_m_s.total_cmp(&b.wind_rmse_m_s))
-        } else {
-            a.wind_lag_s.abs().total_cmp(&b.wind_lag_s.abs())
-        }
-    });
+    let mut out: Vec<FusedCandidate> = seen.into_iter().filter_map(|(_, c)| c).collect();
+    out.sort_by(|a, b| rank(a, b, lag_limit_s));
     if out.is_empty() {
         return Err(CalibrateError::Invalid(
             "no fused setting in the tuning grid gave a finite wind estimate on every record"

@@ -226,6 +226,7 @@ pub fn fused_calibration() -> Calibration {
         initial_wind_m_s: 11.0,
         initial_wind_std_m_s: 3.0,
         initial_thrust_bias_std_n: 1e5,
+        wind_time_constant_s: None,
     });
     cal.thrust_estimator.method = ThrustMethod::Fused;
     cal.validate()
