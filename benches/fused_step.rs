@@ -62,8 +62,13 @@ fn bench(c: &mut Criterion) {
             gearbox_ratio: 88.0,
             gearbox_efficiency: 1.0,
         };
-        let mut f = FusedFilter::new(&model(order), aero(), drive, FusedSettings::default())
-            .expect("filter");
+        // The wind as a low-pass process (τ_v = 1.5 s, as the 5 MW's tuning chose): the
+        // same work as a random walk, and the setting the FMU most often runs with.
+        let settings = FusedSettings {
+            wind_time_constant_s: 1.5,
+            ..FusedSettings::default()
+        };
+        let mut f = FusedFilter::new(&model(order), aero(), drive, settings).expect("filter");
         // A steady operating point: the generator torque balances the rotor's at 11 m/s,
         // the deflection the tower's under its thrust, with a small ripple (the filter
         // stays started, as in operation).
