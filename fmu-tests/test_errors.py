@@ -290,7 +290,11 @@ CORRUPTIONS = {
     "ragged matrix": (_ragged, ["matrix row 1 has 3 entries but row 0 has 2"]),
     "network layer mismatch": (
         lambda c: _set(c, "inverter", MLP_BAD_LAYERS),
-        ["inverter", "network", "hidden_weights has 3 rows but hidden_biases has 4 neurons"],
+        [
+            "inverter section",
+            "network.hidden_weights has 3 entries, expected 4",
+            "one per neuron of network.hidden_biases",
+        ],
     ),
     "rotor radius 1e308": (
         lambda c: _set(c, "turbine.rotor_radius_m", 1e308),

@@ -320,7 +320,7 @@ impl Calibration {
         }
         self.inverter
             .prepare()
-            .map_err(|m| E::invalid("inverter", m))?;
+            .map_err(|m| E::invalid("inverter", format!("section: {m}")))?;
         match &self.fused {
             Some(f) => validate_fused(f, self.turbine.rotor_radius_m)?,
             None if t.method == ThrustMethod::Fused => {

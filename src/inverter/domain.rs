@@ -1,5 +1,6 @@
 //! The region of (normalised thrust, pitch) an inverter is valid on.
 
+use super::error::{increasing, InverterError};
 use serde::{Deserialize, Serialize};
 
 /// Valid inputs of an inverter: for each pitch, an interval of normalised thrust
@@ -67,34 +68,42 @@ impl Domain {
         (lerp(&self.ratio_min), lerp(&self.ratio_max))
     }
 
-    /// Check sizes, ordering and finiteness; `Err` names the field.
-    pub fn validate(&self) -> Result<(), String> {
+    /// Check sizes, ordering and finiteness; `Err` names the field (`domain.…`) and
+    /// the value.
+    pub fn validate(&self) -> Result<(), InverterError> {
         let n = self.pitch_rad.len();
         if n == 0 {
-            return Err("domain.pitch_rad is empty".into());
-        }
-        if self.ratio_min.len() != n || self.ratio_max.len() != n {
-            return Err(format!(
-                "domain: pitch_rad has {n} entries, ratio_min {}, ratio_max {}",
-                self.ratio_min.len(),
-                self.ratio_max.len()
+            return Err(InverterError::size(
+                "domain.pitch_rad",
+                0,
+                1,
+                "at least one pitch",
             ));
         }
-        for w in self.pitch_rad.windows(2) {
-            if w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater) {
-                return Err(format!(
-                    "domain.pitch_rad is not increasing at {} -> {}",
-                    w[0], w[1]
-                ));
+        let per_pitch = "one per entry of domain.pitch_rad";
+        for (name, v) in [
+            ("domain.ratio_min", &self.ratio_min),
+            ("domain.ratio_max", &self.ratio_max),
+        ] {
+            if v.len() != n {
+                return Err(InverterError::size(name, v.len(), n, per_pitch));
             }
         }
+        if let Some(i) = self.pitch_rad.iter().position(|v| !v.is_finite()) {
+            let f = format!("domain.pitch_rad[{i}]");
+            return Err(InverterError::value(f, self.pitch_rad[i], "must be finite"));
+        }
+        increasing("domain.pitch_rad", &self.pitch_rad)?;
         for i in 0..n {
             let (lo, hi) = (self.ratio_min[i], self.ratio_max[i]);
-            if !(lo.is_finite() && hi.is_finite() && self.pitch_rad[i].is_finite() && hi >= lo) {
-                return Err(format!(
-                    "domain entry {i}: ratio_min = {lo}, ratio_max = {hi}, pitch = {}: need finite min <= max",
-                    self.pitch_rad[i]
-                ));
+            if !(lo.is_finite() && hi.is_finite() && hi >= lo) {
+                return Err(InverterError::Interval {
+                    min_field: format!("domain.ratio_min[{i}]"),
+                    min: lo,
+                    max_field: format!("domain.ratio_max[{i}]"),
+                    max: hi,
+                    order: "<=",
+                });
             }
         }
         Ok(())
@@ -120,5 +129,29 @@ mod tests {
         assert!((c.ratio - 0.03).abs() < 1e-15);
         let c = d.clamp(f64::NAN, 0.0);
         assert!(!c.inside && c.ratio.is_finite());
+    }
+
+    #[test]
+    fn errors_name_the_field_and_value() {
+        let d = Domain {
+            pitch_rad: vec![0.0, 0.5, 0.4],
+            ratio_min: vec![0.0; 3],
+            ratio_max: vec![0.1; 3],
+        };
+        let e = d.validate().unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "domain.pitch_rad is not increasing at index 2: 0.5 -> 0.4"
+        );
+        let d = Domain {
+            pitch_rad: vec![0.0, 0.5],
+            ratio_min: vec![0.0, 0.2],
+            ratio_max: vec![0.1, 0.1],
+        };
+        let e = d.validate().unwrap_err().to_string();
+        assert_eq!(
+            e,
+            "domain.ratio_min[1] = 0.2 and domain.ratio_max[1] = 0.1: need finite min <= max"
+        );
     }
 }

@@ -9,6 +9,7 @@
 //! Inputs are the normalised thrust `T / (½ρπR⁴ω²)` [1] and the pitch β [rad]; the
 //! output is the tip-speed ratio λ [1]. Evaluation allocates nothing.
 
+use super::InverterError;
 use serde::{Deserialize, Serialize};
 
 /// `tanh(x)` as `(1 − t)/(1 + t)` with `t = e^(−2|x|)`, signed as `x`, the exponential
@@ -148,44 +149,86 @@ impl Mlp {
         self.output_min + (y + 1.0) * 0.5 * (self.output_max - self.output_min)
     }
 
-    /// Check the layer sizes agree and every number is finite; `Err` names the field.
-    pub fn validate(&self) -> Result<(), String> {
+    /// Check the layer sizes agree and every number is finite; `Err` names the field
+    /// (`network.…`) and the value.
+    pub fn validate(&self) -> Result<(), InverterError> {
         let n = self.hidden_biases.len();
         if n == 0 {
-            return Err("hidden_biases: the network has no hidden neurons".into());
+            return Err(InverterError::size(
+                "network.hidden_biases",
+                0,
+                1,
+                "at least one hidden neuron",
+            ));
         }
+        let neurons = "one per neuron of network.hidden_biases";
         if self.hidden_weights.len() != n {
-            return Err(format!(
-                "hidden_weights has {} rows but hidden_biases has {n} neurons",
-                self.hidden_weights.len()
+            let found = self.hidden_weights.len();
+            return Err(InverterError::size(
+                "network.hidden_weights",
+                found,
+                n,
+                neurons,
             ));
         }
         if self.output_weights.len() != n {
-            return Err(format!(
-                "output_weights has {} entries but hidden_biases has {n} neurons",
-                self.output_weights.len()
+            let found = self.output_weights.len();
+            return Err(InverterError::size(
+                "network.output_weights",
+                found,
+                n,
+                neurons,
             ));
         }
-        let finite = self.hidden_weights.iter().flatten().all(|v| v.is_finite())
-            && self.hidden_biases.iter().all(|v| v.is_finite())
-            && self.output_weights.iter().all(|v| v.is_finite())
-            && self.output_bias.is_finite();
-        if !finite {
-            return Err("the network weights contain a non-finite number".into());
+        let finite = "must be finite";
+        for (j, w) in self.hidden_weights.iter().enumerate() {
+            for (i, &v) in w.iter().enumerate() {
+                if !v.is_finite() {
+                    let f = format!("network.hidden_weights[{j}][{i}]");
+                    return Err(InverterError::value(f, v, finite));
+                }
+            }
+        }
+        for (name, v) in [
+            ("hidden_biases", &self.hidden_biases),
+            ("output_weights", &self.output_weights),
+        ] {
+            if let Some(j) = v.iter().position(|x| !x.is_finite()) {
+                return Err(InverterError::value(
+                    format!("network.{name}[{j}]"),
+                    v[j],
+                    finite,
+                ));
+            }
+        }
+        if !self.output_bias.is_finite() {
+            return Err(InverterError::value(
+                "network.output_bias",
+                self.output_bias,
+                finite,
+            ));
         }
         for i in 0..2 {
             let (lo, hi) = (self.input_min[i], self.input_max[i]);
             if !(lo.is_finite() && hi.is_finite() && hi > lo) {
-                return Err(format!(
-                    "input_min[{i}] = {lo} and input_max[{i}] = {hi}: need finite min < max"
-                ));
+                return Err(InverterError::Interval {
+                    min_field: format!("network.input_min[{i}]"),
+                    min: lo,
+                    max_field: format!("network.input_max[{i}]"),
+                    max: hi,
+                    order: "<",
+                });
             }
         }
         let (lo, hi) = (self.output_min, self.output_max);
         if !(lo.is_finite() && hi.is_finite() && hi > lo) {
-            return Err(format!(
-                "output_min = {lo} and output_max = {hi}: need finite min < max"
-            ));
+            return Err(InverterError::Interval {
+                min_field: "network.output_min".into(),
+                min: lo,
+                max_field: "network.output_max".into(),
+                max: hi,
+                order: "<",
+            });
         }
         Ok(())
     }
@@ -288,6 +331,22 @@ mod tests {
             output_bias: 0.0,
         };
         let err = net.validate().unwrap_err();
-        assert!(err.contains("output_weights has 2"), "{err}");
+        assert_eq!(
+            err,
+            InverterError::size(
+                "network.output_weights",
+                2,
+                3,
+                "one per neuron of network.hidden_biases"
+            )
+        );
+        assert!(err
+            .to_string()
+            .starts_with("network.output_weights has 2 entries, expected 3"));
+        let mut bad = net.clone();
+        bad.output_weights = vec![0.0; 3];
+        bad.hidden_weights[1][0] = f64::NAN;
+        let err = bad.validate().unwrap_err().to_string();
+        assert_eq!(err, "network.hidden_weights[1][0] = NaN: must be finite");
     }
 }

@@ -6,10 +6,12 @@
 //! the reference for every learned inverter).
 
 pub mod domain;
+pub mod error;
 pub mod mlp;
 pub mod table;
 
 pub use domain::Domain;
+pub use error::InverterError;
 pub use mlp::Mlp;
 pub use table::TableInverter;
 
@@ -41,10 +43,10 @@ pub struct Inversion {
 
 impl Inverter {
     /// Check the inverter's data and prepare derived tables; `Err` names the field.
-    pub fn prepare(&mut self) -> Result<(), String> {
+    pub fn prepare(&mut self) -> Result<(), InverterError> {
         match self {
             Inverter::Mlp { network, domain } => {
-                network.validate().map_err(|e| format!("network: {e}"))?;
+                network.validate()?;
                 domain.validate()
             }
             Inverter::Table(t) => t.prepare(),

@@ -19,6 +19,7 @@
 //! λ ([`TableInverter::invert_bisection`]) converges to whenever `f` has one sign change on
 //! the branch (always when `Ct/λ²` is monotonic inside the cells, as for smooth tables).
 
+use super::error::{increasing, InverterError};
 use serde::{Deserialize, Serialize};
 
 #[cfg(feature = "offline")]
@@ -45,7 +46,11 @@ pub struct TableInverter {
 
 impl TableInverter {
     /// Build from a grid; refuses bad shapes and non-finite values.
-    pub fn new(tsr: Vec<f64>, pitch_rad: Vec<f64>, ct: Vec<Vec<f64>>) -> Result<Self, String> {
+    pub fn new(
+        tsr: Vec<f64>,
+        pitch_rad: Vec<f64>,
+        ct: Vec<Vec<f64>>,
+    ) -> Result<Self, InverterError> {
         let mut t = TableInverter {
             tsr,
             pitch_rad,
@@ -58,45 +63,55 @@ impl TableInverter {
     }
 
     /// Validate the table and compute the branches (after deserialising).
-    pub fn prepare(&mut self) -> Result<(), String> {
+    pub fn prepare(&mut self) -> Result<(), InverterError> {
         let (nl, np) = (self.tsr.len(), self.pitch_rad.len());
-        if nl < 2 || np < 1 {
-            return Err(format!(
-                "table: need at least 2 tsr and 1 pitch values, got {nl} and {np}"
+        if nl < 2 {
+            return Err(InverterError::size(
+                "table.tsr",
+                nl,
+                2,
+                "at least 2 tip-speed ratios",
             ));
         }
-        if self.tsr.iter().any(|&l| !(l.is_finite() && l > 0.0)) {
-            return Err("table.tsr: every tip-speed ratio must be finite and > 0".into());
+        if np < 1 {
+            return Err(InverterError::size(
+                "table.pitch_rad",
+                np,
+                1,
+                "at least 1 pitch",
+            ));
         }
-        for (name, v) in [("tsr", &self.tsr), ("pitch_rad", &self.pitch_rad)] {
-            if let Some(w) = v
-                .windows(2)
-                .find(|w| w[1].partial_cmp(&w[0]) != Some(std::cmp::Ordering::Greater))
-            {
-                return Err(format!(
-                    "table.{name} is not increasing at {} -> {}",
-                    w[0], w[1]
-                ));
-            }
+        if let Some(i) = self.tsr.iter().position(|&l| !(l.is_finite() && l > 0.0)) {
+            let f = format!("table.tsr[{i}]");
+            return Err(InverterError::value(
+                f,
+                self.tsr[i],
+                "must be finite and > 0",
+            ));
         }
-        if self.pitch_rad.iter().any(|v| !v.is_finite()) {
-            return Err("table.pitch_rad has a non-finite value".into());
+        if let Some(i) = self.pitch_rad.iter().position(|v| !v.is_finite()) {
+            let f = format!("table.pitch_rad[{i}]");
+            return Err(InverterError::value(f, self.pitch_rad[i], "must be finite"));
         }
+        increasing("table.tsr", &self.tsr)?;
+        increasing("table.pitch_rad", &self.pitch_rad)?;
         if self.ct.len() != np {
-            return Err(format!(
-                "table.ct has {} rows but pitch_rad has {np} values",
-                self.ct.len()
-            ));
+            let why = "one row per entry of table.pitch_rad";
+            return Err(InverterError::size("table.ct", self.ct.len(), np, why));
         }
         for (i, row) in self.ct.iter().enumerate() {
             if row.len() != nl {
-                return Err(format!(
-                    "table.ct row {i} has {} values but tsr has {nl}",
-                    row.len()
+                let why = "one value per entry of table.tsr";
+                return Err(InverterError::size(
+                    format!("table.ct[{i}]"),
+                    row.len(),
+                    nl,
+                    why,
                 ));
             }
             if let Some(j) = row.iter().position(|v| !v.is_finite()) {
-                return Err(format!("table.ct[{i}][{j}] is not finite"));
+                let f = format!("table.ct[{i}][{j}]");
+                return Err(InverterError::value(f, row[j], "must be finite"));
             }
         }
         self.ratio = self
@@ -122,24 +137,22 @@ impl TableInverter {
             })
             .collect();
         if let Some(i) = self.branch.iter().position(|&(s, e)| e <= s) {
-            return Err(format!(
-                "table: Ct/λ² has no decreasing branch at pitch {} rad",
-                self.pitch_rad[i]
-            ));
+            return Err(InverterError::NoBranch {
+                index: i,
+                pitch_rad: self.pitch_rad[i],
+            });
         }
         Ok(())
     }
 
     /// Build from a [`RotorTable`] (its Ct surface; Cp and Cq are not used).
     #[cfg(feature = "offline")]
-    pub fn from_rotor_table(table: &RotorTable) -> Result<Self, String> {
+    pub fn from_rotor_table(table: &RotorTable) -> Result<Self, InverterError> {
         let nl = table.tsr.len();
         if table.ct.len() != nl * table.pitch_rad.len() {
-            return Err(format!(
-                "rotor table: ct has {} values, expected tsr ({nl}) x pitch ({})",
-                table.ct.len(),
-                table.pitch_rad.len()
-            ));
+            let why = "rotor table: tsr x pitch_rad values";
+            let expected = nl * table.pitch_rad.len();
+            return Err(InverterError::size("ct", table.ct.len(), expected, why));
         }
         let ct = if nl == 0 {
             Vec::new()

@@ -736,7 +736,8 @@ pub fn calibrate(
         )
     };
     let mut cal = cal;
-    let exact = TableInverter::from_rotor_table(&rotor_table).map_err(CalibrateError::Invalid)?;
+    let exact = TableInverter::from_rotor_table(&rotor_table)
+        .map_err(|e| CalibrateError::Invalid(format!("rotor table: {e}")))?;
     let (rbf, _) = tr::train_rbf(
         &ds,
         &tr::RbfOptions {

@@ -263,7 +263,7 @@ pub fn dataset_from_table(
     table: &RotorTable,
     opts: &DatasetOptions,
 ) -> Result<(Dataset, Domain), TrainError> {
-    let inv = TableInverter::from_rotor_table(table).map_err(TrainError::Table)?;
+    let inv = TableInverter::from_rotor_table(table)?;
     let (tab_lo, tab_hi) = (
         table.pitch_rad[0],
         table.pitch_rad[table.pitch_rad.len() - 1],
@@ -376,7 +376,7 @@ pub fn dataset_from_table(
             opts.tsr_min, opts.tsr_max
         )));
     }
-    domain.validate().map_err(TrainError::Table)?;
+    domain.validate()?;
     Ok((Dataset { samples }, domain))
 }
 

@@ -40,7 +40,7 @@ pub enum TrainError {
     },
     /// The rotor table is malformed or has no usable branch.
     #[error("rotor table: {0}")]
-    Table(String),
+    Table(#[from] crate::inverter::InverterError),
     /// A linear system could not be solved (not positive definite).
     #[error("singular linear system in {0}")]
     Singular(&'static str),

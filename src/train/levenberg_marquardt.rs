@@ -452,7 +452,8 @@ pub fn train_mlp_inverter(
 ) -> Result<(Inverter, TrainReport), TrainError> {
     let (network, report) = train_mlp(ds, opts)?;
     let mut inv = Inverter::Mlp { network, domain };
-    inv.prepare().map_err(TrainError::Diverged)?;
+    inv.prepare()
+        .map_err(|e| TrainError::Diverged(e.to_string()))?;
     Ok((inv, report))
 }
 
