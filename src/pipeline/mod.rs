@@ -547,9 +547,9 @@ pub fn fast_score(e: &EstimateSeries, s: &Signals) -> Result<FastScore, Calibrat
 ///
 /// Decided cross-record on the shared OpenFAST runs (each run scored by a calibration
 /// fitted on the other, default options): fused against the best two-stage estimator,
-/// wind RMSE 0.494 against 0.602 m/s on the NREL 5 MW (corr. 0.941 / 0.942, lag
-/// 0.29 / 0.30 s) and 0.331 against 0.415 m/s on the WindPACT 1.5 MW (corr. 0.970 /
-/// 0.968, lag 0.29 / 0.26 s): lower RMSE on both, within the lag limit.
+/// wind RMSE 0.398 against 0.602 m/s on the NREL 5 MW (corr. 0.957 / 0.942, lag
+/// 0.28 / 0.30 s) and 0.301 against 0.415 m/s on the WindPACT 1.5 MW (corr. 0.976 /
+/// 0.968, lag 0.27 / 0.26 s): lower RMSE on both, within the lag limit.
 pub fn default_method(records: &[Signals]) -> ThrustMethod {
     if !records.is_empty() && records.iter().all(|s| s.generator_torque_n_m.is_some()) {
         ThrustMethod::Fused
