@@ -21,9 +21,9 @@ pub const WIND_NOISE_GRID: [f64; 8] = [0.1, 0.3, 1.0, 3.0, 10.0, 30.0, 100.0, 30
 /// Time constants τ_v of the wind's low-pass process tried [s]; infinite: a random walk.
 pub const WIND_TIME_CONSTANT_GRID: [f64; 6] = [f64::INFINITY, 1.5, 3.0, 6.0, 12.0, 24.0];
 /// Thrust-bias random-walk intensities q_b tried [N²/s] (log-spaced).
-pub const BIAS_NOISE_GRID: [f64; 7] = [1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12];
+pub const BIAS_NOISE_GRID: [f64; 9] = [1e6, 1e7, 1e8, 1e9, 1e10, 1e11, 1e12, 1e13, 1e14];
 /// Rotor-speed measurement noise σ_ω tried [rad/s] (log-spaced).
-pub const SPEED_NOISE_GRID: [f64; 5] = [2.5e-4, 5e-4, 1e-3, 2e-3, 4e-3];
+pub const SPEED_NOISE_GRID: [f64; 7] = [6.25e-5, 1.25e-4, 2.5e-4, 5e-4, 1e-3, 2e-3, 4e-3];
 /// Rotor-speed process-noise intensities q_ω tried (the torque model's error over J)
 /// [rad²/s³] (log-spaced).
 pub const SPEED_PROCESS_NOISE_GRID: [f64; 7] = [1e-5, 3e-5, 1e-4, 3e-4, 1e-3, 3e-3, 1e-2];
