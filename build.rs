@@ -8,11 +8,14 @@
 
 #[path = "build/plant.rs"]
 mod plant;
+#[path = "build/xml.rs"]
+mod xml;
 
 use serde::Deserialize;
 use std::collections::BTreeMap;
 use std::fmt::Write as _;
 use std::path::PathBuf;
+use xml::{esc, fnv};
 
 #[derive(Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields)]
@@ -79,59 +82,16 @@ struct Var {
     description: String,
 }
 
-/// A unit: name, base-unit exponents, display units (name, factor).
-type Unit = (&'static str, &'static str, &'static [(&'static str, f64)]);
-
-/// Known units.
-const UNITS: &[Unit] = &[
-    ("1", "", &[]),
-    ("m", r#"m="1""#, &[]),
-    ("m/s", r#"m="1" s="-1""#, &[]),
-    ("m/s2", r#"m="1" s="-2""#, &[]),
-    ("N.m", r#"kg="1" m="2" s="-2""#, &[]),
-    ("N", r#"kg="1" m="1" s="-2""#, &[]),
-    ("N2/s", r#"kg="2" m="2" s="-5""#, &[]),
-    ("rad", r#"rad="1""#, &[("deg", 57.29577951308232)]),
-    ("rad/s", r#"s="-1" rad="1""#, &[("rpm", 9.549296585513721)]),
-    ("kg/m3", r#"kg="1" m="-3""#, &[]),
-    ("s", r#"s="1""#, &[]),
-];
-
-fn esc(s: &str) -> String {
-    s.replace('&', "&amp;")
-        .replace('<', "&lt;")
-        .replace('>', "&gt;")
-        .replace('"', "&quot;")
-}
-
-/// FNV-1a, 64 bit, with a seed.
-fn fnv(seed: u64, bytes: &[u8]) -> u64 {
-    let mut h = 0xcbf29ce484222325u64 ^ seed;
-    for &b in bytes {
-        h ^= u64::from(b);
-        h = h.wrapping_mul(0x100000001b3);
-    }
-    h
-}
-
 fn main() {
     let src = PathBuf::from("modelDescription/variables.json");
     println!("cargo:rerun-if-changed={}", src.display());
     println!("cargo:rerun-if-changed=build.rs");
+    println!("cargo:rerun-if-changed=build/xml.rs");
     let text = std::fs::read_to_string(&src).expect("modelDescription/variables.json is readable");
     let spec: Spec = serde_json::from_str(&text).expect("modelDescription/variables.json is valid");
     let version = std::env::var("CARGO_PKG_VERSION").unwrap_or_default();
 
-    let key = format!("{text}{version}");
-    let (h1, h2) = (fnv(1, key.as_bytes()), fnv(2, key.as_bytes()));
-    let guid = format!(
-        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
-        h1 >> 32,
-        (h1 >> 16) & 0xffff,
-        h1 & 0xffff,
-        h2 >> 48,
-        h2 & 0xffff_ffff_ffff
-    );
+    let guid = xml::guid((1, 2), &format!("{text}{version}"));
 
     let layout = fnv(3, text.as_bytes());
     let rs = rust_table(&spec, &guid, layout);
@@ -139,20 +99,16 @@ fn main() {
 
     // The model description.
     let mut x = String::new();
-    writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#).unwrap();
-    writeln!(
-        x,
-        r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{guid}" description="{}" generationTool="towerwse {version}" version="{version}" variableNamingConvention="flat" numberOfEventIndicators="0">"#,
-        esc(&spec.model_name),
-        esc(&spec.description)
-    )
-    .unwrap();
-    writeln!(
-        x,
-        r#"  <CoSimulation modelIdentifier="{}" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>"#,
-        spec.model_identifier
-    )
-    .unwrap();
+    xml::fmi2_header(
+        &mut x,
+        &xml::Model {
+            name: &spec.model_name,
+            identifier: &spec.model_identifier,
+            description: &spec.description,
+            guid: &guid,
+            version: &version,
+        },
+    );
     unit_definitions(&spec, &mut x);
     writeln!(x, "  <TypeDefinitions>").unwrap();
     for (name, e) in &spec.enumerations {
@@ -196,58 +152,36 @@ fn main() {
             "parameter" => r#" initial="exact""#,
             _ => "",
         };
-        writeln!(
-            x,
-            r#"    <ScalarVariable name="{}" valueReference="{}" description="{}" causality="{}" variability="{}"{initial}>"#,
-            esc(&v.name),
-            v.vr,
-            esc(&v.description),
-            v.causality,
-            v.variability
-        )
-        .unwrap();
         let mut attrs = String::new();
         if let Some(t) = &v.declared_type {
             write!(attrs, r#" declaredType="{}""#, esc(t)).unwrap();
         }
-        if let Some(u) = &v.unit {
-            assert!(
-                UNITS.iter().any(|(n, _, _)| n == u),
-                "variable {}: unknown unit {u}",
-                v.name
-            );
-            write!(attrs, r#" unit="{}""#, esc(u)).unwrap();
-        }
-        if let Some(u) = &v.display_unit {
-            write!(attrs, r#" displayUnit="{}""#, esc(u)).unwrap();
-        }
-        if let Some(m) = &v.min {
-            write!(attrs, r#" min="{m}""#).unwrap();
-        }
-        if let Some(m) = &v.max {
-            write!(attrs, r#" max="{m}""#).unwrap();
-        }
+        attrs += &xml::quantity_attributes(
+            &v.name,
+            v.unit.as_deref(),
+            v.display_unit.as_deref(),
+            v.min.as_deref(),
+            v.max.as_deref(),
+        );
         match v.start.as_deref() {
             Some("from-calibration") => write!(attrs, r#" start="@start:{}@""#, v.name).unwrap(),
             Some(s) => write!(attrs, r#" start="{}""#, esc(s)).unwrap(),
             None => {}
         }
-        writeln!(x, "      <{}{attrs}/>", v.ty).unwrap();
-        writeln!(x, "    </ScalarVariable>").unwrap();
+        xml::scalar_variable(
+            &mut x,
+            &v.name,
+            v.vr,
+            &v.description,
+            &v.causality,
+            &v.variability,
+            initial,
+            &v.ty,
+            &attrs,
+        );
     }
     writeln!(x, "  </ModelVariables>").unwrap();
-    writeln!(x, "  <ModelStructure>").unwrap();
-    writeln!(x, "    <Outputs>").unwrap();
-    for i in &outputs {
-        writeln!(x, r#"      <Unknown index="{i}"/>"#).unwrap();
-    }
-    writeln!(x, "    </Outputs>").unwrap();
-    writeln!(x, "    <InitialUnknowns>").unwrap();
-    for i in &initial_unknowns {
-        writeln!(x, r#"      <Unknown index="{i}"/>"#).unwrap();
-    }
-    writeln!(x, "    </InitialUnknowns>").unwrap();
-    writeln!(x, "  </ModelStructure>").unwrap();
+    xml::model_structure(&mut x, &outputs, &initial_unknowns);
     writeln!(x, "</fmiModelDescription>").unwrap();
 
     let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
@@ -264,38 +198,17 @@ fn main() {
 
 /// `<UnitDefinitions>`: the known units the variables use (the same in FMI 2.0 and 3.0).
 fn unit_definitions(spec: &Spec, x: &mut String) {
-    writeln!(x, "  <UnitDefinitions>").unwrap();
-    for (name, base, displays) in UNITS {
-        if !spec
-            .variables
-            .iter()
-            .any(|v| v.unit.as_deref() == Some(name))
-        {
-            continue;
-        }
-        writeln!(x, r#"    <Unit name="{}">"#, esc(name)).unwrap();
-        writeln!(x, "      <BaseUnit {base}/>").unwrap();
-        for (d, f) in *displays {
-            writeln!(x, r#"      <DisplayUnit name="{d}" factor="{f}"/>"#).unwrap();
-        }
-        writeln!(x, "    </Unit>").unwrap();
-    }
-    writeln!(x, "  </UnitDefinitions>").unwrap();
+    let used: Vec<Option<&str>> = spec.variables.iter().map(|v| v.unit.as_deref()).collect();
+    xml::unit_definitions(x, &used);
 }
 
 /// `<LogCategories>` (the same in FMI 2.0 and 3.0).
 fn log_categories(spec: &Spec, x: &mut String) {
-    writeln!(x, "  <LogCategories>").unwrap();
-    for c in &spec.log_categories {
-        writeln!(
-            x,
-            r#"    <Category name="{}" description="{}"/>"#,
-            esc(&c.name),
-            esc(&c.description)
-        )
-        .unwrap();
-    }
-    writeln!(x, "  </LogCategories>").unwrap();
+    let categories = spec.log_categories.iter();
+    xml::log_categories(
+        x,
+        categories.map(|c| (c.name.as_str(), c.description.as_str())),
+    );
 }
 
 /// Value reference of the FMI 3.0 independent variable `time` (not in `variables.json`:

@@ -4,7 +4,7 @@
 //!   parameters' defaults and the accessors (included by `src/fmi2/plant/variables.rs`);
 //! - `$OUT_DIR/plant_modelDescription.xml`: the model description, complete.
 
-use super::{esc, fnv, UNITS};
+use super::xml::{self, esc, fnv};
 use serde::Deserialize;
 use std::fmt::Write as _;
 use std::path::Path;
@@ -60,16 +60,7 @@ pub fn generate(out: &Path) {
     let text = std::fs::read_to_string(src).expect("modelDescription/plant.json is readable");
     let spec: Spec = serde_json::from_str(&text).expect("modelDescription/plant.json is valid");
     let version = std::env::var("CARGO_PKG_VERSION").unwrap_or_default();
-    let key = format!("plant{text}{version}");
-    let (h1, h2) = (fnv(11, key.as_bytes()), fnv(12, key.as_bytes()));
-    let guid = format!(
-        "{{{:08x}-{:04x}-{:04x}-{:04x}-{:012x}}}",
-        h1 >> 32,
-        (h1 >> 16) & 0xffff,
-        h1 & 0xffff,
-        h2 >> 48,
-        h2 & 0xffff_ffff_ffff
-    );
+    let guid = xml::guid((11, 12), &format!("plant{text}{version}"));
     for v in &spec.variables {
         assert!(
             matches!(v.ty.as_str(), "Real" | "Integer"),
@@ -276,48 +267,23 @@ fn rust(spec: &Spec, guid: &str, layout: u64) -> String {
 
 fn xml(spec: &Spec, guid: &str, version: &str) -> String {
     let mut x = String::new();
-    writeln!(x, r#"<?xml version="1.0" encoding="UTF-8"?>"#).unwrap();
-    writeln!(
-        x,
-        r#"<fmiModelDescription fmiVersion="2.0" modelName="{}" guid="{guid}" description="{}" generationTool="towerwse {version}" version="{version}" variableNamingConvention="flat" numberOfEventIndicators="0">"#,
-        esc(&spec.model_name),
-        esc(&spec.description)
-    )
-    .unwrap();
-    writeln!(
-        x,
-        r#"  <CoSimulation modelIdentifier="{}" canHandleVariableCommunicationStepSize="true" canInterpolateInputs="false" maxOutputDerivativeOrder="0" canRunAsynchronuously="false" canBeInstantiatedOnlyOncePerProcess="false" canNotUseMemoryManagementFunctions="true" canGetAndSetFMUstate="true" canSerializeFMUstate="true" providesDirectionalDerivative="false"/>"#,
-        spec.model_identifier
-    )
-    .unwrap();
-    writeln!(x, "  <UnitDefinitions>").unwrap();
-    for (name, base, displays) in UNITS {
-        if !spec
-            .variables
-            .iter()
-            .any(|v| v.unit.as_deref() == Some(name))
-        {
-            continue;
-        }
-        writeln!(x, r#"    <Unit name="{}">"#, esc(name)).unwrap();
-        writeln!(x, "      <BaseUnit {base}/>").unwrap();
-        for (d, f) in *displays {
-            writeln!(x, r#"      <DisplayUnit name="{d}" factor="{f}"/>"#).unwrap();
-        }
-        writeln!(x, "    </Unit>").unwrap();
-    }
-    writeln!(x, "  </UnitDefinitions>").unwrap();
-    writeln!(x, "  <LogCategories>").unwrap();
-    for c in &spec.log_categories {
-        writeln!(
-            x,
-            r#"    <Category name="{}" description="{}"/>"#,
-            esc(&c.name),
-            esc(&c.description)
-        )
-        .unwrap();
-    }
-    writeln!(x, "  </LogCategories>").unwrap();
+    xml::fmi2_header(
+        &mut x,
+        &xml::Model {
+            name: &spec.model_name,
+            identifier: &spec.model_identifier,
+            description: &spec.description,
+            guid,
+            version,
+        },
+    );
+    let used: Vec<Option<&str>> = spec.variables.iter().map(|v| v.unit.as_deref()).collect();
+    xml::unit_definitions(&mut x, &used);
+    let categories = spec.log_categories.iter();
+    xml::log_categories(
+        &mut x,
+        categories.map(|c| (c.name.as_str(), c.description.as_str())),
+    );
     writeln!(
         x,
         r#"  <DefaultExperiment startTime="0" stepSize="{}"/>"#,
@@ -333,50 +299,30 @@ fn xml(spec: &Spec, guid: &str, version: &str) -> String {
         } else {
             r#" initial="exact""#
         };
-        writeln!(
-            x,
-            r#"    <ScalarVariable name="{}" valueReference="{}" description="{}" causality="{}" variability="{}"{initial}>"#,
-            esc(&v.name),
-            v.vr,
-            esc(&v.description),
-            v.causality,
-            v.variability
-        )
-        .unwrap();
-        let mut attrs = String::new();
-        if let Some(u) = &v.unit {
-            assert!(
-                UNITS.iter().any(|(n, _, _)| n == u),
-                "plant variable {}: unknown unit {u}",
-                v.name
-            );
-            write!(attrs, r#" unit="{}""#, esc(u)).unwrap();
-        }
-        if let Some(u) = &v.display_unit {
-            write!(attrs, r#" displayUnit="{}""#, esc(u)).unwrap();
-        }
-        if let Some(m) = &v.min {
-            write!(attrs, r#" min="{m}""#).unwrap();
-        }
-        if let Some(m) = &v.max {
-            write!(attrs, r#" max="{m}""#).unwrap();
-        }
+        let mut attrs = xml::quantity_attributes(
+            &format!("plant {}", v.name),
+            v.unit.as_deref(),
+            v.display_unit.as_deref(),
+            v.min.as_deref(),
+            v.max.as_deref(),
+        );
         if let Some(s) = &v.start {
             write!(attrs, r#" start="{}""#, esc(s)).unwrap();
         }
-        writeln!(x, "      <{}{attrs}/>", v.ty).unwrap();
-        writeln!(x, "    </ScalarVariable>").unwrap();
+        xml::scalar_variable(
+            &mut x,
+            &v.name,
+            v.vr,
+            &v.description,
+            &v.causality,
+            &v.variability,
+            initial,
+            &v.ty,
+            &attrs,
+        );
     }
     writeln!(x, "  </ModelVariables>").unwrap();
-    writeln!(x, "  <ModelStructure>").unwrap();
-    for section in ["Outputs", "InitialUnknowns"] {
-        writeln!(x, "    <{section}>").unwrap();
-        for i in &outputs {
-            writeln!(x, r#"      <Unknown index="{i}"/>"#).unwrap();
-        }
-        writeln!(x, "    </{section}>").unwrap();
-    }
-    writeln!(x, "  </ModelStructure>").unwrap();
+    xml::model_structure(&mut x, &outputs, &outputs);
     writeln!(x, "</fmiModelDescription>").unwrap();
     x
 }
