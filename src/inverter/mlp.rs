@@ -12,69 +12,24 @@
 use super::InverterError;
 use serde::{Deserialize, Serialize};
 
-/// `tanh(x)` as `(1 − t)/(1 + t)` with `t = e^(−2|x|)`, signed as `x`, the exponential
-/// evaluated inline (no call into libm) so that a block of neurons vectorises.
+/// `tanh(x)` through one `exp`: `(1 − t)/(1 + t)` with `t = e^(−2|x|)`, signed as `x`.
 ///
-/// `e^z` for `z = −2|x| ∈ [−40, 0]` (|x| is capped at 20, where tanh rounds to ±1): the
-/// reduction `z = k ln 2 + r`, `|r| ≤ ln 2 / 2` (Cody–Waite, `ln 2` in two parts), the
-/// degree-13 Taylor polynomial of `e^r` (truncation below 5e-18 relative, Estrin's scheme), and `2^k` put
-/// into the exponent bits. Measured against `f64::tanh` on [−20, 20] (test
-/// `tanh_is_within_5e16_of_the_library_one`): within 5e-16 *absolute* everywhere; near 0
-/// the *relative* error grows, which the network, a weighted sum of these values, does
-/// not see. NaN stays NaN, ±∞ give ±1, −0 gives −0.
+/// Within 5e-16 *absolute* of `f64::tanh` everywhere, 5e-16 relative for |x| ≥ 0.5
+/// (measured in `tanh_is_within_5e16_of_the_library_one`); near 0 the *relative* error
+/// grows, which the network, a weighted sum of these values, does not see. About twice as
+/// fast as `f64::tanh`. The offline trainer (`train::levenberg_marquardt`) evaluates the
+/// network through this same function, so training and the FMU compute bit-identical
+/// activations.
 ///
-/// The offline trainer (`train::levenberg_marquardt`) evaluates the network through this
-/// same function, so training and the FMU compute bit-identical activations.
-#[inline(always)]
+/// (An inline, vectorised `exp` — Cody–Waite reduction and a degree-13 polynomial, the
+/// same accuracy — was measured slower through the FMU's C ABI than libm's table-driven
+/// `exp` on SSE2, whose divisions and long polynomial dominate: 283 against 222 ns per
+/// communication step of the shipped WindPACT default, `benches/fmu_step.rs`.)
+#[inline]
 pub fn tanh(x: f64) -> f64 {
-    /// `1.5 · 2^52`: adding it rounds a number of magnitude < 2^51 to an integer, which
-    /// then sits in the low bits of the sum.
-    const ROUND: f64 = 6_755_399_441_055_744.0;
-    /// `ln 2` in two parts; `k · LN2_HI` is exact for |k| < 2^11.
-    const LN2_HI: f64 = 6.931_471_803_691_238e-1;
-    const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
-    let a = x.abs();
-    // `a > 20` is false for NaN, which then propagates through every step.
-    let a = if a > 20.0 { 20.0 } else { a };
-    let z = -2.0 * a;
-    let kr = z * std::f64::consts::LOG2_E + ROUND;
-    let k = kr - ROUND;
-    let r = (z - k * LN2_HI) - k * LN2_LO;
-    // e^r = Σ r^i / i!, i ≤ 13, by Estrin's scheme (pairs, then powers r², r⁴, r⁸): a
-    // short dependency chain, where Horner's would be 13 multiply-adds long.
-    const C: [f64; 14] = [
-        1.0,
-        1.0,
-        1.0 / 2.0,
-        1.0 / 6.0,
-        1.0 / 24.0,
-        1.0 / 120.0,
-        1.0 / 720.0,
-        1.0 / 5_040.0,
-        1.0 / 40_320.0,
-        1.0 / 362_880.0,
-        1.0 / 3_628_800.0,
-        1.0 / 39_916_800.0,
-        1.0 / 479_001_600.0,
-        1.0 / 6_227_020_800.0,
-    ];
-    let r2 = r * r;
-    let r4 = r2 * r2;
-    let r8 = r4 * r4;
-    let q0 = (C[0] + C[1] * r) + (C[2] + C[3] * r) * r2;
-    let q1 = (C[4] + C[5] * r) + (C[6] + C[7] * r) * r2;
-    let q2 = (C[8] + C[9] * r) + (C[10] + C[11] * r) * r2;
-    let q3 = C[12] + C[13] * r;
-    let p = (q0 + q1 * r4) + (q2 + q3 * r4) * r8;
-    // 2^k, k in [−58, 0]: the integer k is the difference of the bit patterns.
-    let ki = kr.to_bits().wrapping_sub(ROUND.to_bits()) as i64;
-    let scale = f64::from_bits((ki.wrapping_add(1023) as u64) << 52);
-    let t = p * scale;
+    let t = (-2.0 * x.abs()).exp();
     ((1.0 - t) / (1.0 + t)).copysign(x)
 }
-
-/// Neurons evaluated together (one block of activations the compiler vectorises).
-const BLOCK: usize = 4;
 
 /// Weights and scaling of a one-hidden-layer tanh network with `N_IN` = 2 inputs.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -116,29 +71,14 @@ impl Mlp {
     /// Network output on already-scaled inputs, itself scaled ([-1, 1] over the
     /// training range).
     pub fn eval_scaled(&self, s: [f64; 2]) -> f64 {
-        // Blocks of `BLOCK` neurons: the pre-activations, their tanh (independent, so
-        // vectorised), then the output sum in neuron order (the order of the plain loop,
-        // so the result does not depend on the blocking).
         let mut y = self.output_bias;
-        let w = &self.hidden_weights;
-        let b = &self.hidden_biases;
-        let v = &self.output_weights;
-        let n = b.len().min(w.len()).min(v.len());
-        let mut j = 0;
-        while j < n {
-            let m = (n - j).min(BLOCK);
-            let mut a = [0.0; BLOCK];
-            for i in 0..m {
-                a[i] = b[j + i] + w[j + i][0] * s[0] + w[j + i][1] * s[1];
-            }
-            let mut t = [0.0; BLOCK];
-            for (t, &a) in t.iter_mut().zip(&a) {
-                *t = tanh(a);
-            }
-            for i in 0..m {
-                y += v[j + i] * t[i];
-            }
-            j += BLOCK;
+        for ((w, b), v) in self
+            .hidden_weights
+            .iter()
+            .zip(&self.hidden_biases)
+            .zip(&self.output_weights)
+        {
+            y += v * tanh(b + w[0] * s[0] + w[1] * s[1]);
         }
         y
     }
@@ -286,8 +226,8 @@ mod tests {
     }
 
     #[test]
-    fn blocked_evaluation_is_the_plain_sum() {
-        // Any width, full and partial blocks: the same bits as the neuron-by-neuron sum.
+    fn evaluation_is_the_neuron_sum() {
+        // Any width: the same bits as the neuron-by-neuron sum the trainer computes.
         for width in 1..=13 {
             let f = |i: usize, k: f64| ((i as f64 + 1.0) * k).sin();
             let net = Mlp {
