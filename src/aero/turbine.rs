@@ -123,6 +123,35 @@ pub struct Rotor {
     pub hub_height_m: f64,
     /// Blade aerodynamic stations (AeroDyn blade nodes), root to tip.
     pub blade: Vec<BladeStation>,
+    /// The blade's structure for its first flapwise mode (ElastoDyn's blade file); absent:
+    /// rigid blades.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub blade_structure: Option<BladeStructure>,
+}
+
+/// A blade's distributed structure and first flapwise mode, in ElastoDyn's form.
+///
+/// The mode shape is `φ(x) = Σ_{i=2..6} c_i x^i`, `x = (r − HubRad)/(TipRad − HubRad)` the
+/// span fraction from the root, normalised so that φ(1) = 1.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct BladeStructure {
+    /// Station span fractions from the root, 0..1 increasing (`BlFract`) [1].
+    pub span_fraction: Vec<f64>,
+    /// Mass per length at each station (with `AdjBlMs`) [kg/m].
+    pub mass_density_kg_m: Vec<f64>,
+    /// Flapwise bending stiffness EI at each station (with `AdjFlSt`) [N m^2].
+    pub flap_stiffness_n_m2: Vec<f64>,
+    /// First flapwise mode coefficients c_2..c_6 (`BldFl1Sh`) [1].
+    pub flap_mode1_coefficients: [f64; 5],
+    /// Modal stiffness tuner of the first flapwise mode (`FlStTunr(1)`) [1].
+    pub flap_stiffness_tuner: f64,
+    /// Structural damping ratio of the first flapwise mode (`BldFlDmp(1)` / 100) [1].
+    pub flap_damping_ratio: f64,
+    /// Number of elements ElastoDyn integrates over (`BldNodes`) [1].
+    pub elastodyn_nodes: usize,
+    /// Tip-brake point mass (`TipMass(1)`) [kg].
+    pub tip_mass_kg: f64,
 }
 
 /// One blade aerodynamic station.
@@ -548,6 +577,70 @@ impl Turbine {
             ));
         }
         positive("tower.top_mass_kg", t.top_mass_kg)?;
+        if let Some(b) = &self.rotor.blade_structure {
+            let m = b.span_fraction.len();
+            if m < 2 || b.mass_density_kg_m.len() != m || b.flap_stiffness_n_m2.len() != m {
+                return Err(bad(
+                    "rotor.blade_structure",
+                    format!(
+                        "need >= 2 stations and equal column lengths (fraction {}, mass {}, EI {})",
+                        m,
+                        b.mass_density_kg_m.len(),
+                        b.flap_stiffness_n_m2.len()
+                    ),
+                ));
+            }
+            let f = &b.span_fraction;
+            if f[0].abs() > 1e-9
+                || (f[m - 1] - 1.0).abs() > 1e-9
+                || f.windows(2).any(|w| w[1] <= w[0])
+            {
+                return Err(bad(
+                    "rotor.blade_structure.span_fraction",
+                    "must increase from 0 to 1".into(),
+                ));
+            }
+            for (field, col) in [
+                ("mass_density_kg_m", &b.mass_density_kg_m),
+                ("flap_stiffness_n_m2", &b.flap_stiffness_n_m2),
+            ] {
+                if let Some(v) = col.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+                    return Err(bad(
+                        &format!("rotor.blade_structure.{field}"),
+                        format!("must be finite and > 0, has {v}"),
+                    ));
+                }
+            }
+            let sum: f64 = b.flap_mode1_coefficients.iter().sum();
+            if (sum - 1.0).abs() > 1e-3 {
+                return Err(bad(
+                    "rotor.blade_structure.flap_mode1_coefficients",
+                    format!("coefficients must sum to 1 (φ(1) = 1), sum is {sum}"),
+                ));
+            }
+            positive(
+                "rotor.blade_structure.flap_stiffness_tuner",
+                b.flap_stiffness_tuner,
+            )?;
+            if !(b.flap_damping_ratio.is_finite() && (0.0..1.0).contains(&b.flap_damping_ratio)) {
+                return Err(bad(
+                    "rotor.blade_structure.flap_damping_ratio",
+                    format!("must be in [0, 1), is {}", b.flap_damping_ratio),
+                ));
+            }
+            if b.elastodyn_nodes == 0 {
+                return Err(bad(
+                    "rotor.blade_structure.elastodyn_nodes",
+                    "must be at least 1".into(),
+                ));
+            }
+            if !(b.tip_mass_kg.is_finite() && b.tip_mass_kg >= 0.0) {
+                return Err(bad(
+                    "rotor.blade_structure.tip_mass_kg",
+                    format!("must be finite and >= 0, is {}", b.tip_mass_kg),
+                ));
+            }
+        }
         Ok(())
     }
 }

@@ -10,7 +10,7 @@
 //!
 //! The dynamic state is [`ClosedLoop::STATE_LEN`] numbers ([`ClosedLoop::state`]): the
 //! plant's states and the controller's (filtered speed, integrator, pitch and torque
-//! commands) at t, before the controller's update for the step that starts at t.
+//! commands) at t, then the three blades' flap deflections and their rates, before the controller's update for the step that starts at t.
 //! Everything else is rebuilt from them deterministically, so a restored state reproduces
 //! the trajectory bit for bit.
 
@@ -220,7 +220,7 @@ pub struct ClosedLoop {
 
 impl ClosedLoop {
     /// Numbers in [`ClosedLoop::state`].
-    pub const STATE_LEN: usize = 14;
+    pub const STATE_LEN: usize = 20;
 
     /// A closed loop for `turbine` in `wind`, starting at the steady operating point of
     /// the wind's mean speed at time 0, stepping by `dt_s` [s] (the simulator's default is
@@ -235,12 +235,14 @@ impl ClosedLoop {
         let s = steady_start(turbine, wind.mean_hub_speed_m_s.max(1.0))?;
         let n = turbine.drivetrain.gearbox_ratio;
         let controller = Controller::new(turbine, s.rotor_speed_rad_s * n, s.pitch_rad);
-        let s = PlantState {
+        let mut s = PlantState {
             generator_torque_n_m: controller.torque_n_m,
             ..s
         };
+        let plant = Plant::new(turbine);
+        plant.settle_blades(&wind, &mut s);
         let mut c = ClosedLoop {
-            plant: Plant::new(turbine),
+            plant,
             wind,
             actuators: Controller::actuators(),
             dt_s,
@@ -330,6 +332,12 @@ impl ClosedLoop {
             c[1],
             c[2],
             c[3],
+            s.blade_flap_m[0],
+            s.blade_flap_m[1],
+            s.blade_flap_m[2],
+            s.blade_flap_velocity_m_s[0],
+            s.blade_flap_velocity_m_s[1],
+            s.blade_flap_velocity_m_s[2],
         ]
     }
 
@@ -346,6 +354,8 @@ impl ClosedLoop {
             tower_top_acceleration_m_s2: x[7],
             pitch_rad: x[8],
             generator_torque_n_m: x[9],
+            blade_flap_m: [x[14], x[15], x[16]],
+            blade_flap_velocity_m_s: [x[17], x[18], x[19]],
         };
         self.controller_at_t = [x[10], x[11], x[12], x[13]];
         self.evaluate();

@@ -1,7 +1,9 @@
 //! The built-in turbine simulator: a reduced aeroelastic plant that writes records in
 //! OpenFAST's channel names, so the calibration reads them like OpenFAST's own.
 //!
-//! - [`plant`]: rotor, drivetrain, tower mode and per-element BEM on the rotating blades;
+//! - [`plant`]: rotor, drivetrain, tower mode, blade flap modes and per-element BEM on the
+//!   rotating blades;
+//! - [`blade_mode`]: the blade's first flapwise mode from its structure;
 //! - [`control`]: what a controller measures and commands, and the actuators;
 //! - [`controller`]: the built-in torque and gain-scheduled pitch control;
 //! - [`discon`]: a Bladed-style controller library (`DISCON`, e.g. ROSCO) in the loop;
@@ -15,6 +17,7 @@
 //! With the `plant` feature alone (the plant FMU's library) only the numerics are
 //! compiled; `discon`, `run` and `validate` need `offline`.
 
+pub mod blade_mode;
 pub mod control;
 pub mod controller;
 pub mod cosim;

@@ -68,6 +68,7 @@ use crate::aero::turbine::Turbine;
 use crate::wind::source::WindSource;
 use std::f64::consts::PI;
 
+use super::blade_mode::{shape, BladeFlapMode};
 use super::control::{Actuators, Commands, Measurements};
 use super::tower_forcing::TowerForcing;
 
@@ -100,7 +101,14 @@ pub struct Plant {
     sin_tilt: f64,
     /// Rotor apex downwind of the tower axis, undeflected tower [m].
     apex_x_m: f64,
+    /// The blades' first flapwise mode (none: rigid blades).
+    pub flap: Option<BladeFlapMode>,
+    /// The flap mode shape φ at each blade element [1].
+    flap_shape: Vec<f64>,
 }
+
+/// Blades that carry a flap mode (the per-blade arrays hold three).
+pub const MAX_FLEXIBLE_BLADES: usize = 3;
 
 /// The plant's state.
 #[derive(Debug, Clone, PartialEq)]
@@ -125,6 +133,10 @@ pub struct PlantState {
     pub pitch_rad: f64,
     /// Generator torque applied [N m].
     pub generator_torque_n_m: f64,
+    /// Blade tip out-of-plane deflections (first flap mode amplitudes), downwind positive [m].
+    pub blade_flap_m: [f64; 3],
+    /// Their rates [m/s].
+    pub blade_flap_velocity_m_s: [f64; 3],
 }
 
 /// What one step produced, in SI units.
@@ -162,6 +174,8 @@ pub struct Sample {
     pub tower_base_moment_n_m: f64,
     /// Blade-1 root out-of-plane bending moment [N m].
     pub root_oop_moment_n_m: f64,
+    /// Blade-1 tip out-of-plane deflection (ElastoDyn `OoPDefl1`) [m].
+    pub blade_tip_deflection_m: f64,
 }
 
 /// Loads from one aerodynamic evaluation.
@@ -179,6 +193,8 @@ pub struct Loads {
     pub root_oop_moment_n_m: [f64; 3],
     /// Blade-root in-plane bending moments (aerodynamic) [N m].
     pub root_ip_moment_n_m: [f64; 3],
+    /// Generalised aerodynamic forces on the blades' flap modes, `Σ N' φ Δs` [N].
+    pub flap_force_n: [f64; 3],
 }
 
 impl Plant {
@@ -196,8 +212,26 @@ impl Plant {
         } else {
             0.0
         };
+        let elements = blade_elements(turbine);
+        let flap = BladeFlapMode::of(turbine)
+            .filter(|_| turbine.rotor.number_of_blades <= MAX_FLEXIBLE_BLADES);
+        let r_hub = turbine.rotor.hub_radius_m;
+        let span = turbine.rotor.rotor_radius_m - r_hub;
+        let flap_shape = match (&flap, &turbine.rotor.blade_structure) {
+            (Some(_), Some(b)) => elements
+                .iter()
+                .map(|e| {
+                    shape(
+                        &b.flap_mode1_coefficients,
+                        ((e.radius_m - r_hub) / span).clamp(0.0, 1.0),
+                    )
+                    .0
+                })
+                .collect(),
+            _ => vec![0.0; elements.len()],
+        };
         Plant {
-            elements: blade_elements(turbine),
+            elements,
             polars: turbine.airfoils.clone(),
             geometry: rotor_geometry(turbine),
             options: BemOptions::default(),
@@ -214,6 +248,8 @@ impl Plant {
             cos_tilt: turbine.rotor.shaft_tilt_rad.cos(),
             sin_tilt: -turbine.rotor.shaft_tilt_rad.sin(),
             apex_x_m: turbine.rotor.overhang_m * turbine.rotor.shaft_tilt_rad.cos(),
+            flap,
+            flap_shape,
             turbine: turbine.clone(),
         }
     }
@@ -237,15 +273,21 @@ impl Plant {
         for b in 0..self.blades {
             let psi = s.azimuth_rad + 2.0 * PI * b as f64 / self.blades as f64;
             let (sp, cp) = psi.sin_cos();
-            let (mut m_oop, mut m_ip) = (0.0, 0.0);
-            for el in &self.elements {
+            let (mut m_oop, mut m_ip, mut f_flap) = (0.0, 0.0, 0.0);
+            let (eta, eta_dot) = if b < MAX_FLEXIBLE_BLADES {
+                (s.blade_flap_m[b], s.blade_flap_velocity_m_s[b])
+            } else {
+                (0.0, 0.0)
+            };
+            for (el, &phi) in self.elements.iter().zip(&self.flap_shape) {
                 let r_plane = el.radius_m * self.cos_precone;
-                let r_axial = el.radius_m * self.sin_precone;
+                // The flap mode moves the node along the shaft, downwind.
+                let r_axial = el.radius_m * self.sin_precone + phi * eta;
                 let z_disc = r_plane * cp;
                 let x = x_apex + r_axial * ct + z_disc * st;
                 let z = z_hub - r_axial * st + z_disc * ct;
                 let [u, v, w] = wind.velocity_at(t, x, -r_plane * sp, z);
-                let v_n = (u - s.tower_top_velocity_m_s) * ct - w * st;
+                let v_n = (u - s.tower_top_velocity_m_s) * ct - w * st - phi * eta_dot;
                 out.rotor_avg_wind_m_s += v_n;
                 nodes += 1;
                 let vx = v_n * self.cos_precone;
@@ -269,14 +311,34 @@ impl Plant {
                 out.torque_n_m += tangential * r_plane;
                 m_oop += normal * (el.radius_m - r_hub);
                 m_ip += tangential * (el.radius_m - r_hub);
+                f_flap += normal * phi;
             }
             if b < 3 {
                 out.root_oop_moment_n_m[b] = m_oop;
                 out.root_ip_moment_n_m[b] = m_ip;
+                out.flap_force_n[b] = f_flap;
             }
         }
         out.rotor_avg_wind_m_s /= nodes.max(1) as f64;
         out
+    }
+
+    /// Sets the blades' flap deflections to their static equilibrium under the loads at
+    /// the state's time (a few fixed-point passes), at rest: a start without a flap
+    /// transient. Nothing to do for rigid blades.
+    pub fn settle_blades(&self, wind: &dyn WindSource, s: &mut PlantState) {
+        let Some(f) = &self.flap else {
+            return;
+        };
+        let w2 = s.rotor_speed_rad_s * s.rotor_speed_rad_s;
+        let k = f.stiffness_n_m + w2 * f.centrifugal_stiffness_kg;
+        s.blade_flap_velocity_m_s = [0.0; 3];
+        for _ in 0..4 {
+            let loads = self.loads(wind, s.time_s, s);
+            for b in 0..self.blades.min(MAX_FLEXIBLE_BLADES) {
+                s.blade_flap_m[b] = (loads.flap_force_n[b] + w2 * f.centrifugal_load_kg_m) / k;
+            }
+        }
     }
 
     /// The loads at the start of a step and what the controller measures then.
@@ -330,10 +392,33 @@ impl Plant {
         // The aerodynamic tilt moment is computed but not applied to the tower (see the
         // module docs): with it the calibration's subspace identification on simulator
         // records came out marginally unstable.
-        let acc = (self.forcing.generalised_force_n(loads.thrust_n, 0.0)
+        let tower_force = self.forcing.generalised_force_n(loads.thrust_n, 0.0)
             - tm.damping_n_s_m() * s.tower_top_velocity_m_s
-            - tm.stiffness_n_m() * s.tower_top_m)
-            / tm.generalised_mass_kg;
+            - tm.stiffness_n_m() * s.tower_top_m;
+        let mut flap_acc = [0.0; 3];
+        let acc = match &self.flap {
+            None => tower_force / tm.generalised_mass_kg,
+            Some(f) => {
+                // Tower and flap modes coupled through the mass matrix (module docs).
+                let w2 = s.rotor_speed_rad_s * s.rotor_speed_rad_s;
+                let k = f.stiffness_n_m + w2 * f.centrifugal_stiffness_kg;
+                let mu = self.forcing.thrust_factor * f.first_moment_kg;
+                let m = f.generalised_mass_kg;
+                let mut blade_force = [0.0; 3];
+                for (b, fb) in blade_force.iter_mut().enumerate().take(self.blades) {
+                    *fb = loads.flap_force_n[b] + w2 * f.centrifugal_load_kg_m
+                        - f.damping_n_s_m * s.blade_flap_velocity_m_s[b]
+                        - k * s.blade_flap_m[b];
+                }
+                let sum: f64 = blade_force.iter().sum();
+                let acc = (tower_force - mu / m * sum)
+                    / (tm.generalised_mass_kg - self.blades as f64 * mu * mu / m);
+                for (a, fb) in flap_acc.iter_mut().zip(&blade_force).take(self.blades) {
+                    *a = (fb - mu * acc) / m;
+                }
+                acc
+            }
+        };
         let sample = Sample {
             time_s: t,
             hub_wind_m_s: m.hub_wind_m_s,
@@ -351,11 +436,16 @@ impl Plant {
             azimuth_rad: m.azimuth_rad,
             tower_base_moment_n_m: self.base_moment_per_m * s.tower_top_m,
             root_oop_moment_n_m: loads.root_oop_moment_n_m[0],
+            blade_tip_deflection_m: s.blade_flap_m[0],
         };
         // Semi-implicit Euler.
         s.tower_top_acceleration_m_s2 = acc;
         s.tower_top_velocity_m_s += dt * acc;
         s.tower_top_m += dt * s.tower_top_velocity_m_s;
+        for b in 0..3 {
+            s.blade_flap_velocity_m_s[b] += dt * flap_acc[b];
+            s.blade_flap_m[b] += dt * s.blade_flap_velocity_m_s[b];
+        }
         let q_hss_on_lss = n * q_gen / eta_gb;
         let dd = &self.turbine.drivetrain;
         if self.flexible_drivetrain() {

@@ -62,6 +62,7 @@ fn closed_loop<E: From<AeroError>>(
     update: &mut dyn FnMut(&Measurements) -> Result<Commands, E>,
 ) -> Result<(Vec<Sample>, Measurements), E> {
     let plant = Plant::new(turbine);
+    plant.settle_blades(wind, &mut s);
     let steps = (opts.duration_s / opts.dt_s).round() as usize + 1;
     let bar = progress_bar(steps, opts.progress);
     let mut out = Vec::with_capacity(steps);
@@ -154,6 +155,7 @@ pub fn to_record(samples: &[Sample]) -> Record {
         ch("Azimuth", "deg", &|s| s.azimuth_rad.to_degrees()),
         ch("TwrBsMyt", "kN-m", &|s| s.tower_base_moment_n_m / 1e3),
         ch("RootMyc1", "kN-m", &|s| s.root_oop_moment_n_m / 1e3),
+        ch("OoPDefl1", "m", &|s| s.blade_tip_deflection_m),
     ];
     Record {
         path: std::path::PathBuf::new(),

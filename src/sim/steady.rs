@@ -116,5 +116,8 @@ pub fn steady_start(turbine: &Turbine, v: f64) -> Result<PlantState, AeroError> 
         tower_top_acceleration_m_s2: 0.0,
         pitch_rad: op.pitch_rad,
         generator_torque_n_m: aero_torque * eta / n,
+        // Settled in the wind by `Plant::settle_blades`.
+        blade_flap_m: [0.0; 3],
+        blade_flap_velocity_m_s: [0.0; 3],
     })
 }

@@ -5,7 +5,7 @@ use std::path::Path;
 
 use super::text::{display_dir, join_display, DeckFile};
 use crate::aero::error::AeroError;
-use crate::aero::turbine::Tower;
+use crate::aero::turbine::{BladeStructure, Tower};
 
 /// What the importer takes from ElastoDyn.
 #[derive(Debug, Clone)]
@@ -44,6 +44,8 @@ pub struct ElastoDynData {
     pub hub_height_m: f64,
     /// Tower data.
     pub tower: Tower,
+    /// Blade structure and first flapwise mode.
+    pub blade_structure: BladeStructure,
 }
 
 fn deg(v: f64) -> f64 {
@@ -154,16 +156,32 @@ pub fn read(
     let hdr = bld.line_containing("DISTRIBUTED BLADE PROPERTIES")? + 1;
     let c_fr = column(&bld, hdr, "BlFract", "blade")?;
     let c_m = column(&bld, hdr, "BMassDen", "blade")?;
+    let c_fl = column(&bld, hdr, "FlpStff", "blade")?;
+    let adj_fl = bld.f64("AdjFlSt")?;
     let rows = bld.table(
         hdr,
         1,
         n_st,
-        c_fr.max(c_m) + 1,
+        c_fr.max(c_m).max(c_fl) + 1,
         "DISTRIBUTED BLADE PROPERTIES",
     )?;
     let frac: Vec<f64> = rows.iter().map(|r| r[c_fr]).collect();
     let mden: Vec<f64> = rows.iter().map(|r| r[c_m] * adj_ms).collect();
     check_fractions(&bld, "BlFract", &frac)?;
+    let mut flap_mode1_coefficients = [0.0; 5];
+    for (k, c) in flap_mode1_coefficients.iter_mut().enumerate() {
+        *c = bld.f64(&format!("BldFl1Sh({})", k + 2))?;
+    }
+    let blade_structure = BladeStructure {
+        span_fraction: frac.clone(),
+        mass_density_kg_m: mden.clone(),
+        flap_stiffness_n_m2: rows.iter().map(|r| r[c_fl] * adj_fl).collect(),
+        flap_mode1_coefficients,
+        flap_stiffness_tuner: bld.f64("FlStTunr(1)")?,
+        flap_damping_ratio: bld.f64("BldFlDmp(1)")? / 100.0,
+        elastodyn_nodes: bld_nodes,
+        tip_mass_kg: tip_mass,
+    };
     let flex = tip_radius_m - hub_radius_m;
     let dr = flex / bld_nodes as f64;
     let (mut blade_mass_kg, mut first, mut second) = (0.0, 0.0, 0.0);
@@ -263,5 +281,6 @@ pub fn read(
         rotor_inertia_kg_m2,
         hub_height_m: tower_ht + twr2shft + overhang_m * shaft_tilt_rad.sin(),
         tower,
+        blade_structure,
     })
 }

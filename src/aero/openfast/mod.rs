@@ -137,6 +137,7 @@ pub fn import_openfast(fst_path: &Path, options: &ImportOptions) -> Result<Turbi
             overhang_m: ed.overhang_m,
             hub_height_m: ed.hub_height_m,
             blade,
+            blade_structure: Some(ed.blade_structure),
         },
         airfoils: ad.airfoils,
         drivetrain: Drivetrain {

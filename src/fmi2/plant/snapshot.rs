@@ -16,7 +16,8 @@ use crate::fmi2::fsm::State;
 use crate::sim::cosim::ClosedLoop;
 
 const MAGIC: &[u8; 4] = b"TWSP";
-const VERSION: u32 = 1;
+/// 2: the state gained the blades' flap deflections and rates (20 numbers, was 14).
+const VERSION: u32 = 2;
 
 /// A saved plant state.
 #[derive(Debug, Clone, PartialEq)]

@@ -1,0 +1,147 @@
+//! The blade's first flapwise mode, as ElastoDyn reduces it (`FlapDOF1`).
+//!
+//! With the mode shape `φ(x) = Σ_{i=2..6} c_i x^i` of the blade file (`BldFl1Sh`),
+//! `x = s / L` the span fraction from the root (`s` from the root, `L = TipRad − HubRad`),
+//! ElastoDyn integrates over `BldNodes` elements of length `Δs = L / BldNodes` at their
+//! mid-points `s_j`, the distributed properties interpolated linearly in `x`:
+//!
+//! ```text
+//! m*   = Σ μ_j φ_j² Δs + m_tip                       generalised mass
+//! m₁   = Σ μ_j φ_j Δs + m_tip                        first moment (couples to the tower top)
+//! k*   = FlStTunr Σ EI_j (φ''_j)² Δs,   φ'' = d²φ/ds²   bending stiffness
+//! k_Ω  = Ω² Σ S_j (φ'_j)² Δs,           S_j = Σ_{k≥j} μ_k (R_h + s_k) Δs + m_tip R   centrifugal stiffening
+//! c*   = 2 ζ √(k* m*)                                 (ElastoDyn: ζ k* / (π f₀), f₀ non-rotating)
+//! F_cf = −Ω² sin γ cos γ Σ μ_j (R_h + s_j) φ_j Δs   centrifugal load of the coned blade (γ < 0: upwind cone)
+//! ```
+//!
+//! (`S_j` is ElastoDyn's `FMomAbvNd`, the first mass moment outboard of node j about the
+//! apex, here summed from node j's mid-point outward.) The mode moves the blade along
+//! the rotor axis (out of plane; the rotation of the flap direction with pitch and
+//! structural twist is left out), so a node at span s moves by `φ(s/L) η` and a unit
+//! tower-top deflection, which moves the apex by `a` along the shaft (the thrust factor of
+//! [`super::tower_forcing`]), couples to it through `a m₁`.
+
+use crate::aero::turbine::{BladeStructure, Turbine};
+
+/// The reduced first flapwise mode of one blade.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct BladeFlapMode {
+    /// Generalised mass `m*` [kg].
+    pub generalised_mass_kg: f64,
+    /// First mass moment of the mode shape `m₁ = ∫ μ φ ds` [kg].
+    pub first_moment_kg: f64,
+    /// Bending stiffness `k*` [N/m].
+    pub stiffness_n_m: f64,
+    /// Centrifugal stiffening per rotor speed squared, `k_Ω / Ω²` [kg].
+    pub centrifugal_stiffness_kg: f64,
+    /// Structural damping `c*` [N s/m].
+    pub damping_n_s_m: f64,
+    /// Centrifugal load per rotor speed squared, `F_cf / Ω²` [kg m].
+    pub centrifugal_load_kg_m: f64,
+}
+
+fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+    let n = xs.len();
+    if x <= xs[0] {
+        return ys[0];
+    }
+    if x >= xs[n - 1] {
+        return ys[n - 1];
+    }
+    let j = xs.partition_point(|&v| v <= x).clamp(1, n - 1);
+    let t = (x - xs[j - 1]) / (xs[j] - xs[j - 1]);
+    ys[j - 1] + t * (ys[j] - ys[j - 1])
+}
+
+/// The mode shape and its first two derivatives in x (not in s).
+pub fn shape(c: &[f64; 5], x: f64) -> (f64, f64, f64) {
+    let (mut p, mut d1, mut d2) = (0.0, 0.0, 0.0);
+    for (k, &ci) in c.iter().enumerate() {
+        let i = (k + 2) as i32;
+        let fi = f64::from(i);
+        p += ci * x.powi(i);
+        d1 += ci * fi * x.powi(i - 1);
+        d2 += ci * fi * (fi - 1.0) * x.powi(i - 2);
+    }
+    (p, d1, d2)
+}
+
+impl BladeFlapMode {
+    /// The mode of `turbine`'s blades, if its turbine file holds their structure.
+    pub fn of(turbine: &Turbine) -> Option<BladeFlapMode> {
+        let b: &BladeStructure = turbine.rotor.blade_structure.as_ref()?;
+        let r_hub = turbine.rotor.hub_radius_m;
+        let r_tip = turbine.rotor.rotor_radius_m;
+        let l = r_tip - r_hub;
+        if l <= 0.0 || b.elastodyn_nodes == 0 {
+            return None;
+        }
+        let n = b.elastodyn_nodes;
+        let ds = l / n as f64;
+        let c = &b.flap_mode1_coefficients;
+        let (mut m_star, mut m1, mut k, mut cf_load) = (b.tip_mass_kg, b.tip_mass_kg, 0.0, 0.0);
+        // Outboard first moments, from the tip inward.
+        let mut mu = vec![0.0; n];
+        let mut above = vec![0.0; n];
+        let mut acc = b.tip_mass_kg * r_tip;
+        for j in (0..n).rev() {
+            let s = (j as f64 + 0.5) * ds;
+            mu[j] = interp(&b.span_fraction, &b.mass_density_kg_m, s / l);
+            acc += mu[j] * (r_hub + s) * ds;
+            above[j] = acc;
+        }
+        let mut k_cf = 0.0;
+        for j in 0..n {
+            let s = (j as f64 + 0.5) * ds;
+            let x = s / l;
+            let (p, d1, d2) = shape(c, x);
+            let ei = interp(&b.span_fraction, &b.flap_stiffness_n_m2, x);
+            m_star += mu[j] * p * p * ds;
+            m1 += mu[j] * p * ds;
+            k += ei * (d2 / (l * l)).powi(2) * ds;
+            k_cf += above[j] * (d1 / l).powi(2) * ds;
+            cf_load += mu[j] * (r_hub + s) * p * ds;
+        }
+        k *= b.flap_stiffness_tuner;
+        let gamma = turbine.rotor.precone_rad;
+        Some(BladeFlapMode {
+            generalised_mass_kg: m_star,
+            first_moment_kg: m1,
+            stiffness_n_m: k,
+            centrifugal_stiffness_kg: k_cf,
+            damping_n_s_m: 2.0 * b.flap_damping_ratio * (k * m_star).sqrt(),
+            centrifugal_load_kg_m: -gamma.sin() * gamma.cos() * cf_load
+                + b.tip_mass_kg * r_tip * (-gamma.sin() * gamma.cos()),
+        })
+    }
+
+    /// Natural frequency at rotor speed `omega` [rad/s], without the aerodynamics [Hz].
+    pub fn frequency_hz(&self, omega_rad_s: f64) -> f64 {
+        ((self.stiffness_n_m + omega_rad_s * omega_rad_s * self.centrifugal_stiffness_kg)
+            / self.generalised_mass_kg)
+            .sqrt()
+            / (2.0 * std::f64::consts::PI)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The 5 MW blade's first flap mode: Jonkman et al. 2009 (NREL/TP-500-38060) give
+    /// 0.67-0.70 Hz for the first flapwise modes of the full turbine at rest; centrifugal
+    /// stiffening raises it by a few per cent at rated speed.
+    #[test]
+    fn nrel_5mw_first_flap_frequency() {
+        let t = Turbine::builtin("nrel-5mw").unwrap();
+        let m = BladeFlapMode::of(&t).expect("the 5 MW turbine file has a blade structure");
+        let f0 = m.frequency_hz(0.0);
+        let f12 = m.frequency_hz(12.1 * std::f64::consts::PI / 30.0);
+        eprintln!("5 MW flap: {f0} Hz at rest, {f12} Hz at 12.1 rpm, {m:?}");
+        assert!((0.62..0.75).contains(&f0), "{f0}");
+        assert!(f12 > f0 && f12 < 1.15 * f0, "{f12}");
+        // Upwind precone: the centrifugal load pushes the blade downwind.
+        assert!(m.centrifugal_load_kg_m > 0.0);
+        assert!(m.first_moment_kg > m.generalised_mass_kg);
+    }
+}
