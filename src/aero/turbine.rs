@@ -142,6 +142,8 @@ pub struct BladeStructure {
     pub mass_density_kg_m: Vec<f64>,
     /// Flapwise bending stiffness EI at each station (with `AdjFlSt`) [N m^2].
     pub flap_stiffness_n_m2: Vec<f64>,
+    /// Structural twist at each station, positive towards feather (`StrcTwst`) [rad].
+    pub structural_twist_rad: Vec<f64>,
     /// First flapwise mode coefficients c_2..c_6 (`BldFl1Sh`) [1].
     pub flap_mode1_coefficients: [f64; 5],
     /// Modal stiffness tuner of the first flapwise mode (`FlStTunr(1)`) [1].
@@ -579,14 +581,19 @@ impl Turbine {
         positive("tower.top_mass_kg", t.top_mass_kg)?;
         if let Some(b) = &self.rotor.blade_structure {
             let m = b.span_fraction.len();
-            if m < 2 || b.mass_density_kg_m.len() != m || b.flap_stiffness_n_m2.len() != m {
+            if m < 2
+                || b.mass_density_kg_m.len() != m
+                || b.flap_stiffness_n_m2.len() != m
+                || b.structural_twist_rad.len() != m
+            {
                 return Err(bad(
                     "rotor.blade_structure",
                     format!(
-                        "need >= 2 stations and equal column lengths (fraction {}, mass {}, EI {})",
+                        "need >= 2 stations and equal column lengths (fraction {}, mass {}, EI {}, twist {})",
                         m,
                         b.mass_density_kg_m.len(),
-                        b.flap_stiffness_n_m2.len()
+                        b.flap_stiffness_n_m2.len(),
+                        b.structural_twist_rad.len()
                     ),
                 ));
             }
@@ -610,6 +617,12 @@ impl Turbine {
                         format!("must be finite and > 0, has {v}"),
                     ));
                 }
+            }
+            if let Some(v) = b.structural_twist_rad.iter().find(|v| !(v.abs() < 1.6)) {
+                return Err(bad(
+                    "rotor.blade_structure.structural_twist_rad",
+                    format!("must be finite and within ±1.6 rad, has {v}"),
+                ));
             }
             let sum: f64 = b.flap_mode1_coefficients.iter().sum();
             if (sum - 1.0).abs() > 1e-3 {

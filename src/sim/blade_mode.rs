@@ -15,11 +15,13 @@
 //! ```
 //!
 //! (`S_j` is ElastoDyn's `FMomAbvNd`, the first mass moment outboard of node j about the
-//! apex, here summed from node j's mid-point outward.) The mode moves the blade along
-//! the rotor axis (out of plane; the rotation of the flap direction with pitch and
-//! structural twist is left out), so a node at span s moves by `φ(s/L) η` and a unit
-//! tower-top deflection, which moves the apex by `a` along the shaft (the thrust factor of
-//! [`super::tower_forcing`]), couples to it through `a m₁`.
+//! apex, here summed from node j's mid-point outward.) As in ElastoDyn the flap direction
+//! turns with the local structural twist θ_s and the pitch β: a node at span s moves by
+//! `φ(s/L) η` along the chord's normal, `cos(β + θ_s)` of it downwind and `sin(β + θ_s)`
+//! of it in the direction of rotation (the plant uses it in the inflow and the generalised
+//! force). The out-of-plane part couples to the tower top, which a unit deflection moves
+//! by `a` along the shaft (the thrust factor of [`super::tower_forcing`]), through `a m₁`
+//! (with the mean cos(β + θ_s) of the out-of-plane part taken as 1).
 
 use crate::aero::turbine::{BladeStructure, Turbine};
 
@@ -40,7 +42,8 @@ pub struct BladeFlapMode {
     pub centrifugal_load_kg_m: f64,
 }
 
-fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+/// Linear interpolation in a sorted table, holding the end values.
+pub(crate) fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
     let n = xs.len();
     if x <= xs[0] {
         return ys[0];

@@ -68,7 +68,7 @@ use crate::aero::turbine::Turbine;
 use crate::wind::source::WindSource;
 use std::f64::consts::PI;
 
-use super::blade_mode::{shape, BladeFlapMode};
+use super::blade_mode::{interp, shape, BladeFlapMode};
 use super::control::{Actuators, Commands, Measurements};
 use super::tower_forcing::TowerForcing;
 
@@ -105,6 +105,8 @@ pub struct Plant {
     pub flap: Option<BladeFlapMode>,
     /// The flap mode shape φ at each blade element [1].
     flap_shape: Vec<f64>,
+    /// The structural twist at each blade element, positive towards feather [rad].
+    flap_twist: Vec<f64>,
 }
 
 /// Blades that carry a flap mode (the per-blade arrays hold three).
@@ -230,6 +232,16 @@ impl Plant {
                 .collect(),
             _ => vec![0.0; elements.len()],
         };
+        let flap_twist = match &turbine.rotor.blade_structure {
+            Some(b) => elements
+                .iter()
+                .map(|e| {
+                    let x = ((e.radius_m - r_hub) / span).clamp(0.0, 1.0);
+                    interp(&b.span_fraction, &b.structural_twist_rad, x)
+                })
+                .collect(),
+            None => vec![0.0; elements.len()],
+        };
         Plant {
             elements,
             polars: turbine.airfoils.clone(),
@@ -250,6 +262,7 @@ impl Plant {
             apex_x_m: turbine.rotor.overhang_m * turbine.rotor.shaft_tilt_rad.cos(),
             flap,
             flap_shape,
+            flap_twist,
             turbine: turbine.clone(),
         }
     }
@@ -279,19 +292,26 @@ impl Plant {
             } else {
                 (0.0, 0.0)
             };
-            for (el, &phi) in self.elements.iter().zip(&self.flap_shape) {
+            for ((el, &phi), &twist) in self
+                .elements
+                .iter()
+                .zip(&self.flap_shape)
+                .zip(&self.flap_twist)
+            {
                 let r_plane = el.radius_m * self.cos_precone;
-                // The flap mode moves the node along the shaft, downwind.
-                let r_axial = el.radius_m * self.sin_precone + phi * eta;
+                // The flap mode moves the node along the chord's normal: downwind and,
+                // turned by pitch and structural twist, in the direction of rotation.
+                let (s_f, c_f) = (s.pitch_rad + twist).sin_cos();
+                let r_axial = el.radius_m * self.sin_precone + c_f * phi * eta;
                 let z_disc = r_plane * cp;
                 let x = x_apex + r_axial * ct + z_disc * st;
                 let z = z_hub - r_axial * st + z_disc * ct;
                 let [u, v, w] = wind.velocity_at(t, x, -r_plane * sp, z);
-                let v_n = (u - s.tower_top_velocity_m_s) * ct - w * st - phi * eta_dot;
+                let v_n = (u - s.tower_top_velocity_m_s) * ct - w * st - c_f * phi * eta_dot;
                 out.rotor_avg_wind_m_s += v_n;
                 nodes += 1;
                 let vx = v_n * self.cos_precone;
-                let vy = s.rotor_speed_rad_s * r_plane + v * cp + w * sp;
+                let vy = s.rotor_speed_rad_s * r_plane + v * cp + w * sp + s_f * phi * eta_dot;
                 let polar = &self.polars[el.airfoil.min(self.polars.len() - 1)];
                 let l = element(
                     &self.geometry,
@@ -311,7 +331,7 @@ impl Plant {
                 out.torque_n_m += tangential * r_plane;
                 m_oop += normal * (el.radius_m - r_hub);
                 m_ip += tangential * (el.radius_m - r_hub);
-                f_flap += normal * phi;
+                f_flap += (normal * c_f + tangential * s_f) * phi;
             }
             if b < 3 {
                 out.root_oop_moment_n_m[b] = m_oop;
@@ -392,7 +412,9 @@ impl Plant {
         // The aerodynamic tilt moment is computed but not applied to the tower (see the
         // module docs): with it the calibration's subspace identification on simulator
         // records came out marginally unstable.
-        let tower_force = self.forcing.generalised_force_n(loads.thrust_n, 0.0)
+        let tower_force = self
+            .forcing
+            .generalised_force_n(loads.thrust_n, loads.tilt_moment_n_m)
             - tm.damping_n_s_m() * s.tower_top_velocity_m_s
             - tm.stiffness_n_m() * s.tower_top_m;
         let mut flap_acc = [0.0; 3];

@@ -157,12 +157,13 @@ pub fn read(
     let c_fr = column(&bld, hdr, "BlFract", "blade")?;
     let c_m = column(&bld, hdr, "BMassDen", "blade")?;
     let c_fl = column(&bld, hdr, "FlpStff", "blade")?;
+    let c_tw = column(&bld, hdr, "StrcTwst", "blade")?;
     let adj_fl = bld.f64("AdjFlSt")?;
     let rows = bld.table(
         hdr,
         1,
         n_st,
-        c_fr.max(c_m).max(c_fl) + 1,
+        c_fr.max(c_m).max(c_fl).max(c_tw) + 1,
         "DISTRIBUTED BLADE PROPERTIES",
     )?;
     let frac: Vec<f64> = rows.iter().map(|r| r[c_fr]).collect();
@@ -176,6 +177,7 @@ pub fn read(
         span_fraction: frac.clone(),
         mass_density_kg_m: mden.clone(),
         flap_stiffness_n_m2: rows.iter().map(|r| r[c_fl] * adj_fl).collect(),
+        structural_twist_rad: rows.iter().map(|r| deg(r[c_tw])).collect(),
         flap_mode1_coefficients,
         flap_stiffness_tuner: bld.f64("FlStTunr(1)")?,
         flap_damping_ratio: bld.f64("BldFlDmp(1)")? / 100.0,
