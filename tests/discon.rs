@@ -14,7 +14,9 @@ use std::path::{Path, PathBuf};
 use std::sync::Mutex;
 
 use towerwse::aero::turbine::Turbine;
+use towerwse::io::{FullField, Record};
 use towerwse::sim::discon::{Discon, DisconError, DisconParameters};
+use towerwse::sim::validate::{validate_case_with, ValidateOptions};
 use towerwse::sim::{simulate_with, Actuators, SimError, SimOptions};
 use towerwse::wind::turbulence::{GridSpec, TurbulenceConfig, TurbulenceLevel};
 use towerwse::wind::IecTurbulenceClass;
@@ -329,4 +331,53 @@ fn controller_failure_and_missing_symbol_are_reported() {
     assert!(text.contains("overspeed trip in test controller"), "{text}");
     assert!(text.contains("libfailing.so"), "{text}");
     assert!(text.contains("t = 0.5"), "{text}");
+}
+
+/// ROSCO in the simulator's loop on the TurbSim field of the shared NREL 5 MW U14_B run,
+/// against OpenFAST with ROSCO on the same field, 60-660 s. The correlations in time were
+/// measured with the simulator of this commit (`towerwse validate-sim --controller`, see
+/// README "Simulator fidelity"): RtVAvgxh 0.986, RotSpeed 0.866, BldPitch1 0.970, GenPwr
+/// 0.981, TTDspFA 0.767 (rigid blades, no tilt moment: 0.972 / 0.859 / 0.971 / 0.975 /
+/// 0.642). The bounds sit 0.01-0.03 under them; the mean tower-top deflection, 2.5 % under
+/// OpenFAST's (10 % before), is held within 6 %.
+#[test]
+fn rosco_in_the_loop_follows_openfast_on_u14_b() {
+    let _guard = ROSCO.lock().unwrap_or_else(|e| e.into_inner());
+    let Some(lib) = rosco_lib() else {
+        return;
+    };
+    let Some(dir) = rosco_inputs() else {
+        return;
+    };
+    let Some(case) = shared("reference/openfast-runs/NREL5MW/U14_B_s1003") else {
+        eprintln!("skipped: the shared NREL 5 MW U14_B_s1003 run is absent");
+        return;
+    };
+    let t = Turbine::builtin("nrel-5mw").unwrap();
+    let of = Record::read(case.join("U14_B_s1003.outb")).unwrap();
+    let wind = FullField::read(case.join("U14_B_s1003.bts")).unwrap();
+    let mut discon = Discon::load(
+        &lib,
+        &dir.path().join("DISCON_NREL5MW.IN"),
+        &dir.path().join("u14.SrvD"),
+        DisconParameters::for_turbine(&t, of.dt().unwrap()),
+    )
+    .unwrap();
+    let opts = ValidateOptions::for_turbine(&t);
+    let v = validate_case_with(&t, &of, &wind, &opts, &mut discon, &Actuators::direct()).unwrap();
+    let c = v.comparison;
+    eprintln!("{}", c.markdown_table());
+    assert!(c.window_s.0 <= 60.0 + 1e-9 && c.window_s.1 >= 660.0 - 0.1);
+    for (name, least) in [
+        ("RtVAvgxh", 0.975),
+        ("RotSpeed", 0.84),
+        ("BldPitch1", 0.955),
+        ("GenPwr", 0.965),
+        ("TTDspFA", 0.74),
+    ] {
+        let r = c.channel(name).unwrap().correlation;
+        assert!(r > least, "{name}: correlation {r}, expected > {least}");
+    }
+    let d = c.channel("TTDspFA").unwrap().mean_error().abs();
+    assert!(d < 0.06, "TTDspFA mean off by {d}");
 }

@@ -618,7 +618,11 @@ impl Turbine {
                     ));
                 }
             }
-            if let Some(v) = b.structural_twist_rad.iter().find(|v| !(v.abs() < 1.6)) {
+            if let Some(v) = b
+                .structural_twist_rad
+                .iter()
+                .find(|v| !v.is_finite() || v.abs() >= 1.6)
+            {
                 return Err(bad(
                     "rotor.blade_structure.structural_twist_rad",
                     format!("must be finite and within ±1.6 rad, has {v}"),

@@ -148,3 +148,51 @@ mod tests {
         assert!(m.first_moment_kg > m.generalised_mass_kg);
     }
 }
+
+#[cfg(test)]
+mod coupled_tests {
+    use super::*;
+    use crate::sim::tower_forcing::TowerForcing;
+
+    /// The lower root of det(K − ω² M) for the tower mode and the blades' collective flap,
+    /// at rest: `[[M_t, B μ], [μ, m*]]`, `μ = a m₁` [Hz].
+    fn coupled_tower_hz(t: &Turbine) -> (f64, f64) {
+        let tm = t.tower.fore_aft_mode(1, t.environment.gravity_m_s2);
+        let f = BladeFlapMode::of(t).unwrap();
+        let a = TowerForcing::new(t).thrust_factor;
+        let b = t.rotor.number_of_blades as f64;
+        let (m11, m12, m21, m22) = (
+            tm.generalised_mass_kg,
+            b * a * f.first_moment_kg,
+            a * f.first_moment_kg,
+            f.generalised_mass_kg,
+        );
+        let (k1, k2) = (tm.stiffness_n_m(), f.stiffness_n_m);
+        // (k1 − λ m11)(k2 − λ m22) − λ² m12 m21 = 0
+        let qa = m11 * m22 - m12 * m21;
+        let qb = -(k1 * m22 + k2 * m11);
+        let qc = k1 * k2;
+        let lam = (-qb - (qb * qb - 4.0 * qa * qc).sqrt()) / (2.0 * qa);
+        let two_pi = 2.0 * std::f64::consts::PI;
+        (lam.sqrt() / two_pi, tm.frequency_hz)
+    }
+
+    /// With the flap modes the tower's first fore-aft frequency at rest comes down, and
+    /// sits within 1.5 % of OpenFAST's linearisations of the same decks
+    /// (`../shared/reference` README §4: WindPACT 0.4046 Hz, parked, in vacuum; 5 MW about
+    /// 0.328 Hz). Measured: WindPACT 0.4061 Hz rigid, 0.4051 Hz with flap; 5 MW 0.3271 and
+    /// 0.3253 Hz.
+    #[test]
+    fn flap_coupling_lowers_the_tower_frequency() {
+        for (name, elastodyn_hz) in [("windpact-1.5mw", 0.4046), ("nrel-5mw", 0.328)] {
+            let t = Turbine::builtin(name).unwrap();
+            let (coupled, rigid) = coupled_tower_hz(&t);
+            eprintln!("{name}: tower FA1 {rigid:.4} Hz rigid blades, {coupled:.4} Hz with flap; ElastoDyn {elastodyn_hz}; flap {:.4} Hz", BladeFlapMode::of(&t).unwrap().frequency_hz(0.0));
+            assert!(coupled < rigid, "{name}");
+            assert!(
+                (coupled / elastodyn_hz - 1.0).abs() < 0.015,
+                "{name}: {coupled} Hz against ElastoDyn's {elastodyn_hz} Hz"
+            );
+        }
+    }
+}

@@ -1,31 +1,41 @@
 //! The reduced aeroelastic plant: rigid rotor, torsionally flexible drivetrain, the
-//! tower's first fore-aft mode, and blade-element-momentum aerodynamics on the rotating
-//! blades.
+//! tower's first fore-aft mode, the blades' first flapwise modes, and
+//! blade-element-momentum aerodynamics on the rotating blades.
 //!
 //! States: rotor azimuth ψ, rotor speed Ω_r, generator speed Ω_g and shaft twist θ
 //! (rigid, Ω_g = Ω_r, when the turbine file has no shaft stiffness), tower-top
-//! fore-aft displacement q and
-//! velocity q̇, blade pitch β and generator torque Q_gen (through the
-//! [`Actuators`]); the controller keeps its own.
+//! fore-aft displacement q and velocity q̇, each blade's flap tip deflection η_b and its
+//! rate (when the turbine file holds the blade structure, [`super::blade_mode`]), blade
+//! pitch β and generator torque Q_gen (through the [`Actuators`]); the controller keeps
+//! its own.
 //!
 //! ```text
 //! J_r Ω̇_r    = Q_aero − K_d θ − C_d (Ω_r − Ω_g)        rotor
 //! J_g Ω̇_g    = K_d θ + C_d (Ω_r − Ω_g) − N Q_gen / η_gb  generator (J_g = N² J_gen, LSS side)
 //! θ̇          = Ω_r − Ω_g                                 shaft twist (ElastoDyn's DrTr DOF)
-//! M q̈ + C q̇ + K q = Q(T_aero, M_aero)                (first FA mode, tower-top mass included)
+//! M q̈ + a m₁ Σ_b η̈_b + C q̇ + K q = Q(T_aero, M_aero)            first FA mode (top mass included)
+//! a m₁ q̈ + m* η̈_b + c* η̇_b + (k* + Ω² k_Ω) η_b = F_b + Ω² F_cf    first flap mode of blade b
 //! β, Q_gen    from the controller's demands through the actuators
 //! ```
+//!
+//! with `a` the apex's displacement along the shaft per unit q (the thrust factor of
+//! [`super::tower_forcing`]) and the flap constants of [`super::blade_mode`]; the two
+//! mass-coupled equations are solved for q̈ and η̈_b in closed form each step:
+//! `q̈ = (Q' − (a m₁/m*) Σ F_b') / (M − B (a m₁)²/m*)`, `η̈_b = (F_b' − a m₁ q̈)/m*`
+//! (primes: the right-hand sides less damping and stiffness).
 //!
 //! Aerodynamics: every blade element of every blade samples the wind where it is, at
 //! azimuth `ψ_b = ψ + 2π b / B` (0 = blade up, turning clockwise looking downwind). With
 //! ElastoDyn's precone γ (negative: coned upwind), the rotor's up-tilt `τ = −ShftTilt`
 //! and the apex at `x_a = OverHang cos τ + q` downwind of the tower axis, a node at
-//! distance r from the apex sits at
+//! distance r from the apex, with flap shape φ(r) and flap direction turned by
+//! `ϑ = β + θ_s(r)` (pitch and structural twist), sits at
 //!
 //! ```text
-//! x = x_a + r sin γ cos τ + r cos γ cos ψ_b sin τ      (the disc's top leans downwind)
+//! r_x = r sin γ + φ η_b cos ϑ                          (along the shaft, downwind)
+//! x = x_a + r_x cos τ + r cos γ cos ψ_b sin τ          (the disc's top leans downwind)
 //! y = −r cos γ sin ψ_b
-//! z = z_hub − r sin γ sin τ + r cos γ cos ψ_b cos τ
+//! z = z_hub − r_x sin τ + r cos γ cos ψ_b cos τ
 //! ```
 //!
 //! and samples the wind there at time t through [`WindSource::velocity_at`] (for a
@@ -33,32 +43,34 @@
 //! is solved by [`crate::aero::bem::element`] with the relative inflow
 //!
 //! ```text
-//! V_n = (u − q̇) cos τ − w sin τ                 (along the shaft; q̇: aerodynamic damping)
+//! V_n = (u − q̇) cos τ − w sin τ − φ η̇_b cos ϑ     (along the shaft; q̇, η̇: aerodynamic damping)
 //! Vx  = V_n cos γ
-//! Vy  = Ω r cos γ + v cos ψ_b + w sin ψ_b
+//! Vy  = Ω r cos γ + v cos ψ_b + w sin ψ_b + φ η̇_b sin ϑ
 //! ```
 //!
-//! Thrust `T = Σ N' cos γ Δs`, torque `Q = Σ T' r cos γ Δs` and the moment about the hub's
+//! Thrust `T = Σ N' cos γ Δs`, torque `Q = Σ T' r cos γ Δs`, the moment about the hub's
 //! lateral axis `M_aero = Σ N' cos γ Δs · r cos γ cos ψ_b` (positive: the top of the rotor
-//! pushed downwind) are computed; thrust drives the tower through the generalised force of
-//! [`super::tower_forcing`], which also carries the weights of the rotor and nacelle and
-//! the thrust's lever above the tower top. `M_aero` is left out of that force for now:
-//! it moves the mean tower-top deflection by a few per cent towards OpenFAST's, but
-//! adds thrust-independent forcing on which the calibration's subspace identification
-//! of simulated records came out marginally unstable. The BEM is quasi-steady
-//! (no dynamic inflow, no unsteady airfoil aerodynamics). The rotor-averaged wind
-//! (`RtVAvgxh`) is, as AeroDyn's (`V_DiskAvg` projected on the hub x axis), the mean of
-//! `V_n` over all blade nodes: the undisturbed inflow relative to the moving nodes.
+//! pushed downwind) and each blade's generalised flap force
+//! `F_b = Σ (N' cos ϑ + T' sin ϑ) φ Δs` are computed; thrust and `M_aero` drive the tower
+//! through the generalised force of [`super::tower_forcing`], which also carries the
+//! weights of the rotor and nacelle and the thrust's lever above the tower top. (The
+//! node velocity from the tower top's rotation, `s z_disc q̇`, is left out of `V_n`: with
+//! it the 5 MW's TTDspFA correlation with OpenFAST under ROSCO came out 0.009 lower.) The
+//! BEM is quasi-steady (no dynamic inflow, no unsteady airfoil aerodynamics). The
+//! rotor-averaged wind (`RtVAvgxh`) is, as AeroDyn's (`V_DiskAvg` projected on the hub x
+//! axis), the mean of `V_n` over all blade nodes: the undisturbed inflow relative to the
+//! moving nodes. The flap states start at their static deflection in the wind at t = 0
+//! ([`Plant::settle_blades`]).
 //!
 //! Blade-root moments, for the controller and the load metrics: out of plane
-//! `M_oop = Σ N' Δs (r − r_hub)` and in plane `M_ip = Σ T' Δs (r − r_hub)` per blade; the
-//! tower-base fore-aft moment is the modal one, `M_base = EI(0) φ''(0) q` with
-//! `φ''(0) = 2 c₂ / L²` of ElastoDyn's mode polynomial.
+//! `M_oop = Σ N' Δs (r − r_hub)` and in plane `M_ip = Σ T' Δs (r − r_hub)` per blade
+//! (aerodynamic only); the tower-base fore-aft moment is the modal one,
+//! `M_base = EI(0) φ''(0) q` with `φ''(0) = 2 c₂ / L²` of ElastoDyn's mode polynomial.
 //!
 //! Time stepping: [`Plant::measure`] evaluates the loads and what the controller
 //! measures at the start of a step, [`Plant::advance`] applies the controller's demands
 //! and advances the states by semi-implicit Euler (velocities first), which is stable
-//! for the tower mode at the usual 80 Hz.
+//! for the tower and flap modes at the usual 80 Hz.
 
 use crate::aero::bem::{element, BemOptions, BladeElement, RotorGeometry};
 use crate::aero::polar::Polar;
@@ -409,9 +421,6 @@ impl Plant {
         let q_gen = s.generator_torque_n_m;
         let w_gen = m.generator_speed_rad_s;
         let tm = &self.tower;
-        // The aerodynamic tilt moment is computed but not applied to the tower (see the
-        // module docs): with it the calibration's subspace identification on simulator
-        // records came out marginally unstable.
         let tower_force = self
             .forcing
             .generalised_force_n(loads.thrust_n, loads.tilt_moment_n_m)
@@ -464,9 +473,14 @@ impl Plant {
         s.tower_top_acceleration_m_s2 = acc;
         s.tower_top_velocity_m_s += dt * acc;
         s.tower_top_m += dt * s.tower_top_velocity_m_s;
-        for b in 0..3 {
-            s.blade_flap_velocity_m_s[b] += dt * flap_acc[b];
-            s.blade_flap_m[b] += dt * s.blade_flap_velocity_m_s[b];
+        for ((eta, eta_dot), a) in s
+            .blade_flap_m
+            .iter_mut()
+            .zip(s.blade_flap_velocity_m_s.iter_mut())
+            .zip(flap_acc)
+        {
+            *eta_dot += dt * a;
+            *eta += dt * *eta_dot;
         }
         let q_hss_on_lss = n * q_gen / eta_gb;
         let dd = &self.turbine.drivetrain;
