@@ -127,6 +127,10 @@ pub struct FusedCalibration {
     pub initial_wind_std_m_s: f64,
     /// Standard deviation of the starting thrust bias [N].
     pub initial_thrust_bias_std_n: f64,
+    /// Time constant of the wind's first-order low-pass (Ornstein-Uhlenbeck) process
+    /// about its running mean [s]; absent: a random walk.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind_time_constant_s: Option<f64>,
 }
 
 /// The turbine the calibration belongs to.
@@ -408,6 +412,13 @@ fn validate_fused(f: &FusedCalibration, radius_m: f64) -> Result<(), Calibration
         "fused.initial_thrust_bias_std_n",
         f.initial_thrust_bias_std_n,
     )?;
+    if let Some(tau) = f.wind_time_constant_s {
+        plausible(
+            "fused.wind_time_constant_s",
+            tau,
+            &bounds::WIND_TIME_CONSTANT_S,
+        )?;
+    }
     Ok(())
 }
 
@@ -476,14 +487,8 @@ pub fn validate_model(m: &TowerModel) -> Result<(), CalibrationError> {
             found: format!("{} names", m.output_channels.len()),
         });
     }
-    if let Err(c) = m.output_signals() {
-        return Err(E::invalid(
-            "tower_model.output_channels",
-            format!(
-                "names `{c}`, which is not a tower signal the estimator reads \
-                 (TTDspFA, YawBrTAxp or TwrBsMyt)"
-            ),
-        ));
+    if let Err(e) = m.output_signals() {
+        return Err(E::invalid("tower_model.output_channels", e.to_string()));
     }
     for (i, &s) in m.output_scale.iter().enumerate() {
         positive(&format!("tower_model.output_scale[{i}]"), s)?;
