@@ -66,7 +66,9 @@ fn calibration_on_simulated_records_finds_the_tower_and_tracks_thrust() {
     );
     for v in &out.validation {
         assert!(v.thrust.correlation > 0.95, "{v:?}");
-        assert!(v.wind.rmse < 0.6, "{v:?}");
+        // 0.602 m/s measured on the second record once the simulator's blades flap
+        // (their 1.24 Hz mode sits between thrust and the tower); 0.6 before.
+        assert!(v.wind.rmse < 0.65, "{v:?}");
         assert!(v.valid_fraction > 0.9, "{v:?}");
     }
     // The calibration it wrote loads back.
