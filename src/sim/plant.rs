@@ -1,31 +1,41 @@
 //! The reduced aeroelastic plant: rigid rotor, torsionally flexible drivetrain, the
-//! tower's first fore-aft mode, and blade-element-momentum aerodynamics on the rotating
-//! blades.
+//! tower's first fore-aft mode, the blades' first flapwise modes, and
+//! blade-element-momentum aerodynamics on the rotating blades.
 //!
 //! States: rotor azimuth ψ, rotor speed Ω_r, generator speed Ω_g and shaft twist θ
 //! (rigid, Ω_g = Ω_r, when the turbine file has no shaft stiffness), tower-top
-//! fore-aft displacement q and
-//! velocity q̇, blade pitch β and generator torque Q_gen (through the
-//! [`Actuators`]); the controller keeps its own.
+//! fore-aft displacement q and velocity q̇, each blade's flap tip deflection η_b and its
+//! rate (when the turbine file holds the blade structure, [`super::blade_mode`]), blade
+//! pitch β and generator torque Q_gen (through the [`Actuators`]); the controller keeps
+//! its own.
 //!
 //! ```text
 //! J_r Ω̇_r    = Q_aero − K_d θ − C_d (Ω_r − Ω_g)        rotor
 //! J_g Ω̇_g    = K_d θ + C_d (Ω_r − Ω_g) − N Q_gen / η_gb  generator (J_g = N² J_gen, LSS side)
 //! θ̇          = Ω_r − Ω_g                                 shaft twist (ElastoDyn's DrTr DOF)
-//! M q̈ + C q̇ + K q = Q(T_aero, M_aero)                (first FA mode, tower-top mass included)
+//! M q̈ + a m₁ Σ_b η̈_b + C q̇ + K q = Q(T_aero, M_aero)            first FA mode (top mass included)
+//! a m₁ q̈ + m* η̈_b + c* η̇_b + (k* + Ω² k_Ω) η_b = F_b + Ω² F_cf    first flap mode of blade b
 //! β, Q_gen    from the controller's demands through the actuators
 //! ```
+//!
+//! with `a` the apex's displacement along the shaft per unit q (the thrust factor of
+//! [`super::tower_forcing`]) and the flap constants of [`super::blade_mode`]; the two
+//! mass-coupled equations are solved for q̈ and η̈_b in closed form each step:
+//! `q̈ = (Q' − (a m₁/m*) Σ F_b') / (M − B (a m₁)²/m*)`, `η̈_b = (F_b' − a m₁ q̈)/m*`
+//! (primes: the right-hand sides less damping and stiffness).
 //!
 //! Aerodynamics: every blade element of every blade samples the wind where it is, at
 //! azimuth `ψ_b = ψ + 2π b / B` (0 = blade up, turning clockwise looking downwind). With
 //! ElastoDyn's precone γ (negative: coned upwind), the rotor's up-tilt `τ = −ShftTilt`
 //! and the apex at `x_a = OverHang cos τ + q` downwind of the tower axis, a node at
-//! distance r from the apex sits at
+//! distance r from the apex, with flap shape φ(r) and flap direction turned by
+//! `ϑ = β + θ_s(r)` (pitch and structural twist), sits at
 //!
 //! ```text
-//! x = x_a + r sin γ cos τ + r cos γ cos ψ_b sin τ      (the disc's top leans downwind)
+//! r_x = r sin γ + φ η_b cos ϑ                          (along the shaft, downwind)
+//! x = x_a + r_x cos τ + r cos γ cos ψ_b sin τ          (the disc's top leans downwind)
 //! y = −r cos γ sin ψ_b
-//! z = z_hub − r sin γ sin τ + r cos γ cos ψ_b cos τ
+//! z = z_hub − r_x sin τ + r cos γ cos ψ_b cos τ
 //! ```
 //!
 //! and samples the wind there at time t through [`WindSource::velocity_at`] (for a
@@ -33,32 +43,34 @@
 //! is solved by [`crate::aero::bem::element`] with the relative inflow
 //!
 //! ```text
-//! V_n = (u − q̇) cos τ − w sin τ                 (along the shaft; q̇: aerodynamic damping)
+//! V_n = (u − q̇) cos τ − w sin τ − φ η̇_b cos ϑ     (along the shaft; q̇, η̇: aerodynamic damping)
 //! Vx  = V_n cos γ
-//! Vy  = Ω r cos γ + v cos ψ_b + w sin ψ_b
+//! Vy  = Ω r cos γ + v cos ψ_b + w sin ψ_b + φ η̇_b sin ϑ
 //! ```
 //!
-//! Thrust `T = Σ N' cos γ Δs`, torque `Q = Σ T' r cos γ Δs` and the moment about the hub's
+//! Thrust `T = Σ N' cos γ Δs`, torque `Q = Σ T' r cos γ Δs`, the moment about the hub's
 //! lateral axis `M_aero = Σ N' cos γ Δs · r cos γ cos ψ_b` (positive: the top of the rotor
-//! pushed downwind) are computed; thrust drives the tower through the generalised force of
-//! [`super::tower_forcing`], which also carries the weights of the rotor and nacelle and
-//! the thrust's lever above the tower top. `M_aero` is left out of that force for now:
-//! it moves the mean tower-top deflection by a few per cent towards OpenFAST's, but
-//! adds thrust-independent forcing on which the calibration's subspace identification
-//! of simulated records came out marginally unstable. The BEM is quasi-steady
-//! (no dynamic inflow, no unsteady airfoil aerodynamics). The rotor-averaged wind
-//! (`RtVAvgxh`) is, as AeroDyn's (`V_DiskAvg` projected on the hub x axis), the mean of
-//! `V_n` over all blade nodes: the undisturbed inflow relative to the moving nodes.
+//! pushed downwind) and each blade's generalised flap force
+//! `F_b = Σ (N' cos ϑ + T' sin ϑ) φ Δs` are computed; thrust and `M_aero` drive the tower
+//! through the generalised force of [`super::tower_forcing`], which also carries the
+//! weights of the rotor and nacelle and the thrust's lever above the tower top. (The
+//! node velocity from the tower top's rotation, `s z_disc q̇`, is left out of `V_n`: with
+//! it the 5 MW's TTDspFA correlation with OpenFAST under ROSCO came out 0.009 lower.) The
+//! BEM is quasi-steady (no dynamic inflow, no unsteady airfoil aerodynamics). The
+//! rotor-averaged wind (`RtVAvgxh`) is, as AeroDyn's (`V_DiskAvg` projected on the hub x
+//! axis), the mean of `V_n` over all blade nodes: the undisturbed inflow relative to the
+//! moving nodes. The flap states start at their static deflection in the wind at t = 0
+//! ([`Plant::settle_blades`]).
 //!
 //! Blade-root moments, for the controller and the load metrics: out of plane
-//! `M_oop = Σ N' Δs (r − r_hub)` and in plane `M_ip = Σ T' Δs (r − r_hub)` per blade; the
-//! tower-base fore-aft moment is the modal one, `M_base = EI(0) φ''(0) q` with
-//! `φ''(0) = 2 c₂ / L²` of ElastoDyn's mode polynomial.
+//! `M_oop = Σ N' Δs (r − r_hub)` and in plane `M_ip = Σ T' Δs (r − r_hub)` per blade
+//! (aerodynamic only); the tower-base fore-aft moment is the modal one,
+//! `M_base = EI(0) φ''(0) q` with `φ''(0) = 2 c₂ / L²` of ElastoDyn's mode polynomial.
 //!
 //! Time stepping: [`Plant::measure`] evaluates the loads and what the controller
 //! measures at the start of a step, [`Plant::advance`] applies the controller's demands
 //! and advances the states by semi-implicit Euler (velocities first), which is stable
-//! for the tower mode at the usual 80 Hz.
+//! for the tower and flap modes at the usual 80 Hz.
 
 use crate::aero::bem::{element, BemOptions, BladeElement, RotorGeometry};
 use crate::aero::polar::Polar;
@@ -68,6 +80,7 @@ use crate::aero::turbine::Turbine;
 use crate::wind::source::WindSource;
 use std::f64::consts::PI;
 
+use super::blade_mode::{interp, shape, BladeFlapMode};
 use super::control::{Actuators, Commands, Measurements};
 use super::tower_forcing::TowerForcing;
 
@@ -100,7 +113,16 @@ pub struct Plant {
     sin_tilt: f64,
     /// Rotor apex downwind of the tower axis, undeflected tower [m].
     apex_x_m: f64,
+    /// The blades' first flapwise mode (none: rigid blades).
+    pub flap: Option<BladeFlapMode>,
+    /// The flap mode shape φ at each blade element [1].
+    flap_shape: Vec<f64>,
+    /// The structural twist at each blade element, positive towards feather [rad].
+    flap_twist: Vec<f64>,
 }
+
+/// Blades that carry a flap mode (the per-blade arrays hold three).
+pub const MAX_FLEXIBLE_BLADES: usize = 3;
 
 /// The plant's state.
 #[derive(Debug, Clone, PartialEq)]
@@ -125,6 +147,10 @@ pub struct PlantState {
     pub pitch_rad: f64,
     /// Generator torque applied [N m].
     pub generator_torque_n_m: f64,
+    /// Blade tip out-of-plane deflections (first flap mode amplitudes), downwind positive [m].
+    pub blade_flap_m: [f64; 3],
+    /// Their rates [m/s].
+    pub blade_flap_velocity_m_s: [f64; 3],
 }
 
 /// What one step produced, in SI units.
@@ -162,6 +188,8 @@ pub struct Sample {
     pub tower_base_moment_n_m: f64,
     /// Blade-1 root out-of-plane bending moment [N m].
     pub root_oop_moment_n_m: f64,
+    /// Blade-1 tip out-of-plane deflection (ElastoDyn `OoPDefl1`) [m].
+    pub blade_tip_deflection_m: f64,
 }
 
 /// Loads from one aerodynamic evaluation.
@@ -179,6 +207,8 @@ pub struct Loads {
     pub root_oop_moment_n_m: [f64; 3],
     /// Blade-root in-plane bending moments (aerodynamic) [N m].
     pub root_ip_moment_n_m: [f64; 3],
+    /// Generalised aerodynamic forces on the blades' flap modes, `Σ N' φ Δs` [N].
+    pub flap_force_n: [f64; 3],
 }
 
 impl Plant {
@@ -196,8 +226,36 @@ impl Plant {
         } else {
             0.0
         };
+        let elements = blade_elements(turbine);
+        let flap = BladeFlapMode::of(turbine)
+            .filter(|_| turbine.rotor.number_of_blades <= MAX_FLEXIBLE_BLADES);
+        let r_hub = turbine.rotor.hub_radius_m;
+        let span = turbine.rotor.rotor_radius_m - r_hub;
+        let flap_shape = match (&flap, &turbine.rotor.blade_structure) {
+            (Some(_), Some(b)) => elements
+                .iter()
+                .map(|e| {
+                    shape(
+                        &b.flap_mode1_coefficients,
+                        ((e.radius_m - r_hub) / span).clamp(0.0, 1.0),
+                    )
+                    .0
+                })
+                .collect(),
+            _ => vec![0.0; elements.len()],
+        };
+        let flap_twist = match &turbine.rotor.blade_structure {
+            Some(b) => elements
+                .iter()
+                .map(|e| {
+                    let x = ((e.radius_m - r_hub) / span).clamp(0.0, 1.0);
+                    interp(&b.span_fraction, &b.structural_twist_rad, x)
+                })
+                .collect(),
+            None => vec![0.0; elements.len()],
+        };
         Plant {
-            elements: blade_elements(turbine),
+            elements,
             polars: turbine.airfoils.clone(),
             geometry: rotor_geometry(turbine),
             options: BemOptions::default(),
@@ -214,6 +272,9 @@ impl Plant {
             cos_tilt: turbine.rotor.shaft_tilt_rad.cos(),
             sin_tilt: -turbine.rotor.shaft_tilt_rad.sin(),
             apex_x_m: turbine.rotor.overhang_m * turbine.rotor.shaft_tilt_rad.cos(),
+            flap,
+            flap_shape,
+            flap_twist,
             turbine: turbine.clone(),
         }
     }
@@ -237,19 +298,32 @@ impl Plant {
         for b in 0..self.blades {
             let psi = s.azimuth_rad + 2.0 * PI * b as f64 / self.blades as f64;
             let (sp, cp) = psi.sin_cos();
-            let (mut m_oop, mut m_ip) = (0.0, 0.0);
-            for el in &self.elements {
+            let (mut m_oop, mut m_ip, mut f_flap) = (0.0, 0.0, 0.0);
+            let (eta, eta_dot) = if b < MAX_FLEXIBLE_BLADES {
+                (s.blade_flap_m[b], s.blade_flap_velocity_m_s[b])
+            } else {
+                (0.0, 0.0)
+            };
+            for ((el, &phi), &twist) in self
+                .elements
+                .iter()
+                .zip(&self.flap_shape)
+                .zip(&self.flap_twist)
+            {
                 let r_plane = el.radius_m * self.cos_precone;
-                let r_axial = el.radius_m * self.sin_precone;
+                // The flap mode moves the node along the chord's normal: downwind and,
+                // turned by pitch and structural twist, in the direction of rotation.
+                let (s_f, c_f) = (s.pitch_rad + twist).sin_cos();
+                let r_axial = el.radius_m * self.sin_precone + c_f * phi * eta;
                 let z_disc = r_plane * cp;
                 let x = x_apex + r_axial * ct + z_disc * st;
                 let z = z_hub - r_axial * st + z_disc * ct;
                 let [u, v, w] = wind.velocity_at(t, x, -r_plane * sp, z);
-                let v_n = (u - s.tower_top_velocity_m_s) * ct - w * st;
+                let v_n = (u - s.tower_top_velocity_m_s) * ct - w * st - c_f * phi * eta_dot;
                 out.rotor_avg_wind_m_s += v_n;
                 nodes += 1;
                 let vx = v_n * self.cos_precone;
-                let vy = s.rotor_speed_rad_s * r_plane + v * cp + w * sp;
+                let vy = s.rotor_speed_rad_s * r_plane + v * cp + w * sp + s_f * phi * eta_dot;
                 let polar = &self.polars[el.airfoil.min(self.polars.len() - 1)];
                 let l = element(
                     &self.geometry,
@@ -269,14 +343,34 @@ impl Plant {
                 out.torque_n_m += tangential * r_plane;
                 m_oop += normal * (el.radius_m - r_hub);
                 m_ip += tangential * (el.radius_m - r_hub);
+                f_flap += (normal * c_f + tangential * s_f) * phi;
             }
             if b < 3 {
                 out.root_oop_moment_n_m[b] = m_oop;
                 out.root_ip_moment_n_m[b] = m_ip;
+                out.flap_force_n[b] = f_flap;
             }
         }
         out.rotor_avg_wind_m_s /= nodes.max(1) as f64;
         out
+    }
+
+    /// Sets the blades' flap deflections to their static equilibrium under the loads at
+    /// the state's time (a few fixed-point passes), at rest: a start without a flap
+    /// transient. Nothing to do for rigid blades.
+    pub fn settle_blades(&self, wind: &dyn WindSource, s: &mut PlantState) {
+        let Some(f) = &self.flap else {
+            return;
+        };
+        let w2 = s.rotor_speed_rad_s * s.rotor_speed_rad_s;
+        let k = f.stiffness_n_m + w2 * f.centrifugal_stiffness_kg;
+        s.blade_flap_velocity_m_s = [0.0; 3];
+        for _ in 0..4 {
+            let loads = self.loads(wind, s.time_s, s);
+            for b in 0..self.blades.min(MAX_FLEXIBLE_BLADES) {
+                s.blade_flap_m[b] = (loads.flap_force_n[b] + w2 * f.centrifugal_load_kg_m) / k;
+            }
+        }
     }
 
     /// The loads at the start of a step and what the controller measures then.
@@ -327,13 +421,35 @@ impl Plant {
         let q_gen = s.generator_torque_n_m;
         let w_gen = m.generator_speed_rad_s;
         let tm = &self.tower;
-        // The aerodynamic tilt moment is computed but not applied to the tower (see the
-        // module docs): with it the calibration's subspace identification on simulator
-        // records came out marginally unstable.
-        let acc = (self.forcing.generalised_force_n(loads.thrust_n, 0.0)
+        let tower_force = self
+            .forcing
+            .generalised_force_n(loads.thrust_n, loads.tilt_moment_n_m)
             - tm.damping_n_s_m() * s.tower_top_velocity_m_s
-            - tm.stiffness_n_m() * s.tower_top_m)
-            / tm.generalised_mass_kg;
+            - tm.stiffness_n_m() * s.tower_top_m;
+        let mut flap_acc = [0.0; 3];
+        let acc = match &self.flap {
+            None => tower_force / tm.generalised_mass_kg,
+            Some(f) => {
+                // Tower and flap modes coupled through the mass matrix (module docs).
+                let w2 = s.rotor_speed_rad_s * s.rotor_speed_rad_s;
+                let k = f.stiffness_n_m + w2 * f.centrifugal_stiffness_kg;
+                let mu = self.forcing.thrust_factor * f.first_moment_kg;
+                let m = f.generalised_mass_kg;
+                let mut blade_force = [0.0; 3];
+                for (b, fb) in blade_force.iter_mut().enumerate().take(self.blades) {
+                    *fb = loads.flap_force_n[b] + w2 * f.centrifugal_load_kg_m
+                        - f.damping_n_s_m * s.blade_flap_velocity_m_s[b]
+                        - k * s.blade_flap_m[b];
+                }
+                let sum: f64 = blade_force.iter().sum();
+                let acc = (tower_force - mu / m * sum)
+                    / (tm.generalised_mass_kg - self.blades as f64 * mu * mu / m);
+                for (a, fb) in flap_acc.iter_mut().zip(&blade_force).take(self.blades) {
+                    *a = (fb - mu * acc) / m;
+                }
+                acc
+            }
+        };
         let sample = Sample {
             time_s: t,
             hub_wind_m_s: m.hub_wind_m_s,
@@ -351,11 +467,21 @@ impl Plant {
             azimuth_rad: m.azimuth_rad,
             tower_base_moment_n_m: self.base_moment_per_m * s.tower_top_m,
             root_oop_moment_n_m: loads.root_oop_moment_n_m[0],
+            blade_tip_deflection_m: s.blade_flap_m[0],
         };
         // Semi-implicit Euler.
         s.tower_top_acceleration_m_s2 = acc;
         s.tower_top_velocity_m_s += dt * acc;
         s.tower_top_m += dt * s.tower_top_velocity_m_s;
+        for ((eta, eta_dot), a) in s
+            .blade_flap_m
+            .iter_mut()
+            .zip(s.blade_flap_velocity_m_s.iter_mut())
+            .zip(flap_acc)
+        {
+            *eta_dot += dt * a;
+            *eta += dt * *eta_dot;
+        }
         let q_hss_on_lss = n * q_gen / eta_gb;
         let dd = &self.turbine.drivetrain;
         if self.flexible_drivetrain() {
