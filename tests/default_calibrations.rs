@@ -150,18 +150,18 @@ fn default_fmu(dir: &std::path::Path, turbine: &str) -> std::path::PathBuf {
 #[test]
 fn packaged_default_fmus_on_openfast_runs() {
     use towerwse::demo::score::score_fmu;
-    // Measured (wind RMSE, corr, lag, thrust corr): WindPACT U08 0.366 0.950 0.36 0.983,
-    // U14 0.534 0.950 0.23 0.944; 5 MW U08 0.472 0.943 0.55 0.983, U14 0.622 0.928 0.45 0.889.
+    // Measured (wind RMSE, corr, lag, thrust corr): WindPACT U08 0.310 0.960 0.38 0.987,
+    // U14 0.549 0.962 0.27 0.958; 5 MW U08 0.472 0.943 0.55 0.983, U14 0.622 0.928 0.45 0.889.
     let cases = [
         (
             "windpact-1.5mw",
             "WP1.5MW/U08_B_s2001/U08_B_s2001",
-            (0.42, 0.93, 0.45, 0.97),
+            (0.37, 0.94, 0.46, 0.97),
         ),
         (
             "windpact-1.5mw",
             "WP1.5MW/U14_B_s2003/U14_B_s2003",
-            (0.59, 0.93, 0.3, 0.92),
+            (0.61, 0.94, 0.34, 0.94),
         ),
         (
             "nrel-5mw",
