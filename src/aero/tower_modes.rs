@@ -60,8 +60,9 @@ impl TowerMode {
     }
 }
 
-/// Polynomial mode shape and its first two derivatives in x = h/L (not in h).
-fn shape(c: &[f64; 5], x: f64) -> (f64, f64, f64) {
+/// Polynomial mode shape `Σ_{i=2..6} c_i x^i` (ElastoDyn's tower and blade mode
+/// shapes) and its first two derivatives in x, the span fraction (not in the length).
+pub fn shape(c: &[f64; 5], x: f64) -> (f64, f64, f64) {
     let (mut p, mut d1, mut d2) = (0.0, 0.0, 0.0);
     for (k, &ci) in c.iter().enumerate() {
         let i = (k + 2) as i32;
@@ -74,7 +75,7 @@ fn shape(c: &[f64; 5], x: f64) -> (f64, f64, f64) {
 }
 
 /// Linear interpolation in a sorted table, holding the end values.
-fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
+pub(crate) fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
     let n = xs.len();
     if x <= xs[0] {
         return ys[0];

@@ -23,6 +23,7 @@
 //! by `a` along the shaft (the thrust factor of [`super::tower_forcing`]), through `a m₁`
 //! (with the mean cos(β + θ_s) of the out-of-plane part taken as 1).
 
+use crate::aero::tower_modes::{interp, shape};
 use crate::aero::turbine::{BladeStructure, Turbine};
 
 /// The reduced first flapwise mode of one blade.
@@ -40,33 +41,6 @@ pub struct BladeFlapMode {
     pub damping_n_s_m: f64,
     /// Centrifugal load per rotor speed squared, `F_cf / Ω²` [kg m].
     pub centrifugal_load_kg_m: f64,
-}
-
-/// Linear interpolation in a sorted table, holding the end values.
-pub(crate) fn interp(xs: &[f64], ys: &[f64], x: f64) -> f64 {
-    let n = xs.len();
-    if x <= xs[0] {
-        return ys[0];
-    }
-    if x >= xs[n - 1] {
-        return ys[n - 1];
-    }
-    let j = xs.partition_point(|&v| v <= x).clamp(1, n - 1);
-    let t = (x - xs[j - 1]) / (xs[j] - xs[j - 1]);
-    ys[j - 1] + t * (ys[j] - ys[j - 1])
-}
-
-/// The mode shape and its first two derivatives in x (not in s).
-pub fn shape(c: &[f64; 5], x: f64) -> (f64, f64, f64) {
-    let (mut p, mut d1, mut d2) = (0.0, 0.0, 0.0);
-    for (k, &ci) in c.iter().enumerate() {
-        let i = (k + 2) as i32;
-        let fi = f64::from(i);
-        p += ci * x.powi(i);
-        d1 += ci * fi * x.powi(i - 1);
-        d2 += ci * fi * (fi - 1.0) * x.powi(i - 2);
-    }
-    (p, d1, d2)
 }
 
 impl BladeFlapMode {

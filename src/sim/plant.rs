@@ -80,9 +80,10 @@ use crate::aero::turbine::Turbine;
 use crate::wind::source::WindSource;
 use std::f64::consts::PI;
 
-use super::blade_mode::{interp, shape, BladeFlapMode};
+use super::blade_mode::BladeFlapMode;
 use super::control::{Actuators, Commands, Measurements};
 use super::tower_forcing::TowerForcing;
+use crate::aero::tower_modes::{interp, shape};
 
 /// Plant parameters derived once from the turbine file.
 #[derive(Debug, Clone)]
