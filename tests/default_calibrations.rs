@@ -76,27 +76,12 @@ fn nrel5mw_default_on_openfast_runs() {
 /// nrel-5mw` the 5 MW one; an unknown turbine is refused with the known ones named.
 #[test]
 fn build_fmu_packages_the_defaults() {
-    let lib = towerwse::fmi2::package::find_library().expect("the cdylib is built by cargo test");
     let dir = tempfile::tempdir().unwrap();
     for (args, turbine) in [
         (vec![], "windpact-1.5mw"),
         (vec!["--turbine", "nrel-5mw"], "nrel-5mw"),
     ] {
-        let fmu = dir.path().join(format!("{turbine}.fmu"));
-        let out = Command::new(env!("CARGO_BIN_EXE_towerwse"))
-            .arg("build-fmu")
-            .args(&args)
-            .arg("--library")
-            .arg(&lib)
-            .arg("--out")
-            .arg(&fmu)
-            .output()
-            .unwrap();
-        assert!(
-            out.status.success(),
-            "{}",
-            String::from_utf8_lossy(&out.stderr)
-        );
+        let fmu = build_fmu(dir.path(), &args, turbine);
         let mut zip = zip::ZipArchive::new(std::fs::File::open(&fmu).unwrap()).unwrap();
         let mut text = String::new();
         zip.by_name("resources/calibration.json")
@@ -124,12 +109,14 @@ const WP_U14: (f64, f64, f64, f64) = (0.61, 0.93, 0.3, 0.92);
 const NREL_U08: (f64, f64, f64, f64) = (0.55, 0.92, 0.62, 0.96);
 const NREL_U14: (f64, f64, f64, f64) = (0.68, 0.91, 0.52, 0.86);
 
-/// `build-fmu` run as a user runs it: the default FMU of `turbine` in `dir`.
-fn default_fmu(dir: &std::path::Path, turbine: &str) -> std::path::PathBuf {
+/// `build-fmu ARGS` run as a user runs it, into `dir/NAME.fmu`.
+fn build_fmu(dir: &std::path::Path, args: &[&str], name: &str) -> std::path::PathBuf {
     let lib = towerwse::fmi2::package::find_library().expect("the cdylib is built by cargo test");
-    let fmu = dir.join(format!("{turbine}.fmu"));
+    let fmu = dir.join(format!("{name}.fmu"));
     let out = Command::new(env!("CARGO_BIN_EXE_towerwse"))
-        .args(["build-fmu", "--turbine", turbine, "--library"])
+        .arg("build-fmu")
+        .args(args)
+        .arg("--library")
         .arg(&lib)
         .arg("--out")
         .arg(&fmu)
@@ -141,6 +128,11 @@ fn default_fmu(dir: &std::path::Path, turbine: &str) -> std::path::PathBuf {
         String::from_utf8_lossy(&out.stderr)
     );
     fmu
+}
+
+/// The default FMU of `turbine` (`build-fmu --turbine T`) in `dir`.
+fn default_fmu(dir: &std::path::Path, turbine: &str) -> std::path::PathBuf {
+    build_fmu(dir, &["--turbine", turbine], turbine)
 }
 
 /// The packaged default FMUs, run through their C ABI over the whole of each shared

@@ -182,3 +182,26 @@ impl ThrustEstimator {
         }
     }
 }
+
+/// A lightly damped 0.4 Hz mode with two outputs (deflection, acceleration), in scaled
+/// units: the filters' unit-test model.
+#[cfg(test)]
+pub(crate) fn test_model() -> TowerModel {
+    let ts = 0.0125;
+    let (w, z) = (2.0 * std::f64::consts::PI * 0.4, 0.02);
+    let a = DMatrix::from_row_slice(2, 2, &[1.0, ts, -w * w * ts, 1.0 - 2.0 * z * w * ts]);
+    TowerModel {
+        sample_time_s: ts,
+        b: DMatrix::from_row_slice(2, 1, &[0.0, 0.05]),
+        c: DMatrix::from_row_slice(2, 2, &[1.0, 0.0, 0.3, 0.8]),
+        d: DMatrix::from_row_slice(2, 1, &[0.0, 0.1]),
+        k: DMatrix::from_row_slice(2, 2, &[0.3, 0.05, 0.2, 0.1]),
+        innovation_covariance: DMatrix::from_row_slice(2, 2, &[1e-3, 1e-4, 1e-4, 2e-3]),
+        input_scale_n: 1e5,
+        input_offset_n: 2e5,
+        output_scale: vec![0.05, 0.5],
+        output_offset: vec![0.2, 0.1],
+        output_channels: vec!["TTDspFA".into(), "YawBrTAxp".into()],
+        a,
+    }
+}
