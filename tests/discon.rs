@@ -336,9 +336,10 @@ fn controller_failure_and_missing_symbol_are_reported() {
 /// ROSCO in the simulator's loop on the TurbSim field of the shared NREL 5 MW U14_B run,
 /// against OpenFAST with ROSCO on the same field, 60-660 s. The correlations in time were
 /// measured with the simulator of this commit (`towerwse validate-sim --controller`, see
-/// README "Simulator fidelity"): RtVAvgxh 0.986, RotSpeed 0.866, BldPitch1 0.970, GenPwr
-/// 0.981, TTDspFA 0.767 (rigid blades, no tilt moment: 0.972 / 0.859 / 0.971 / 0.975 /
-/// 0.642). The bounds sit 0.01-0.03 under them; the mean tower-top deflection, 2.5 % under
+/// README "Simulator fidelity"): RtVAvgxh 0.986, RotSpeed 0.889, BldPitch1 0.975, GenPwr
+/// 0.981, TTDspFA 0.794 (without the flap mode's in-plane inertia coupling: 0.986 / 0.868 /
+/// 0.971 / 0.981 / 0.766; rigid blades, no tilt moment: 0.972 / 0.859 / 0.971 / 0.975 /
+/// 0.642). The bounds sit 0.01-0.025 under them; the mean tower-top deflection, 2.5 % under
 /// OpenFAST's (10 % before), is held within 6 %.
 #[test]
 fn rosco_in_the_loop_follows_openfast_on_u14_b() {
@@ -370,10 +371,10 @@ fn rosco_in_the_loop_follows_openfast_on_u14_b() {
     assert!(c.window_s.0 <= 60.0 + 1e-9 && c.window_s.1 >= 660.0 - 0.1);
     for (name, least) in [
         ("RtVAvgxh", 0.975),
-        ("RotSpeed", 0.84),
-        ("BldPitch1", 0.955),
+        ("RotSpeed", 0.87),
+        ("BldPitch1", 0.96),
         ("GenPwr", 0.965),
-        ("TTDspFA", 0.74),
+        ("TTDspFA", 0.77),
     ] {
         let r = c.channel(name).unwrap().correlation;
         assert!(r > least, "{name}: correlation {r}, expected > {least}");

@@ -14,6 +14,21 @@
 //! F_cf = −Ω² sin γ cos γ Σ μ_j (R_h + s_j) φ_j Δs   centrifugal load of the coned blade (γ < 0: upwind cone)
 //! ```
 //!
+//! Both centrifugal terms come from the rotation's kinetic energy `½ Ω² J_b(η)`: the
+//! blade's inertia about the shaft changes with its deflection as
+//! `J_b(η) = J_b(0) + 2 F̂ η − k̂ η²` (`F̂ = F_cf/Ω²`: the coned blade's mass moves outward
+//! as it deflects downwind; `k̂ = k_Ω/Ω²`: the bent blade shortens), and the flap
+//! equation's centrifugal force is `∂(½ Ω² J_b)/∂η = Ω² (F̂ − k̂ η)`. The same energy acts
+//! on the rotor: `d(J Ω)/dt = Q` gives it the Coriolis torque `−Ω Σ_b J_b'(η_b) η̇_b`
+//! (ElastoDyn's coupling of `FlapDOF1` with `GeAz`), [`BladeFlapMode::inertia_change_kg_m2`]
+//! and [`BladeFlapMode::inertia_slope_kg_m`].
+//!
+//! The mode's in-plane part, `sin(β + θ_s) φ η`, moves blade mass in the direction of
+//! rotation: the kinetic energy holds `Ω Σ_b M(β) η̇_b` with
+//! `M(β) = Σ μ_j r_j φ_j sin(β + θ_s,j) Δs`, which couples `η̈_b` and `Ω̇` through the mass
+//! matrix (ElastoDyn's twisted shape functions), the rotor's angular momentum being
+//! `J Ω + M Σ_b η̇_b`. (The pitch is taken as constant over a step: the `Ṁ` terms are left out.)
+//!
 //! (`S_j` is ElastoDyn's `FMomAbvNd`, the first mass moment outboard of node j about the
 //! apex, here summed from node j's mid-point outward.) As in ElastoDyn the flap direction
 //! turns with the local structural twist θ_s and the pitch β: a node at span s moves by
@@ -41,6 +56,12 @@ pub struct BladeFlapMode {
     pub damping_n_s_m: f64,
     /// Centrifugal load per rotor speed squared, `F_cf / Ω²` [kg m].
     pub centrifugal_load_kg_m: f64,
+    /// `Σ μ_j r_j φ_j cos θ_s,j Δs` (+ tip mass), `r = (R_h + s) cos γ` the distance from
+    /// the shaft: with [`Self::inplane_sin_moment_kg_m`] the in-plane inertia coupling
+    /// [`Self::inplane_moment_kg_m`] [kg m].
+    pub inplane_cos_moment_kg_m: f64,
+    /// `Σ μ_j r_j φ_j sin θ_s,j Δs` (+ tip mass) [kg m].
+    pub inplane_sin_moment_kg_m: f64,
 }
 
 impl BladeFlapMode {
@@ -68,6 +89,12 @@ impl BladeFlapMode {
             above[j] = acc;
         }
         let mut k_cf = 0.0;
+        let cos_cone = turbine.rotor.precone_rad.cos();
+        let twist_tip = interp(&b.span_fraction, &b.structural_twist_rad, 1.0);
+        let (mut ip_cos, mut ip_sin) = (
+            b.tip_mass_kg * r_tip * cos_cone * twist_tip.cos(),
+            b.tip_mass_kg * r_tip * cos_cone * twist_tip.sin(),
+        );
         for j in 0..n {
             let s = (j as f64 + 0.5) * ds;
             let x = s / l;
@@ -78,6 +105,10 @@ impl BladeFlapMode {
             k += ei * (d2 / (l * l)).powi(2) * ds;
             k_cf += above[j] * (d1 / l).powi(2) * ds;
             cf_load += mu[j] * (r_hub + s) * p * ds;
+            let twist = interp(&b.span_fraction, &b.structural_twist_rad, x);
+            let w = mu[j] * (r_hub + s) * cos_cone * p * ds;
+            ip_cos += w * twist.cos();
+            ip_sin += w * twist.sin();
         }
         k *= b.flap_stiffness_tuner;
         let gamma = turbine.rotor.precone_rad;
@@ -89,7 +120,28 @@ impl BladeFlapMode {
             damping_n_s_m: 2.0 * b.flap_damping_ratio * (k * m_star).sqrt(),
             centrifugal_load_kg_m: -gamma.sin() * gamma.cos() * cf_load
                 + b.tip_mass_kg * r_tip * (-gamma.sin() * gamma.cos()),
+            inplane_cos_moment_kg_m: ip_cos,
+            inplane_sin_moment_kg_m: ip_sin,
         })
+    }
+
+    /// Change of the blade's inertia about the shaft at flap deflection `eta_m` [m]:
+    /// `J_b(η) − J_b(0) = 2 F̂ η − k̂ η²` (module docs) [kg m²].
+    pub fn inertia_change_kg_m2(&self, eta_m: f64) -> f64 {
+        (2.0 * self.centrifugal_load_kg_m - self.centrifugal_stiffness_kg * eta_m) * eta_m
+    }
+
+    /// Its derivative `J_b'(η) = 2 (F̂ − k̂ η)` at flap deflection `eta_m` [m], the
+    /// Coriolis torque on the rotor per rotor speed and flap rate [kg m].
+    pub fn inertia_slope_kg_m(&self, eta_m: f64) -> f64 {
+        2.0 * (self.centrifugal_load_kg_m - self.centrifugal_stiffness_kg * eta_m)
+    }
+
+    /// The in-plane inertia coupling of the flap mode with the rotor's rotation at pitch
+    /// `pitch_rad` [rad]: `M(β) = Σ μ r φ sin(β + θ_s) Δs` (module docs) [kg m].
+    pub fn inplane_moment_kg_m(&self, pitch_rad: f64) -> f64 {
+        let (s, c) = pitch_rad.sin_cos();
+        s * self.inplane_cos_moment_kg_m + c * self.inplane_sin_moment_kg_m
     }
 
     /// Natural frequency at rotor speed `omega` [rad/s], without the aerodynamics [Hz].

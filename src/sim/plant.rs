@@ -10,19 +10,25 @@
 //! its own.
 //!
 //! ```text
-//! J_r Ω̇_r    = Q_aero − K_d θ − C_d (Ω_r − Ω_g)        rotor
+//! J_r Ω̇_r + M Σ_b η̈_b = Q_aero − K_d θ − C_d (Ω_r − Ω_g) − Ω_r Σ_b J_b'(η_b) η̇_b   rotor
 //! J_g Ω̇_g    = K_d θ + C_d (Ω_r − Ω_g) − N Q_gen / η_gb  generator (J_g = N² J_gen, LSS side)
 //! θ̇          = Ω_r − Ω_g                                 shaft twist (ElastoDyn's DrTr DOF)
 //! M q̈ + a m₁ Σ_b η̈_b + C q̇ + K q = Q(T_aero, M_aero)            first FA mode (top mass included)
-//! a m₁ q̈ + m* η̈_b + c* η̇_b + (k* + Ω² k_Ω) η_b = F_b + Ω² F_cf    first flap mode of blade b
+//! a m₁ q̈ + m* η̈_b + M Ω̇_r + c* η̇_b + (k* + Ω² k_Ω) η_b = F_b + Ω² F_cf    first flap mode of blade b
 //! β, Q_gen    from the controller's demands through the actuators
 //! ```
 //!
 //! with `a` the apex's displacement along the shaft per unit q (the thrust factor of
-//! [`super::tower_forcing`]) and the flap constants of [`super::blade_mode`]; the two
-//! mass-coupled equations are solved for q̈ and η̈_b in closed form each step:
-//! `q̈ = (Q' − (a m₁/m*) Σ F_b') / (M − B (a m₁)²/m*)`, `η̈_b = (F_b' − a m₁ q̈)/m*`
-//! (primes: the right-hand sides less damping and stiffness).
+//! [`super::tower_forcing`]) and the flap constants of [`super::blade_mode`]. The rotor's
+//! inertia follows the blades' deflection, `J_r = J_r(0) + Σ_b ΔJ_b(η_b)`, and the last
+//! term of its equation is the Coriolis torque of the flap motion: the reaction to the
+//! centrifugal terms of the flap equation, which keeps the angular momentum
+//! `J_r Ω_r + M Σ_b η̇_b + J_g Ω_g` constant when no torque acts (a blade bending back pulls
+//! mass inward and spins the rotor up); `M = M(β)` is the in-plane inertia coupling of the
+//! twisted flap mode. The mass-coupled equations are solved in closed form each step:
+//! with `η̈_b = (F_b' − a m₁ q̈ − M Ω̇_r)/m*` the tower and rotor equations are 2 × 2 in q̈
+//! and Ω̇_r (primes: the right-hand sides less damping and stiffness; with a rigid
+//! drivetrain J_r + J_g and the generator's torque in the rotor's).
 //!
 //! Aerodynamics: every blade element of every blade samples the wind where it is, at
 //! azimuth `ψ_b = ψ + 2π b / B` (0 = blade up, turning clockwise looking downwind). With
@@ -356,6 +362,31 @@ impl Plant {
         out
     }
 
+    /// The rotor's inertia at the blades' flap deflections `J_r(0) + Σ_b ΔJ_b(η_b)` [kg m²]
+    /// and the Coriolis torque of their flap rates, `Ω Σ_b J_b'(η_b) η̇_b` [N m]
+    /// ([`super::blade_mode`]); rigid blades: `J_r(0)` and 0.
+    pub fn flap_inertia(&self, s: &PlantState) -> (f64, f64) {
+        let Some(f) = &self.flap else {
+            return (self.rotor_inertia_kg_m2, 0.0);
+        };
+        let blades = self.blades.min(MAX_FLEXIBLE_BLADES);
+        let (mut inertia, mut slope_rate) = (self.rotor_inertia_kg_m2, 0.0);
+        let rates = &s.blade_flap_velocity_m_s;
+        for (&eta, &rate) in s.blade_flap_m.iter().zip(rates).take(blades) {
+            inertia += f.inertia_change_kg_m2(eta);
+            slope_rate += f.inertia_slope_kg_m(eta) * rate;
+        }
+        (inertia, s.rotor_speed_rad_s * slope_rate)
+    }
+
+    /// The in-plane inertia coupling `M(β)` of the flap mode at the state's pitch [kg m]
+    /// ([`BladeFlapMode::inplane_moment_kg_m`]); rigid blades: 0.
+    pub fn inplane_moment(&self, s: &PlantState) -> f64 {
+        self.flap
+            .as_ref()
+            .map_or(0.0, |f| f.inplane_moment_kg_m(s.pitch_rad))
+    }
+
     /// Sets the blades' flap deflections to their static equilibrium under the loads at
     /// the state's time (a few fixed-point passes), at rest: a start without a flap
     /// transient. Nothing to do for rigid blades.
@@ -427,15 +458,32 @@ impl Plant {
             .generalised_force_n(loads.thrust_n, loads.tilt_moment_n_m)
             - tm.damping_n_s_m() * s.tower_top_velocity_m_s
             - tm.stiffness_n_m() * s.tower_top_m;
+        // The rotor side: its inertia, the flap's Coriolis torque, the shaft.
+        let dd = &self.turbine.drivetrain;
+        let flexible = self.flexible_drivetrain();
+        let q_hss_on_lss = n * q_gen / eta_gb;
+        let q_shaft = dd.torsional_stiffness_n_m_per_rad * s.drivetrain_twist_rad
+            + dd.torsional_damping_n_m_s_per_rad
+                * (s.rotor_speed_rad_s - s.generator_lss_speed_rad_s);
+        let (rotor_inertia, coriolis) = self.flap_inertia(s);
+        let generator_side = if flexible {
+            0.0
+        } else {
+            self.generator_lss_inertia_kg_m2
+        };
+        let inertia = rotor_inertia + generator_side;
+        let external = loads.torque_n_m - if flexible { q_shaft } else { q_hss_on_lss };
         let mut flap_acc = [0.0; 3];
         let acc = match &self.flap {
             None => tower_force / tm.generalised_mass_kg,
             Some(f) => {
-                // Tower and flap modes coupled through the mass matrix (module docs).
+                // Tower, flap and rotor coupled through the mass matrix (module docs).
                 let w2 = s.rotor_speed_rad_s * s.rotor_speed_rad_s;
                 let k = f.stiffness_n_m + w2 * f.centrifugal_stiffness_kg;
                 let mu = self.forcing.thrust_factor * f.first_moment_kg;
                 let m = f.generalised_mass_kg;
+                let ip = f.inplane_moment_kg_m(s.pitch_rad);
+                let blades = self.blades.min(MAX_FLEXIBLE_BLADES) as f64;
                 let mut blade_force = [0.0; 3];
                 for (b, fb) in blade_force.iter_mut().enumerate().take(self.blades) {
                     *fb = loads.flap_force_n[b] + w2 * f.centrifugal_load_kg_m
@@ -443,14 +491,25 @@ impl Plant {
                         - k * s.blade_flap_m[b];
                 }
                 let sum: f64 = blade_force.iter().sum();
-                let acc = (tower_force - mu / m * sum)
-                    / (tm.generalised_mass_kg - self.blades as f64 * mu * mu / m);
+                let (a11, a12, a22) = (
+                    tm.generalised_mass_kg - blades * mu * mu / m,
+                    -blades * mu * ip / m,
+                    inertia - blades * ip * ip / m,
+                );
+                let rotor_torque = external - coriolis;
+                let (b1, b2) = (tower_force - mu / m * sum, rotor_torque - ip / m * sum);
+                let det = a11 * a22 - a12 * a12;
+                let acc = (b1 * a22 - a12 * b2) / det;
+                let rotor_acc = (a11 * b2 - a12 * b1) / det;
                 for (a, fb) in flap_acc.iter_mut().zip(&blade_force).take(self.blades) {
-                    *a = (fb - mu * acc) / m;
+                    *a = (fb - mu * acc - ip * rotor_acc) / m;
                 }
                 acc
             }
         };
+        // The rotor side's angular momentum at the start of the step (module docs).
+        let momentum = inertia * s.rotor_speed_rad_s
+            + self.inplane_moment(s) * s.blade_flap_velocity_m_s.iter().sum::<f64>();
         let sample = Sample {
             time_s: t,
             hub_wind_m_s: m.hub_wind_m_s,
@@ -483,26 +542,85 @@ impl Plant {
             *eta_dot += dt * a;
             *eta += dt * *eta_dot;
         }
-        let q_hss_on_lss = n * q_gen / eta_gb;
-        let dd = &self.turbine.drivetrain;
-        if self.flexible_drivetrain() {
+        // The rotor's speed from its angular momentum, advanced by the external torques and
+        // shared out at the new deflections: the flap's Coriolis and in-plane terms keep it
+        // exactly (the mass matrix's Ω̇ above only drives the flap equations).
+        let new_inertia = self.flap_inertia(s).0 + generator_side;
+        let new_speed = (momentum + dt * external
+            - self.inplane_moment(s) * s.blade_flap_velocity_m_s.iter().sum::<f64>())
+            / new_inertia;
+        s.rotor_speed_rad_s = new_speed.max(0.0);
+        if flexible {
             // Two inertias joined by the shaft's spring and damper (ElastoDyn's DrTr DOF).
-            let q_shaft = dd.torsional_stiffness_n_m_per_rad * s.drivetrain_twist_rad
-                + dd.torsional_damping_n_m_s_per_rad
-                    * (s.rotor_speed_rad_s - s.generator_lss_speed_rad_s);
-            let rotor_dot = (loads.torque_n_m - q_shaft) / self.rotor_inertia_kg_m2;
             let gen_dot = (q_shaft - q_hss_on_lss) / self.generator_lss_inertia_kg_m2;
-            s.rotor_speed_rad_s = (s.rotor_speed_rad_s + dt * rotor_dot).max(0.0);
             s.generator_lss_speed_rad_s = (s.generator_lss_speed_rad_s + dt * gen_dot).max(0.0);
             s.drivetrain_twist_rad += dt * (s.rotor_speed_rad_s - s.generator_lss_speed_rad_s);
         } else {
-            let omega_dot = (loads.torque_n_m - q_hss_on_lss) / self.inertia_kg_m2;
-            s.rotor_speed_rad_s = (s.rotor_speed_rad_s + dt * omega_dot).max(0.0);
             s.generator_lss_speed_rad_s = s.rotor_speed_rad_s;
         }
         s.azimuth_rad = (s.azimuth_rad + dt * s.rotor_speed_rad_s).rem_euclid(2.0 * PI);
         s.pitch_rad = act.pitch_step(dt, s.pitch_rad, cmd.collective_pitch_rad());
         s.time_s = t + dt;
         sample
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// With no torque on the rotor, the blades' flap oscillation trades rotor speed
+    /// against inertia and the angular momentum `J_r(η) Ω_r + J_g Ω_g` stays as it was
+    /// (without the Coriolis torque it would follow the deflection instead).
+    #[test]
+    fn flap_motion_keeps_the_angular_momentum() {
+        let t = Turbine::builtin("nrel-5mw").unwrap();
+        let p = Plant::new(&t);
+        let f = p.flap.expect("the 5 MW turbine file has a blade structure");
+        let mut s = PlantState {
+            time_s: 0.0,
+            azimuth_rad: 0.0,
+            rotor_speed_rad_s: 1.2,
+            generator_lss_speed_rad_s: 1.2,
+            drivetrain_twist_rad: 0.0,
+            tower_top_m: 0.0,
+            tower_top_velocity_m_s: 0.0,
+            tower_top_acceleration_m_s2: 0.0,
+            pitch_rad: 0.1,
+            generator_torque_n_m: 0.0,
+            blade_flap_m: [4.0, 3.0, 2.0],
+            blade_flap_velocity_m_s: [0.0; 3],
+        };
+        let ip = f.inplane_moment_kg_m(s.pitch_rad);
+        let momentum = |s: &PlantState| {
+            p.flap_inertia(s).0 * s.rotor_speed_rad_s
+                + ip * s.blade_flap_velocity_m_s.iter().sum::<f64>()
+                + p.generator_lss_inertia_kg_m2 * s.generator_lss_speed_rad_s
+        };
+        let start = momentum(&s);
+        let (mut lo, mut hi) = (f64::INFINITY, 0.0f64);
+        let mut drift = 0.0f64;
+        let act = Actuators::direct();
+        let cmd = Commands {
+            pitch_rad: [0.1; 3],
+            generator_torque_n_m: 0.0,
+        };
+        for _ in 0..1600 {
+            let m = Measurements::default();
+            p.advance(0.0125, &mut s, &Loads::default(), &m, &cmd, &act);
+            lo = lo.min(s.rotor_speed_rad_s);
+            hi = hi.max(s.rotor_speed_rad_s);
+            drift = drift.max((momentum(&s) / start - 1.0).abs());
+        }
+        eprintln!(
+            "flap: ΔJ(3 m) = {:.4e} kg m², J' (3 m) = {:.4e} kg m; rotor speed {lo:.6}..{hi:.6} rad/s; momentum drift {drift:.2e}",
+            f.inertia_change_kg_m2(3.0),
+            f.inertia_slope_kg_m(3.0)
+        );
+        assert!(
+            hi - lo > 1e-4,
+            "the rotor speed should follow the flap motion"
+        );
+        assert!(drift < 1e-9, "angular momentum drifted by {drift}");
     }
 }
