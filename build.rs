@@ -623,7 +623,11 @@ fn rust_table(spec: &Spec, guid: &str, layout: u64) -> String {
     writeln!(w, "];").unwrap();
 
     writeln!(w, "/// The index in [`VARIABLES`] of a value reference.").unwrap();
-    writeln!(w, "pub const fn index(vr: u32) -> Option<usize> {{").unwrap();
+    writeln!(
+        w,
+        "#[inline]\npub const fn index(vr: u32) -> Option<usize> {{"
+    )
+    .unwrap();
     writeln!(w, "    match vr {{").unwrap();
     for (i, v) in spec.variables.iter().enumerate() {
         writeln!(w, "        {} => Some({i}),", v.vr).unwrap();
@@ -642,7 +646,7 @@ fn rust_table(spec: &Spec, guid: &str, layout: u64) -> String {
         .unwrap();
         writeln!(
             w,
-            "#[allow(clippy::single_match)]\nfn get_{lower}(v: &View<'_>, vr: u32) -> Option<{ty}> {{"
+            "#[allow(clippy::single_match)]\n#[inline]\nfn get_{lower}(v: &View<'_>, vr: u32) -> Option<{ty}> {{"
         )
         .unwrap();
         if vars.is_empty() {
@@ -662,7 +666,7 @@ fn rust_table(spec: &Spec, guid: &str, layout: u64) -> String {
         .unwrap();
         writeln!(
             w,
-            "#[allow(clippy::single_match)]\nfn check_{lower}(vr: u32, x: {ty}) -> Result<(), &'static str> {{"
+            "#[allow(clippy::single_match)]\n#[inline]\nfn check_{lower}(vr: u32, x: {ty}) -> Result<(), &'static str> {{"
         )
         .unwrap();
         if set.is_empty() {
@@ -683,7 +687,7 @@ fn rust_table(spec: &Spec, guid: &str, layout: u64) -> String {
         writeln!(w, "/// Write a checked value into a settable {k} variable.").unwrap();
         writeln!(
             w,
-            "#[allow(clippy::single_match)]\nfn set_{lower}(s: &mut Settable<'_>, vr: u32, x: {ty}) {{"
+            "#[allow(clippy::single_match)]\n#[inline]\nfn set_{lower}(s: &mut Settable<'_>, vr: u32, x: {ty}) {{"
         )
         .unwrap();
         if set.is_empty() {

@@ -79,6 +79,7 @@ pub(crate) fn panic_message(p: &(dyn std::any::Any + Send)) -> String {
 }
 
 /// Run `body` on the instance behind `c`, catching panics.
+#[inline]
 fn with_instance(
     c: fmi2Component,
     f: &str,
@@ -121,10 +122,18 @@ impl Reports for Component {
     }
 }
 
+/// Log a null array of nonzero length (the cold half of [`slice`] and [`slice_mut`]).
+#[cold]
+#[inline(never)]
+fn null_array(inst: &mut impl Reports, f: &str, what: &str, n: usize) {
+    inst.report(f, &format!("{what} is NULL but its length is {n}"));
+}
+
 /// Borrow a C array, or `None` (after logging) if it is null with a nonzero length.
 ///
 /// # Safety
 /// `ptr` must point to `n` valid elements when non-null.
+#[inline]
 pub(crate) unsafe fn slice<'a, T>(
     inst: &mut impl Reports,
     f: &str,
@@ -136,7 +145,7 @@ pub(crate) unsafe fn slice<'a, T>(
         return Some(&[]);
     }
     if ptr.is_null() {
-        inst.report(f, &format!("{what} is NULL but its length is {n}"));
+        null_array(inst, f, what, n);
         return None;
     }
     // SAFETY: the caller guarantees n valid elements at a non-null ptr.
@@ -147,6 +156,7 @@ pub(crate) unsafe fn slice<'a, T>(
 ///
 /// # Safety
 /// `ptr` must point to `n` writable elements when non-null.
+#[inline]
 pub(crate) unsafe fn slice_mut<'a, T>(
     inst: &mut impl Reports,
     f: &str,
@@ -158,7 +168,7 @@ pub(crate) unsafe fn slice_mut<'a, T>(
         return Some(&mut []);
     }
     if ptr.is_null() {
-        inst.report(f, &format!("{what} is NULL but its length is {n}"));
+        null_array(inst, f, what, n);
         return None;
     }
     // SAFETY: the caller guarantees n writable elements at a non-null ptr.

@@ -226,16 +226,25 @@ impl Instance {
     }
 
     /// Check that `function` may be called now.
+    #[inline]
     pub fn allowed(&mut self, function: &str, mask: u32) -> bool {
         if self.state.is_in(mask) {
             return true;
         }
+        self.not_allowed(function);
+        false
+    }
+
+    /// Log the illegal call sequence and enter the error state (the cold half of
+    /// [`Instance::allowed`]).
+    #[cold]
+    #[inline(never)]
+    fn not_allowed(&mut self, function: &str) {
         let msg = format!(
             "illegal call sequence: not allowed in state {}",
             self.api.state_name(self.state)
         );
         self.error(function, &msg);
-        false
     }
 
     /// `fmi2SetDebugLogging`.
@@ -375,9 +384,8 @@ impl Instance {
     /// Allocates nothing.
     fn lookup(&mut self, f: &str, vrs: &[u32], kind: Kind) -> bool {
         match vrs.iter().find(|&&r| variables::by_vr(r, kind).is_none()) {
-            Some(r) => {
-                let t = self.api.type_name(kind);
-                self.error(f, &format!("no {t} variable has value reference {r}"));
+            Some(&r) => {
+                self.unknown_vr(f, kind, r);
                 false
             }
             None => true,
@@ -399,7 +407,6 @@ impl Instance {
         }
         let view = self.view();
         let time = (self.api.independent_time).then_some(self.time);
-        let mut bad = None;
         for (&r, out) in vrs.iter().zip(values.iter_mut()) {
             let x = match time {
                 Some(t) if r == variables::TIME_VR => T::independent(t),
@@ -407,19 +414,18 @@ impl Instance {
             };
             match x {
                 Some(x) => *out = C::to_c(x),
-                None => {
-                    bad = Some(r);
-                    break;
-                }
+                None => return self.unknown_vr(f, T::KIND, r),
             }
         }
-        match bad {
-            None => Status::Ok,
-            Some(r) => {
-                let t = self.api.type_name(T::KIND);
-                self.error(f, &format!("no {t} variable has value reference {r}"))
-            }
-        }
+        Status::Ok
+    }
+
+    /// Log "no such variable" and enter the error state.
+    #[cold]
+    #[inline(never)]
+    fn unknown_vr(&mut self, f: &str, kind: Kind, r: u32) -> Status {
+        let t = self.api.type_name(kind);
+        self.error(f, &format!("no {t} variable has value reference {r}"))
     }
 
     /// `fmi2SetReal`, `fmi2SetInteger`, `fmi2SetBoolean` with FMI 2.0's C types: see
@@ -440,26 +446,14 @@ impl Instance {
         if !self.allowed(f, mask) {
             return Status::Error;
         }
+        // Every value is checked before any is applied; the reason for a refusal is
+        // worked out (and logged) only when there is one.
         for (&r, &c) in vrs.iter().zip(values) {
-            if self.api.independent_time && r == variables::TIME_VR {
-                let m = format!(
-                    "value reference {r} is the independent variable `time`, which cannot be set"
-                );
-                return self.error(f, &m);
-            }
-            let Some(v) = variables::by_vr(r, T::KIND) else {
-                let t = self.api.type_name(T::KIND);
-                let m = format!("no {t} variable has value reference {r}");
-                return self.error(f, &m);
-            };
-            if !self.check_settable(f, v) {
-                return Status::Error;
-            }
-            let Some(x) = c.to_rust() else {
-                return self.error(f, &format!("`{}` = {c}: {}", v.name, v.range));
-            };
-            if let Err(range) = T::check(r, x) {
-                return self.error(f, &format!("`{}` = {x}: {range}", v.name));
+            let settable = !(self.api.independent_time && r == variables::TIME_VR)
+                && variables::by_vr(r, T::KIND).is_some_and(|v| self.may_set(v))
+                && c.to_rust().is_some_and(|x| T::check(r, x).is_ok());
+            if !settable {
+                return self.refuse_set::<T, C>(f, r, c);
             }
         }
         let method_before = self.overrides.method;
@@ -485,6 +479,33 @@ impl Instance {
         Status::Ok
     }
 
+    /// Log why `fmi*Set<Type>` refuses value `c` for value reference `r`, and enter the
+    /// error state (the cold half of [`Instance::set_as`]'s checks).
+    #[cold]
+    #[inline(never)]
+    fn refuse_set<T: Value, C: Repr<T>>(&mut self, f: &str, r: u32, c: C) -> Status {
+        if self.api.independent_time && r == variables::TIME_VR {
+            let m = format!(
+                "value reference {r} is the independent variable `time`, which cannot be set"
+            );
+            return self.error(f, &m);
+        }
+        let Some(v) = variables::by_vr(r, T::KIND) else {
+            return self.unknown_vr(f, T::KIND, r);
+        };
+        if !self.check_settable(f, v) {
+            return Status::Error;
+        }
+        let Some(x) = c.to_rust() else {
+            return self.error(f, &format!("`{}` = {c}: {}", v.name, v.range));
+        };
+        match T::check(r, x) {
+            Err(range) => self.error(f, &format!("`{}` = {x}: {range}", v.name)),
+            // Not reached: `set_as` refuses only what one of the checks above refuses.
+            Ok(()) => self.error(f, &format!("`{}` = {x}: refused", v.name)),
+        }
+    }
+
     /// `fmi2GetString` (`calibration`): the returned pointers stay valid until the
     /// parameter changes.
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<&CString, Status> {
@@ -495,10 +516,22 @@ impl Instance {
         Ok(&self.calibration_name)
     }
 
-    fn check_settable(&mut self, f: &str, v: &variables::Variable) -> bool {
+    /// True if variable `v` may be set now: an input, or a fixed parameter before
+    /// initialisation ends.
+    #[inline]
+    fn may_set(&self, v: &variables::Variable) -> bool {
         match v.causality {
             Causality::Input => true,
-            Causality::Parameter if self.state.is_in(fsm::SET_FIXED) => true,
+            Causality::Parameter => self.state.is_in(fsm::SET_FIXED),
+            _ => false,
+        }
+    }
+
+    fn check_settable(&mut self, f: &str, v: &variables::Variable) -> bool {
+        if self.may_set(v) {
+            return true;
+        }
+        match v.causality {
             Causality::Parameter => {
                 let m = format!(
                     "fixed parameter `{}` can only be set before {}",

@@ -92,6 +92,7 @@ pub const MODEL_DESCRIPTION_TEMPLATE_FMI3: &str =
     include_str!(concat!(env!("OUT_DIR"), "/modelDescription3.xml.in"));
 
 /// Look a variable up by value reference.
+#[inline]
 pub fn by_vr(vr: u32, kind: Kind) -> Option<&'static Variable> {
     index(vr).map(|i| &VARIABLES[i]).filter(|v| v.kind == kind)
 }
@@ -112,54 +113,66 @@ pub trait Repr<T>: Copy + std::fmt::Display {
 }
 
 impl Repr<f64> for f64 {
+    #[inline]
     fn to_c(v: f64) -> f64 {
         v
     }
+    #[inline]
     fn to_rust(self) -> Option<f64> {
         Some(self)
     }
 }
 
 impl Repr<i32> for c_int {
+    #[inline]
     fn to_c(v: i32) -> c_int {
         v
     }
+    #[inline]
     fn to_rust(self) -> Option<i32> {
         Some(self)
     }
 }
 
 impl Repr<i32> for i64 {
+    #[inline]
     fn to_c(v: i32) -> i64 {
         i64::from(v)
     }
+    #[inline]
     fn to_rust(self) -> Option<i32> {
         i32::try_from(self).ok()
     }
 }
 
 impl Repr<bool> for c_int {
+    #[inline]
     fn to_c(v: bool) -> c_int {
         c_int::from(v)
     }
+    #[inline]
     fn to_rust(self) -> Option<bool> {
         Some(self != 0)
     }
 }
 
 impl Repr<bool> for u8 {
+    #[inline]
     fn to_c(v: bool) -> u8 {
         u8::from(v)
     }
+    #[inline]
     fn to_rust(self) -> Option<bool> {
         Some(self != 0)
     }
 }
 
 impl Repr<bool> for bool {
+    #[inline]
     fn to_c(v: bool) -> bool {
         v
     }
+    #[inline]
     fn to_rust(self) -> Option<bool> {
         Some(self)
     }
@@ -187,15 +200,19 @@ pub trait Value: Copy + std::fmt::Display {
 impl Value for f64 {
     type C = f64;
     const KIND: Kind = Kind::Real;
+    #[inline]
     fn get(v: &View<'_>, vr: u32) -> Option<f64> {
         get_real(v, vr)
     }
+    #[inline]
     fn check(vr: u32, x: f64) -> Result<(), &'static str> {
         check_real(vr, x)
     }
+    #[inline]
     fn set(s: &mut Settable<'_>, vr: u32, x: f64) {
         set_real(s, vr, x)
     }
+    #[inline]
     fn independent(time_s: f64) -> Option<f64> {
         Some(time_s)
     }
@@ -204,12 +221,15 @@ impl Value for f64 {
 impl Value for i32 {
     type C = c_int;
     const KIND: Kind = Kind::Integer;
+    #[inline]
     fn get(v: &View<'_>, vr: u32) -> Option<i32> {
         get_integer(v, vr)
     }
+    #[inline]
     fn check(vr: u32, x: i32) -> Result<(), &'static str> {
         check_integer(vr, x)
     }
+    #[inline]
     fn set(s: &mut Settable<'_>, vr: u32, x: i32) {
         set_integer(s, vr, x)
     }
@@ -218,12 +238,15 @@ impl Value for i32 {
 impl Value for bool {
     type C = c_int;
     const KIND: Kind = Kind::Boolean;
+    #[inline]
     fn get(v: &View<'_>, vr: u32) -> Option<bool> {
         get_boolean(v, vr)
     }
+    #[inline]
     fn check(vr: u32, x: bool) -> Result<(), &'static str> {
         check_boolean(vr, x)
     }
+    #[inline]
     fn set(s: &mut Settable<'_>, vr: u32, x: bool) {
         set_boolean(s, vr, x)
     }

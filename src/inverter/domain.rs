@@ -62,7 +62,16 @@ impl Domain {
         if pitch_rad >= x[n - 1] {
             return (self.ratio_min[n - 1], self.ratio_max[n - 1]);
         }
-        let j = x.partition_point(|&v| v <= pitch_rad).clamp(1, n - 1);
+        // The interval `x[j-1] <= pitch < x[j]`: guessed from the pitch's position in
+        // the range (exact on a uniform grid, the trainer's), then stepped to.
+        let at = (pitch_rad - x[0]) / (x[n - 1] - x[0]) * (n - 1) as f64;
+        let mut j = (at as usize + 1).clamp(1, n - 1);
+        while j > 1 && x[j - 1] > pitch_rad {
+            j -= 1;
+        }
+        while j < n - 1 && x[j] <= pitch_rad {
+            j += 1;
+        }
         let t = (pitch_rad - x[j - 1]) / (x[j] - x[j - 1]);
         let lerp = |v: &[f64]| v[j - 1] + t * (v[j] - v[j - 1]);
         (lerp(&self.ratio_min), lerp(&self.ratio_max))
@@ -129,6 +138,39 @@ mod tests {
         assert!((c.ratio - 0.03).abs() < 1e-15);
         let c = d.clamp(f64::NAN, 0.0);
         assert!(!c.inside && c.ratio.is_finite());
+    }
+
+    /// The guessed-and-stepped interval is the bisection's, on uniform and uneven grids.
+    #[test]
+    fn bounds_interpolate_in_the_bracketing_interval() {
+        let grids: [Vec<f64>; 3] = [
+            (0..121).map(|i| 0.0349 + 0.00407 * i as f64).collect(),
+            vec![0.0, 0.01, 0.02, 0.2, 0.21, 0.5],
+            vec![-0.1, 0.4],
+        ];
+        for x in grids {
+            let n = x.len();
+            let d = Domain {
+                ratio_min: x.iter().map(|p| 0.01 + 0.1 * p * p).collect(),
+                ratio_max: x.iter().map(|p| 0.3 - 0.1 * p).collect(),
+                pitch_rad: x.clone(),
+            };
+            d.validate().unwrap();
+            for k in 0..=1000 {
+                let p = x[0] + (x[n - 1] - x[0]) * k as f64 / 1000.0;
+                let j = x.partition_point(|&v| v <= p).clamp(1, n - 1);
+                let t = (p - x[j - 1]) / (x[j] - x[j - 1]);
+                let lerp = |v: &[f64]| v[j - 1] + t * (v[j] - v[j - 1]);
+                let want = if p <= x[0] {
+                    (d.ratio_min[0], d.ratio_max[0])
+                } else if p >= x[n - 1] {
+                    (d.ratio_min[n - 1], d.ratio_max[n - 1])
+                } else {
+                    (lerp(&d.ratio_min), lerp(&d.ratio_max))
+                };
+                assert_eq!(d.bounds_at(p), want, "pitch {p} on {x:?}");
+            }
+        }
     }
 
     #[test]

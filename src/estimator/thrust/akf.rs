@@ -15,7 +15,7 @@
 //! filtered thrust `u(k|k) = u(k|k-1) + L_u z(k)` and its standard deviation from
 //! `P(k|k) = Pa - L Ca Pa`.
 //!
-//! Per step, one product ([`RowMajor`]) of the matrix fixed at construction
+//! Per step, one product ([`StepMatrix`]) of the matrix fixed at construction
 //!
 //! ```text
 //! [ xa(k+1|k) ]   [ Aa - Kp Ca        Kp   ] [ xa(k|k-1) ]
@@ -27,7 +27,7 @@
 //! the outputs agree with that form to a few ulp of the scaled state (measured in
 //! `fused_step_matches_the_textbook_form`).
 
-use super::affine::RowMajor;
+use super::affine::StepMatrix;
 use super::{EstimatorError, EstimatorSettings, NoiseCovariances, ThrustEstimate};
 use crate::linalg::steady_state_kalman;
 use crate::model::TowerModel;
@@ -38,7 +38,7 @@ use nalgebra::DMatrix;
 pub struct Akf {
     model: TowerModel,
     /// The step's matrix (see the module documentation): `na + 2` rows, `na + p` columns.
-    step: RowMajor,
+    step: StepMatrix,
     /// Filtered thrust variance (scaled).
     var_u: f64,
     t0_s: f64,
@@ -111,7 +111,7 @@ impl Akf {
         m.view_mut((na, na), (1, p)).copy_from(&l_u);
         m.view_mut((na + 1, 0), (1, na)).copy_from(&ca.rows(0, 1));
         let mut e = Akf {
-            step: RowMajor::new(&m),
+            step: StepMatrix::new(&m),
             var_u: pf[(n, n)].max(0.0),
             t0_s: model.to_scaled_input(s.initial_thrust_n),
             v: vec![0.0; na + p],

@@ -37,12 +37,12 @@
 //! `docs/method.md` §4.1 gives the paper's filter form too; with the identified
 //! steady-state gain the predictor form needs one product fewer.
 //!
-//! Per step, one product ([`RowMajor`]) of a matrix fixed at construction gives
+//! Per step, one product ([`StepMatrix`]) of a matrix fixed at construction gives
 //! `z̄`, `Bs`, `x̄(k+1|k) = (A - Kf C) x̄ + Kf y` and `M(k+1)` from `[x̄; M; y; 1]`; the
 //! outputs agree with the textbook recursion to a few ulp of the scaled thrust (measured
 //! in `fused_step_matches_the_textbook_form`).
 
-use super::affine::RowMajor;
+use super::affine::StepMatrix;
 use super::{EstimatorError, EstimatorSettings, NoiseCovariances, ThrustEstimate};
 use crate::linalg::steady_state_kalman;
 use crate::model::TowerModel;
@@ -54,9 +54,9 @@ pub struct KfRls {
     model: TowerModel,
     /// `[z̄; Bs; x̄(k+1|k); M(k+1)] = G [x̄; M; y; 1]`: `2p + 2n` rows, `2n + p + 1`
     /// columns.
-    step: RowMajor,
+    step: StepMatrix,
     /// Re⁻¹, row by row (p × p).
-    re_inv: RowMajor,
+    re_inv: StepMatrix,
     gamma: f64,
     t0_s: f64,
     p0_s: f64,
@@ -119,8 +119,8 @@ impl KfRls {
         gm.view_mut((2 * p + n, cols - 1), (n, 1))
             .copy_from(&model.b);
         let mut e = KfRls {
-            step: RowMajor::new(&gm),
-            re_inv: RowMajor::new(&re_inv),
+            step: StepMatrix::new(&gm),
+            re_inv: StepMatrix::new(&re_inv),
             gamma: g,
             t0_s: model.to_scaled_input(s.initial_thrust_n),
             p0_s: p0,
