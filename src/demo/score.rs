@@ -51,11 +51,22 @@ pub enum ScoreError {
         /// Requested start of the scored window [s].
         score_from_s: f64,
     },
-    /// The figures could not be computed (non-finite output, ...).
-    #[error("{}: {source}", record.display())]
+    /// The figures could not be computed (an estimate constant over the window, ...).
+    #[error(
+        "{}: the FMU's {what} estimate from {score_from_s} s cannot be scored \
+         (it was flagged valid in {:.1} % of those steps): {source}",
+        record.display(),
+        100.0 * valid_fraction
+    )]
     Metrics {
         /// The record.
         record: PathBuf,
+        /// Which estimate: `wind` or `thrust`.
+        what: &'static str,
+        /// Start of the scored window, record time [s].
+        score_from_s: f64,
+        /// Fraction of the scored steps the FMU flagged `valid` [1].
+        valid_fraction: f64,
         /// The failure.
         source: SignalError,
     },
@@ -97,16 +108,19 @@ pub fn score_fmu(
         record: record.clone(),
         source,
     })?;
-    let metrics = |est: &[f64], truth: &[f64]| {
+    let scored = &outputs.valid[k0..];
+    let valid_fraction = scored.iter().filter(|&&v| v).count() as f64 / scored.len() as f64;
+    let metrics = |what: &'static str, est: &[f64], truth: &[f64]| {
         Metrics::of(&est[k0..], &truth[k0..], signals.dt_s).map_err(|source| ScoreError::Metrics {
             record: record.clone(),
+            what,
+            score_from_s,
+            valid_fraction,
             source,
         })
     };
-    let wind = metrics(&outputs.wind_speed_m_s, &signals.wind_m_s)?;
-    let thrust = metrics(&outputs.thrust_n, &signals.thrust_n)?;
-    let scored = &outputs.valid[k0..];
-    let valid_fraction = scored.iter().filter(|&&v| v).count() as f64 / scored.len() as f64;
+    let wind = metrics("wind", &outputs.wind_speed_m_s, &signals.wind_m_s)?;
+    let thrust = metrics("thrust", &outputs.thrust_n, &signals.thrust_n)?;
     Ok(FmuScore {
         record,
         score_from_s,

@@ -46,7 +46,8 @@
 //! ```
 //!
 //! The filter starts at the wind that balances the measured generator torque (searched
-//! upwards from low wind) and keeps the wind at `λ ≥` [`MIN_TIP_SPEED_RATIO`].
+//! upwards from low wind) and keeps the wind at `λ ≥` [`MIN_TIP_SPEED_RATIO`] and at
+//! `λ ≤` the surfaces' highest tip-speed ratio, where the loads still depend on it.
 //!
 //! Every buffer is allocated in [`FusedFilter::new`]; [`FusedFilter::step`] allocates
 //! nothing (S is factorised by Cholesky in its own buffer).
@@ -393,6 +394,17 @@ impl FusedFilter {
         (omega * self.aero.radius_m() / MIN_TIP_SPEED_RATIO).max(2.0 * MIN_WIND_M_S)
     }
 
+    /// Lowest wind kept at rotor speed ω: `ωR / λ_max`, λ_max the surfaces' highest
+    /// tip-speed ratio, and at least [`MIN_WIND_M_S`] [m/s]. Below it (λ past the table)
+    /// the surfaces are flat along λ, the loads no longer depend on the wind, and a wind
+    /// state that fell there (a start-up transient, say) could never be pulled back.
+    fn min_wind(&self, omega: f64) -> f64 {
+        let lambda_max = self.aero.ct().x().last().copied().unwrap_or(f64::INFINITY);
+        (omega * self.aero.radius_m() / lambda_max)
+            .max(MIN_WIND_M_S)
+            .min(self.max_wind(omega))
+    }
+
     /// Forget everything: the next step starts the filter again.
     pub fn reset(&mut self) {
         self.started = false;
@@ -468,6 +480,7 @@ impl FusedFilter {
                 v += 0.1;
             }
         }
+        let v0 = v0.max(self.min_wind(inp.rotor_speed_rad_s));
         self.z[n] = v0;
         self.wind_mean = v0;
         let a = self.loads(&self.z, inp);
@@ -565,10 +578,12 @@ impl FusedFilter {
         // Prediction: z ← f(z) + Kp ε.
         self.zn.gemv(1.0, &self.kp, &self.eps, 1.0);
         std::mem::swap(&mut self.z, &mut self.zn);
-        // Keep the wind on the operating branch: λ ≥ MIN_TIP_SPEED_RATIO.
-        let v_max = self.max_wind(inp.rotor_speed_rad_s);
-        self.z[n] = self.z[n].clamp(MIN_WIND_M_S, v_max);
-        let v_f = v_f.clamp(MIN_WIND_M_S, v_max);
+        // Keep the wind on the operating branch (λ ≥ MIN_TIP_SPEED_RATIO) and on the
+        // surfaces (λ ≤ their highest λ).
+        let w = inp.rotor_speed_rad_s;
+        let (v_min, v_max) = (self.min_wind(w), self.max_wind(w));
+        self.z[n] = self.z[n].clamp(v_min, v_max);
+        let v_f = v_f.clamp(v_min, v_max);
         self.wind_mean += self.mean_weight * (v_f - self.wind_mean);
         // P ← F P F' + Q − Kp S Kp'.
         let (_, du_dv, du_dw) = scaled_input(&self.model, &self.z, &a);
@@ -1031,6 +1046,53 @@ mod tests {
             bias_no_state.abs() > 2.0 * bias.abs(),
             "bias {bias_no_state} without the state vs {bias} with it"
         );
+    }
+
+    /// A start-up the model does not know (the tower read at rest for the first second,
+    /// as a simulation released from rest starts) under aggressive noise settings throws
+    /// the wind state off the surfaces; the filter must find its way back, not stay there.
+    #[test]
+    fn recovers_from_a_start_up_shock() {
+        let noise = 0.003;
+        let data = simulate(160.0, 0.0, noise);
+        let mut f = FusedFilter::new(
+            &model(noise),
+            aero(),
+            drive(),
+            FusedSettings {
+                wind_process_noise_m2_per_s3: 300.0,
+                thrust_bias_process_noise_n2_per_s: 1e14,
+                initial_wind_m_s: 9.0,
+                deflection_noise_std_m: 0.0,
+                ..FusedSettings::default()
+            },
+        )
+        .unwrap();
+        let (mut se, mut n, mut lowest, mut outside) = (0.0, 0, f64::INFINITY, 0);
+        for (k, &(v, y, w, beta, tg)) in data.iter().enumerate() {
+            let t = k as f64 * 0.0125;
+            let y = if t < 1.0 { 0.0 } else { y };
+            let e = f.step(
+                &[y],
+                &FusedInputs {
+                    rotor_speed_rad_s: w,
+                    blade_pitch_rad: beta,
+                    generator_torque_n_m: tg,
+                    air_density_kg_m3: 1.225,
+                },
+            );
+            lowest = lowest.min(e.wind_speed_m_s);
+            if t > 60.0 {
+                se += (e.wind_speed_m_s - v).powi(2);
+                n += 1;
+                outside += usize::from(!e.inside);
+            }
+        }
+        let rmse = (se / n as f64).sqrt();
+        // The wind stays where the surfaces still depend on it (λ ≤ 16 at ω R = 82 m/s).
+        assert!(lowest >= 82.0 / 16.0 - 0.1, "lowest wind {lowest} m/s");
+        assert_eq!(outside, 0, "steps outside the surfaces after 60 s");
+        assert!(rmse < 0.5, "wind RMSE after 60 s: {rmse} m/s");
     }
 
     #[test]
