@@ -1048,9 +1048,10 @@ mod tests {
         );
     }
 
-    /// A start-up the model does not know (the tower read at rest for the first second,
-    /// as a simulation released from rest starts) under aggressive noise settings throws
-    /// the wind state off the surfaces; the filter must find its way back, not stay there.
+    /// A start-up the model does not know (the deflection read 20 times too high for the
+    /// first half second) under aggressive noise settings throws the wind state down:
+    /// it must stay on the surfaces (without the lower clamp it fell to 0.5 m/s) and
+    /// find its way back.
     #[test]
     fn recovers_from_a_start_up_shock() {
         let noise = 0.003;
@@ -1071,7 +1072,7 @@ mod tests {
         let (mut se, mut n, mut lowest, mut outside) = (0.0, 0, f64::INFINITY, 0);
         for (k, &(v, y, w, beta, tg)) in data.iter().enumerate() {
             let t = k as f64 * 0.0125;
-            let y = if t < 1.0 { 0.0 } else { y };
+            let y = if t < 0.5 { 20.0 * y } else { y };
             let e = f.step(
                 &[y],
                 &FusedInputs {
