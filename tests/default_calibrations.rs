@@ -101,13 +101,15 @@ fn build_fmu_packages_the_defaults() {
     assert!(!out.status.success() && err.contains("nrel-5mw"), "{err}");
 }
 
-// Measured (README, "Default calibrations"; wind RMSE, corr, lag, thrust corr):
-// WindPACT U08 0.406 0.936 0.36 0.977, U14 0.553 0.947 0.23 0.940;
-// 5 MW U08 0.492 0.938 0.55 0.981, U14 0.622 0.927 0.45 0.887. Limits with a margin.
-const WP_U08: (f64, f64, f64, f64) = (0.46, 0.92, 0.45, 0.96);
-const WP_U14: (f64, f64, f64, f64) = (0.61, 0.93, 0.3, 0.92);
-const NREL_U08: (f64, f64, f64, f64) = (0.55, 0.92, 0.62, 0.96);
-const NREL_U14: (f64, f64, f64, f64) = (0.68, 0.91, 0.52, 0.86);
+// Measured (README, "Default calibrations"; wind RMSE, corr, lag, thrust corr), the fused
+// defaults with 1 mm of deflection noise added: WindPACT U08 0.254 0.972 0.32 0.841, U14
+// 0.348 0.981 0.23 0.812; 5 MW U08 0.395 0.956 0.20 0.500, U14 0.560 0.928 0.20 0.348 (the
+// fused thrust, map plus bias state, follows the added noise; the wind does not). Limits
+// with a margin.
+const WP_U08: (f64, f64, f64, f64) = (0.31, 0.95, 0.40, 0.80);
+const WP_U14: (f64, f64, f64, f64) = (0.40, 0.96, 0.31, 0.77);
+const NREL_U08: (f64, f64, f64, f64) = (0.45, 0.93, 0.28, 0.44);
+const NREL_U14: (f64, f64, f64, f64) = (0.61, 0.90, 0.28, 0.28);
 
 /// `build-fmu ARGS` run as a user runs it, into `dir/NAME.fmu`.
 fn build_fmu(dir: &std::path::Path, args: &[&str], name: &str) -> std::path::PathBuf {
@@ -142,28 +144,29 @@ fn default_fmu(dir: &std::path::Path, turbine: &str) -> std::path::PathBuf {
 #[test]
 fn packaged_default_fmus_on_openfast_runs() {
     use towerwse::demo::score::score_fmu;
-    // Measured (wind RMSE, corr, lag, thrust corr): WindPACT U08 0.310 0.960 0.38 0.987,
-    // U14 0.549 0.962 0.27 0.958; 5 MW U08 0.472 0.943 0.55 0.983, U14 0.622 0.928 0.45 0.889.
+    // Measured (wind RMSE, corr, lag, thrust corr), the fused defaults: WindPACT U08 0.255
+    // 0.972 0.32 0.988, U14 0.347 0.980 0.23 0.967; 5 MW U08 0.394 0.957 0.20 0.962, U14
+    // 0.559 0.929 0.20 0.726.
     let cases = [
         (
             "windpact-1.5mw",
             "WP1.5MW/U08_B_s2001/U08_B_s2001",
-            (0.37, 0.94, 0.46, 0.97),
+            (0.31, 0.95, 0.40, 0.96),
         ),
         (
             "windpact-1.5mw",
             "WP1.5MW/U14_B_s2003/U14_B_s2003",
-            (0.61, 0.94, 0.34, 0.94),
+            (0.40, 0.96, 0.31, 0.94),
         ),
         (
             "nrel-5mw",
             "NREL5MW/U08_B_s1001/U08_B_s1001",
-            (0.53, 0.92, 0.62, 0.97),
+            (0.45, 0.94, 0.28, 0.94),
         ),
         (
             "nrel-5mw",
             "NREL5MW/U14_B_s1003/U14_B_s1003",
-            (0.68, 0.91, 0.52, 0.87),
+            (0.61, 0.91, 0.28, 0.70),
         ),
     ];
     let dir = tempfile::tempdir().unwrap();
@@ -249,9 +252,9 @@ fn evaluate_command_scores_an_fmu_and_refuses_bad_input() {
         !out.status.success() && err.contains("`rotor_radius` is not a real parameter"),
         "{err}"
     );
-    // A parameter set before initialisation reaches the FMU: a much larger thrust
-    // process noise changes the estimate.
-    let out = evaluate(&["--set", "thrust_process_noise=1e14"], &fmu);
+    // A parameter set before initialisation reaches the FMU: a ten times larger
+    // deflection noise (the fused filter's measurement noise) changes the estimate.
+    let out = evaluate(&["--set", "deflection_noise_std=0.01"], &fmu);
     let noisy = String::from_utf8_lossy(&out.stdout);
     assert!(
         out.status.success(),

@@ -5,6 +5,7 @@
 //! IEC normal turbulence classes A, B and C in turn, power-law shear exponents 0.1, 0.2
 //! and 0.3 in turn, a seed of its own per record, 330 s each (the first 30 s dropped),
 //! 1 mm of deflection sensor noise (a tower-top position sensor of millimetre class).
+//! The fused estimator ([`options`]).
 //! Everything is seeded: the same crate version gives the same files.
 
 use crate::aero::turbine::Turbine;
@@ -127,6 +128,14 @@ pub fn simulate(turbine: &Turbine, case: &RecipeCase) -> Result<Signals, RecipeE
 }
 
 /// The calibration options of the defaults.
+///
+/// The fused estimator (tower and rotor in one filter; the FMU then needs the generator
+/// torque): made from the simulator and scored on the shared OpenFAST runs, which were
+/// never used to make them, it beat the two-stage akf default on both turbines (from
+/// 60 s, the packaged FMUs, mean of U08 and U14; wind RMSE / corr. / lag): WindPACT
+/// 0.301 m/s / 0.976 / 0.28 s against 0.429 / 0.961 / 0.33 s, NREL 5 MW 0.477 / 0.943 /
+/// 0.20 s against 0.547 / 0.936 / 0.50 s. The two-stage settings are tuned too and kept
+/// in the file, so the FMU's `thrust_estimator` parameter can still select akf or kf-rls.
 pub fn options() -> CalibrateOptions {
     CalibrateOptions {
         skip_start_s: SKIP_S,
@@ -135,6 +144,7 @@ pub fn options() -> CalibrateOptions {
         // its one modal tower and do not carry over to a real (OpenFAST) tower, where
         // the cross-record choice among simulated records picked them and failed.
         measurements: vec![TowerSignal::Deflection],
+        method: crate::calibration::ThrustMethod::Fused,
         ..CalibrateOptions::default()
     }
 }
