@@ -107,7 +107,7 @@ impl Mlp {
     /// Network output on already-scaled inputs, itself scaled ([-1, 1] over the
     /// training range).
     ///
-    /// The activations of [`LANES`] neurons at a time are computed side by side (the
+    /// The activations of `LANES` (2) neurons at a time are computed side by side (the
     /// compiler vectorises them); the output sums them in neuron order, so the result
     /// has the bits of the neuron-by-neuron sum.
     pub fn eval_scaled(&self, s: [f64; 2]) -> f64 {
