@@ -121,7 +121,9 @@ def test_model_description_is_the_fmi2_one_in_fmi3_form(fmu, fmu3):
 # The same outputs as the FMI 2.0 FMU
 
 
-def _both(unzipped, unzipped3, case, n, method=None):
+def _both(unzipped, unzipped3, case, n, method=None, expected=None):
+    """Run both FMUs over ``case``; ``expected``: the thrust_estimator value the FMI 3.0
+    one must report (``method``, or the synthetic calibration's akf, 2)."""
     ints = None if method is None else {"thrust_estimator": method}
     with helpers.slave(unzipped) as s2:
         s2.initialise(reals={"air_density": helpers.RHO}, integers=ints)
@@ -129,7 +131,7 @@ def _both(unzipped, unzipped3, case, n, method=None):
         valid2 = s2.fmu.getBoolean([s2.vr["valid"]])[0]
     with helpers.slave3(unzipped3) as s3:
         s3.initialise(reals={"air_density": helpers.RHO}, integers=ints)
-        assert s3.fmu.getInt64([s3.vr["thrust_estimator"]]) == [method or 2]
+        assert s3.fmu.getInt64([s3.vr["thrust_estimator"]]) == [expected or method or 2]
         out3 = s3.run(case, 0, n, OUTPUTS)
         valid3 = s3.fmu.getBoolean([s3.vr["valid"]])[0]
     return out2, out3, valid2, valid3
@@ -151,7 +153,10 @@ def test_default_fmus_agree_too(default_fmu, default_fmu3, build_dir, case):
     """The shipped WindPACT calibration, FMI 2.0 against FMI 3.0."""
     d2 = helpers.extract_to(default_fmu, build_dir / "unzipped-default")
     d3 = helpers.extract_to(default_fmu3, build_dir / "unzipped-default-fmi3")
-    out2, out3, _, _ = _both(d2, d3, case, 1600)
+    # The shipped defaults' own estimator (fused since they were made with it).
+    method = {"kf-rls": 1, "akf": 2, "fused": 3}[
+        helpers.read_calibration(default_fmu)["thrust_estimator"]["method"]]
+    out2, out3, _, _ = _both(d2, d3, case, 1600, expected=method)
     np.testing.assert_allclose(out3, out2, rtol=1e-9, atol=0)
 
 
