@@ -204,6 +204,8 @@ pub fn run_case(
                 .deflection_m,
             rotor_speed_rad_s: s.rotor_speed_rad_s.clone(),
             pitch_rad: s.pitch_rad.clone(),
+            // The fused default reads it; the two-stage estimators ignore it.
+            generator_torque_n_m: s.generator_torque_n_m.clone(),
             air_density_kg_m3: rho,
             ..Inputs::default()
         },
