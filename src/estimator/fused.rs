@@ -977,6 +977,16 @@ mod tests {
         out
     }
 
+    /// The inputs of one sample of [`simulate`]'s record, at sea-level air density.
+    fn inputs(w: f64, beta: f64, tg: f64) -> FusedInputs {
+        FusedInputs {
+            rotor_speed_rad_s: w,
+            blade_pitch_rad: beta,
+            generator_torque_n_m: tg,
+            air_density_kg_m3: 1.225,
+        }
+    }
+
     fn run(settings: FusedSettings, ct_error: f64) -> (f64, f64) {
         let noise = 0.003;
         let data = simulate(300.0, ct_error, noise);
@@ -992,15 +1002,7 @@ mod tests {
         .unwrap();
         let (mut se, mut bias, mut n) = (0.0, 0.0, 0);
         for (k, &(v, y, w, beta, tg)) in data.iter().enumerate() {
-            let e = f.step(
-                &[y],
-                &FusedInputs {
-                    rotor_speed_rad_s: w,
-                    blade_pitch_rad: beta,
-                    generator_torque_n_m: tg,
-                    air_density_kg_m3: 1.225,
-                },
-            );
+            let e = f.step(&[y], &inputs(w, beta, tg));
             assert!(e.wind_speed_m_s.is_finite());
             if k as f64 * 0.0125 > 100.0 {
                 se += (e.wind_speed_m_s - v).powi(2);
@@ -1073,15 +1075,7 @@ mod tests {
         for (k, &(v, y, w, beta, tg)) in data.iter().enumerate() {
             let t = k as f64 * 0.0125;
             let y = if t < 0.5 { 20.0 * y } else { y };
-            let e = f.step(
-                &[y],
-                &FusedInputs {
-                    rotor_speed_rad_s: w,
-                    blade_pitch_rad: beta,
-                    generator_torque_n_m: tg,
-                    air_density_kg_m3: 1.225,
-                },
-            );
+            let e = f.step(&[y], &inputs(w, beta, tg));
             lowest = lowest.min(e.wind_speed_m_s);
             if t > 60.0 {
                 se += (e.wind_speed_m_s - v).powi(2);
