@@ -151,3 +151,66 @@ fn declared_sensor_noise_repairs_a_model_identified_without_noise() {
     let err = bad.validate().unwrap_err().to_string();
     assert!(err.contains("deflection_noise_std_m"), "{err}");
 }
+
+/// The fused estimator with its thrust output from the akf beside it: the wind is the
+/// fused filter's, bit for bit; the thrust is the two-stage akf's on the same model and
+/// settings, bit for bit; and the saved state holds both filters.
+#[test]
+fn the_fused_thrust_output_from_the_akf_leaves_the_wind_alone() {
+    use towerwse::calibration::ThrustOutput;
+    let case = synthetic::case(60.0, 3);
+    let own = synthetic::fused_calibration();
+    let mut beside = own.clone();
+    beside.fused.as_mut().unwrap().thrust_output = ThrustOutput::Akf;
+    beside.validate().unwrap();
+    let akf_only = Overrides {
+        method: Some(ThrustMethod::Akf),
+        ..Overrides::default()
+    };
+    let mut est_own = WindSpeedEstimator::new(&own, &Overrides::default()).unwrap();
+    let mut est_beside = WindSpeedEstimator::new(&beside, &Overrides::default()).unwrap();
+    let mut est_akf = WindSpeedEstimator::new(&own, &akf_only).unwrap();
+    let m = |k: usize| Measurements {
+        tower_top_deflection_m: case.deflection_m[k],
+        rotor_speed_rad_s: case.rotor_speed_rad_s[k],
+        blade_pitch_rad: case.pitch_rad[k],
+        // About the synthetic rotor's torque at 11 m/s and 2 rad/s.
+        generator_torque_n_m: 5.9e3,
+        air_density_kg_m3: 1.225,
+        ..Measurements::default()
+    };
+    let half = case.thrust_n.len() / 2;
+    let mut max_thrust_diff: f64 = 0.0;
+    let mut saved = Vec::new();
+    for k in 0..case.thrust_n.len() {
+        let (a, b, c) = (
+            est_own.step(&m(k)),
+            est_beside.step(&m(k)),
+            est_akf.step(&m(k)),
+        );
+        assert_eq!(a.wind_speed_m_s, b.wind_speed_m_s, "step {k}");
+        assert_eq!(a.wind_speed_std_m_s, b.wind_speed_std_m_s, "step {k}");
+        assert_eq!(a.valid, b.valid, "step {k}");
+        assert_eq!(b.thrust_n, c.thrust_n, "step {k}");
+        assert_eq!(b.thrust_std_n, c.thrust_std_n, "step {k}");
+        max_thrust_diff = max_thrust_diff.max((a.thrust_n - b.thrust_n).abs());
+        if k == half {
+            saved = est_beside.state();
+        }
+    }
+    // The two thrust outputs are different estimates (else the test shows nothing).
+    assert!(max_thrust_diff > 1e3, "{max_thrust_diff} N");
+    // Restored, the estimator repeats the second half exactly.
+    let mut restored = WindSpeedEstimator::new(&beside, &Overrides::default()).unwrap();
+    assert!(restored.set_state(&saved));
+    let mut again = WindSpeedEstimator::new(&beside, &Overrides::default()).unwrap();
+    for k in 0..=half {
+        again.step(&m(k));
+    }
+    for k in half + 1..case.thrust_n.len() {
+        assert_eq!(restored.step(&m(k)), again.step(&m(k)), "step {k}");
+    }
+    // A state without the akf's part is refused, not half-restored.
+    let own_state = est_own.state();
+    assert!(!restored.set_state(&own_state));
+}

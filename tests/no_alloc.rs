@@ -15,7 +15,7 @@ use fmi_sys::fmi3::*;
 use std::alloc::{GlobalAlloc, Layout, System};
 use std::cell::Cell;
 use std::path::Path;
-use towerwse::calibration::ThrustMethod;
+use towerwse::calibration::{ThrustMethod, ThrustOutput};
 use towerwse::estimator::{Measurements, Overrides, WindSpeedEstimator};
 use towerwse::fmi2::instance::{Instance, Logger, Status};
 use towerwse::fmi2::variables::{vr, GUID};
@@ -474,19 +474,28 @@ fn fused_step_allocates_nothing() {
     let cal = synthetic::fused_calibration();
     // About the synthetic rotor's torque at 11 m/s and 2 rad/s.
     let tg = 5.9e3;
-    let mut est = WindSpeedEstimator::new(&cal, &Overrides::default()).unwrap();
-    let mut sum = 0.0;
-    let n = allocations(|| {
-        for k in 0..case.thrust_n.len() {
-            let m = Measurements {
-                generator_torque_n_m: tg,
-                ..measurements(&case, k)
-            };
-            sum += est.step(&m).wind_speed_m_s;
-        }
-    });
-    assert_eq!(n, 0, "fused: {n} allocations in WindSpeedEstimator::step");
-    assert!(sum.is_finite() && sum > 0.0);
+    for out in [ThrustOutput::Filter, ThrustOutput::Akf] {
+        let mut c = cal.clone();
+        c.fused.as_mut().unwrap().thrust_output = out;
+        let mut est = WindSpeedEstimator::new(&c, &Overrides::default()).unwrap();
+        let mut sum = 0.0;
+        let n = allocations(|| {
+            for k in 0..case.thrust_n.len() {
+                let m = Measurements {
+                    generator_torque_n_m: tg,
+                    ..measurements(&case, k)
+                };
+                sum += est.step(&m).wind_speed_m_s;
+            }
+        });
+        assert_eq!(
+            n,
+            0,
+            "fused, thrust output {}: {n} allocations in WindSpeedEstimator::step",
+            out.name()
+        );
+        assert!(sum.is_finite() && sum > 0.0);
+    }
 
     let dir = tempfile::tempdir().unwrap();
     cal.save(&dir.path().join("calibration.json")).unwrap();

@@ -131,6 +131,37 @@ pub struct FusedCalibration {
     /// about its running mean [s]; absent: a random walk.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub wind_time_constant_s: Option<f64>,
+    /// Where the estimator's thrust output comes from (absent: the filter's own).
+    #[serde(default, skip_serializing_if = "ThrustOutput::is_filter")]
+    pub thrust_output: ThrustOutput,
+}
+
+/// The fused estimator's thrust output. The wind does not depend on it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum ThrustOutput {
+    /// The filter's own thrust on the tower, `T(v, ω, β) + b` [N].
+    #[default]
+    Filter,
+    /// The two-stage augmented Kalman filter (`akf`) on the same tower model, with this
+    /// calibration's `thrust_estimator` settings, stepped beside the fused filter. The
+    /// calibration chooses it when its cross-record thrust correlation is the higher.
+    Akf,
+}
+
+impl ThrustOutput {
+    /// True for [`ThrustOutput::Filter`] (the default, not written to the file).
+    pub fn is_filter(&self) -> bool {
+        *self == ThrustOutput::Filter
+    }
+
+    /// The name in a calibration file.
+    pub fn name(&self) -> &'static str {
+        match self {
+            ThrustOutput::Filter => "filter",
+            ThrustOutput::Akf => "akf",
+        }
+    }
 }
 
 /// The turbine the calibration belongs to.

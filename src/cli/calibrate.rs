@@ -228,7 +228,7 @@ pub fn print_summary(o: &Outcome) {
     );
     if let Some(f) = &o.calibration.fused {
         println!(
-            "fused: q_v = {:.3e} m²/s³ ({}), q_b = {:.1e} N²/s, σ_ω = {} rad/s, q_ω = {:.0e} rad²/s³, J = {:.4e} kg·m², G = {}",
+            "fused: q_v = {:.3e} m²/s³ ({}), q_b = {:.1e} N²/s, σ_ω = {} rad/s, q_ω = {:.0e} rad²/s³, J = {:.4e} kg·m², G = {}, thrust output {}",
             f.wind_process_noise_m2_per_s3,
             f.wind_time_constant_s
                 .map_or("random walk".to_string(), |t| format!("τ_v = {t} s")),
@@ -236,7 +236,8 @@ pub fn print_summary(o: &Outcome) {
             f.rotor_speed_noise_std_rad_s,
             f.rotor_speed_process_noise_rad2_per_s3,
             f.drivetrain.inertia_kg_m2,
-            f.drivetrain.gearbox_ratio
+            f.drivetrain.gearbox_ratio,
+            f.thrust_output.name()
         );
     }
     if let crate::inverter::Inverter::Mlp { network, .. } = &o.calibration.inverter {
@@ -393,6 +394,12 @@ pub fn print_cross_record(c: &crate::pipeline::CrossRecord) {
         println!(
             "  {:<22} {:>8.3} {:>9.3} {:>+9.3} {:>7.3} {:>7.2}",
             "mean", m[0], m[1], m[2], m[3], m[4]
+        );
+        println!(
+            "  thrust output: {} (mean thrust corr: the filter's own {:.3}, the akf beside it {:.3})",
+            f.thrust_output.name(),
+            f.thrust_output_corr[0],
+            f.thrust_output_corr[1]
         );
     }
 }

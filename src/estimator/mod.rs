@@ -16,7 +16,7 @@ pub mod aero_surface;
 pub mod fused;
 pub mod thrust;
 
-use crate::calibration::{Calibration, ThrustMethod};
+use crate::calibration::{Calibration, ThrustMethod, ThrustOutput};
 use crate::inverter::Inverter;
 use crate::model::TowerSignal;
 use std::f64::consts::PI;
@@ -176,8 +176,9 @@ pub struct WindSpeedEstimator {
 enum Stage {
     /// Thrust from deflection, then the inverter.
     TwoStage(Box<ThrustEstimator>),
-    /// The fused extended Kalman filter.
-    Fused(Box<fused::FusedFilter>),
+    /// The fused extended Kalman filter, and the thrust estimator stepped beside it when
+    /// the calibration takes the thrust output from one ([`ThrustOutput::Akf`]).
+    Fused(Box<fused::FusedFilter>, Option<Box<ThrustEstimator>>),
 }
 
 /// Settings that may override the calibration's (the FMU's tuning parameters).
@@ -270,12 +271,20 @@ impl WindSpeedEstimator {
             };
             initial.wind_speed_m_s = f.initial_wind_m_s;
             initial.wind_speed_std_m_s = f.initial_wind_std_m_s;
-            Stage::Fused(Box::new(fused::FusedFilter::new(
-                &cal.tower_model,
-                aero,
-                drive,
-                fs,
-            )?))
+            let thrust = match f.thrust_output {
+                ThrustOutput::Filter => None,
+                ThrustOutput::Akf => Some(Box::new(ThrustEstimator::new(
+                    &cal.tower_model,
+                    &EstimatorSettings {
+                        method: ThrustMethod::Akf,
+                        ..settings
+                    },
+                )?)),
+            };
+            Stage::Fused(
+                Box::new(fused::FusedFilter::new(&cal.tower_model, aero, drive, fs)?),
+                thrust,
+            )
         } else {
             Stage::TwoStage(Box::new(ThrustEstimator::new(&cal.tower_model, &settings)?))
         };
@@ -305,8 +314,9 @@ impl WindSpeedEstimator {
         let turning = w.is_finite() && w >= self.min_rotor_speed_rad_s && w > 0.0;
         let filter = match &mut self.stage {
             Stage::TwoStage(t) => t,
-            Stage::Fused(f) => {
+            Stage::Fused(f, beside) => {
                 let mut e = self.last;
+                let th = beside.as_mut().map(|t| t.step(&self.y));
                 if turning {
                     let r = f.step(
                         &self.y,
@@ -338,10 +348,19 @@ impl WindSpeedEstimator {
                         wind_speed_std_m_s: r.wind_speed_std_m_s,
                         aerodynamic_torque_n_m: r.aerodynamic_torque_n_m,
                     };
+                    if let Some(th) = &th {
+                        e.thrust_n = th.thrust_n;
+                        e.thrust_std_n = th.thrust_std_n;
+                        e.normalised_thrust = th.thrust_n / r4;
+                    }
                 } else {
                     // Held, as the two-stage estimator holds; the filter restarts when
                     // the rotor turns again.
                     f.reset();
+                    if let Some(th) = &th {
+                        e.thrust_n = th.thrust_n;
+                        e.thrust_std_n = th.thrust_std_n;
+                    }
                     e.normalised_thrust = 0.0;
                     e.valid = false;
                 }
@@ -401,7 +420,12 @@ impl WindSpeedEstimator {
     pub fn reset(&mut self) {
         match &mut self.stage {
             Stage::TwoStage(t) => t.reset(),
-            Stage::Fused(f) => f.reset(),
+            Stage::Fused(f, beside) => {
+                f.reset();
+                if let Some(t) = beside {
+                    t.reset();
+                }
+            }
         }
         self.last = self.initial;
         self.held_nonfinite = 0;
@@ -412,7 +436,13 @@ impl WindSpeedEstimator {
         let l = &self.last;
         let mut v = match &self.stage {
             Stage::TwoStage(t) => t.state(),
-            Stage::Fused(f) => f.state(),
+            Stage::Fused(f, beside) => {
+                let mut v = f.state();
+                if let Some(t) = beside {
+                    v.extend(t.state());
+                }
+                v
+            }
         };
         v.extend_from_slice(&[
             l.thrust_n,
@@ -438,7 +468,17 @@ impl WindSpeedEstimator {
         let (head, tail) = s.split_at(s.len() - TAIL);
         let ok = match &mut self.stage {
             Stage::TwoStage(t) => t.set_state(head),
-            Stage::Fused(f) => f.set_state(head),
+            Stage::Fused(f, beside) => match beside {
+                None => f.set_state(head),
+                Some(t) => {
+                    // The thrust estimator's part is last, of its own fixed length.
+                    let n = t.state().len();
+                    head.len() == f.state().len() + n && {
+                        let (fh, th) = head.split_at(head.len() - n);
+                        f.set_state(fh) && t.set_state(th)
+                    }
+                }
+            },
         };
         if !ok {
             return false;

@@ -656,7 +656,7 @@ pub fn calibrate(
             .collect();
         if let Some(fc) = &cross.fused {
             cal.fused = fitting.fused_section(records);
-            fused::finish(&mut cal, &fc.noise)?;
+            fused::finish(&mut cal, &fc.noise, fc.thrust_output)?;
             validation = fc.rows.clone();
             tuning.extend(fc.candidates.iter().map(|c| {
                 (
@@ -721,7 +721,17 @@ pub fn calibrate(
                     .iter()
                     .map(|c| (format!("{} (in-sample)", c.noise.label()), c.wind_rmse_m_s)),
             );
-            fused::finish(&mut cal, &cands[0].noise)?;
+            let (out, _, corr) = fused::choose_thrust_output(&pairs, &cands[0].noise, rho)?;
+            tuning.push((
+                format!(
+                    "fused thrust output {} (in-sample thrust corr: filter {:.3}, akf {:.3})",
+                    out.name(),
+                    corr[0],
+                    corr[1]
+                ),
+                cands[0].wind_rmse_m_s,
+            ));
+            fused::finish(&mut cal, &cands[0].noise, out)?;
         }
         progress("validating on the held-out data");
         let val_parts = noisy(&val_parts, opts.seed + 1000)?;

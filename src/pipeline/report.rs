@@ -451,6 +451,14 @@ fn fused_section(f: &super::fused::FusedCross, structure: &str) -> Section {
         100.0 * super::fused::WIND_RMSE_TIE,
         f.noise.label()
     ));
+    s.paragraphs.push(format!(
+        "Thrust output: {} (mean cross-record thrust correlation with this setting: the \
+         filter's own T(v, ω, β) + b {:.3}, the akf on the same tower model beside it \
+         {:.3}; the higher is chosen, and the wind is the same with either).",
+        f.thrust_output.name(),
+        f.thrust_output_corr[0],
+        f.thrust_output_corr[1]
+    ));
     let mut t = evaluation_table(&f.rows);
     let m = f.mean();
     t.rows.push(vec![

@@ -227,6 +227,7 @@ pub fn fused_calibration() -> Calibration {
         initial_wind_std_m_s: 3.0,
         initial_thrust_bias_std_n: 1e5,
         wind_time_constant_s: None,
+        thrust_output: towerwse::calibration::ThrustOutput::Filter,
     });
     cal.thrust_estimator.method = ThrustMethod::Fused;
     cal.validate()
