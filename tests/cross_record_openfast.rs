@@ -173,8 +173,78 @@ fn windpact_fused_from_acceleration_alone_meets_the_target() {
     assert!(lag.abs() < 0.32, "fused wind lag {lag:.2} s");
     // The validation rows the calibration reports are the fused ones.
     assert_eq!(out.validation, f.rows);
+    // The thrust output is the one with the higher cross-record thrust correlation, and
+    // the rows are that output's. From acceleration alone neither follows the thrust (an
+    // acceleration has no static content; measured: filter −0.035, akf −0.076).
+    assert_chosen_thrust_output(f);
+    assert_eq!(
+        out.calibration.fused.as_ref().unwrap().thrust_output,
+        f.thrust_output
+    );
     // And the FMU admits it as it stands (build-fmu and fmi2Instantiate run this check).
     if let Err(e) = towerwse::fmi2::admission::admit(&out.calibration) {
         panic!("the FMU refuses the calibration `calibrate` made: {e}");
     }
+}
+
+/// The fused cross-record result took the thrust output with the higher mean thrust
+/// correlation, and its rows are that output's.
+fn assert_chosen_thrust_output(f: &pipeline::fused::FusedCross) {
+    use towerwse::calibration::ThrustOutput;
+    let [own, akf] = f.thrust_output_corr;
+    eprintln!("thrust output corr: filter {own:.3}, akf {akf:.3}");
+    let best = if akf > own {
+        ThrustOutput::Akf
+    } else {
+        ThrustOutput::Filter
+    };
+    assert_eq!(f.thrust_output, best, "filter {own:.3}, akf {akf:.3}");
+    assert!((f.mean()[0] - own.max(akf)).abs() < 1e-12, "{:?}", f.mean());
+}
+
+/// Issue 9's WindPACT target through the default estimator (fused, the records hold
+/// GenTq) on the structure the default options choose on these runs (acceleration and
+/// tower-base moment; the order fixed at the automatic choice on both records, n = 6, to
+/// stay cheap). The fused filter's own thrust rests on the static Ct map; the akf beside
+/// it follows the tower, and is chosen. Measured: thrust corr. filter 0.944, akf 0.974;
+/// wind RMSE 0.303 m/s, corr. 0.976, lag 0.25 s (target: thrust ≥ 0.95, RMSE ≤ 0.42 m/s,
+/// corr. ≥ 0.95, lag ≤ 0.3 s; with the order chosen per fold, as `calibrate` does: akf
+/// 0.980, filter 0.926).
+#[test]
+fn windpact_fused_thrust_and_wind_meet_the_target() {
+    use towerwse::calibration::ThrustOutput;
+    use towerwse::model::TowerSignal;
+    let turbine = Turbine::builtin("windpact-1.5mw").unwrap();
+    let mut opts = CalibrateOptions {
+        method: towerwse::calibration::ThrustMethod::Fused,
+        measurements: vec![TowerSignal::Acceleration, TowerSignal::Moment],
+        ..CalibrateOptions::default()
+    };
+    opts.sysid.order = Some(6);
+    let records: Vec<Signals> = ["U08_B_s2001", "U14_B_s2003"]
+        .iter()
+        .map(|n| {
+            Signals::read(
+                &run_of("WP1.5MW", n),
+                &ChannelMap::default(),
+                opts.skip_start_s,
+            )
+            .unwrap()
+        })
+        .collect();
+    let out = pipeline::calibrate(&turbine, &records, &opts, &|_| {}).unwrap();
+    let c = out.cross_record.as_ref().unwrap();
+    let f = c.fused.as_ref().expect("fused is tuned cross-record");
+    assert_chosen_thrust_output(f);
+    assert_eq!(f.thrust_output, ThrustOutput::Akf);
+    let [thrust, rmse, _, corr, lag] = f.mean();
+    eprintln!("thrust {thrust:.3}, wind {rmse:.3} m/s, corr {corr:.3}, lag {lag:.2} s");
+    assert!(
+        thrust >= c.fir_thrust_corr() - 0.02,
+        "thrust corr {thrust:.3}"
+    );
+    assert!(thrust > 0.96, "thrust corr {thrust:.3}");
+    assert!(rmse < 0.34, "wind RMSE {rmse:.3} m/s");
+    assert!(corr > 0.965, "wind corr {corr:.3}");
+    assert!(lag.abs() <= 0.3, "wind lag {lag:.2} s");
 }
