@@ -2,37 +2,49 @@
 //! against OpenFAST comes from (README "Simulator fidelity with ROSCO in the loop").
 //!
 //! ```text
-//! cargo run --release --example replay_aero -- RECORD WIND OUT.csv [TURBINE] [--unsteady]
+//! cargo run --release --example replay_aero -- RECORD WIND OUT.csv [TURBINE]
+//!     [--unsteady] [--quasi-steady-inflow] [--recorded-flap]
 //! ```
 //!
 //! `TURBINE` is a turbine name, a turbine file, or a shipped turbine's OpenFAST deck
 //! (`….fst`, imported with the shipped turbine's options, the first of them when the name
 //! is not one). `--unsteady` runs the unsteady airfoil model (`UA_Mod` 3, from the
-//! coefficients in the turbine's polars) whether or not the turbine file turns it on, its
-//! states stepped from sample to sample; without it the turbine file decides.
+//! coefficients in the turbine's polars) whether or not the turbine file turns it on;
+//! `--quasi-steady-inflow` turns the turbine's dynamic BEM off. The unsteady airfoil and
+//! dynamic BEM states are stepped from sample to sample.
 //!
 //! For every sample of `RECORD` (an OpenFAST output or a `towerwse simulate` CSV) the
-//! plant's state is set from the record, `Azimuth`, `RotSpeed`, `BldPitch1`, `TTDspFA`,
-//! `YawBrTVxp` and `OoPDefl1` (blade 1's flap deflection and its rate, for every blade),
-//! and [`Plant::loads`] evaluates the BEM in the TurbSim field `WIND` at that time. `OUT`
-//! gets `Time [s], RtAeroMxh [N-m], RtAeroFxh [N]`, to be compared with the record's own.
-//! Taking blade 1's deflection for all blades is exact for the collective flap below the
-//! rotor frequency: along our own simulation the replayed torque follows the simulated one
-//! with gain 0.985-0.995 in 0.02-0.14 Hz.
+//! plant's rotor and tower are set from the record (`Azimuth`, `RotSpeed`, `BldPitch1`,
+//! `TTDspFA`, `YawBrTVxp`) and [`Plant::loads_unsteady`] evaluates the BEM in the
+//! TurbSim field `WIND` at that time. The blades' flap modes are simulated, each blade
+//! its own, driven by these loads with the recorded rotor and tower motion and `GenTq`
+//! (through [`Plant::advance`]); `--recorded-flap` instead gives every blade blade 1's
+//! `OoPDefl1` and its rate, which puts blade 1's once-per-revolution deflection on all
+//! three as if it were collective (on U14_B it lowers the replayed torque's correlation
+//! with OpenFAST's from 0.935 to 0.697). `OUT` gets `Time [s], RtAeroMxh [N-m],
+//! RtAeroFxh [N], OoPDefl1 [m], RtVAvgxh [m/s]`, to be compared with the record's own.
 
 use std::io::Write;
 use towerwse::aero::openfast::{import_openfast, shipped::shipped};
 use towerwse::aero::turbine::Turbine;
-use towerwse::aero::unsteady::{UaState, UnsteadyAero};
+use towerwse::aero::unsteady::UnsteadyAero;
 use towerwse::io::{FullField, Record};
+use towerwse::sim::control::{Actuators, Commands, Measurements};
 use towerwse::sim::plant::{Plant, PlantState};
 
 fn main() -> Result<(), Box<dyn std::error::Error>> {
     let all: Vec<String> = std::env::args().collect();
-    let force_unsteady = all.iter().any(|a| a == "--unsteady");
+    let flag = |f: &str| all.iter().any(|a| a == f);
+    let force_unsteady = flag("--unsteady");
+    let quasi_steady_inflow = flag("--quasi-steady-inflow");
+    let recorded_flap = flag("--recorded-flap");
     let args: Vec<&String> = all.iter().filter(|a| !a.starts_with("--")).collect();
     if args.len() < 4 {
-        return Err("usage: replay_aero RECORD WIND OUT.csv [TURBINE] [--unsteady]".into());
+        return Err(
+            "usage: replay_aero RECORD WIND OUT.csv [TURBINE] [--unsteady] \
+                    [--quasi-steady-inflow] [--recorded-flap]"
+                .into(),
+        );
     }
     let record = Record::read(args[1])?;
     let wind = FullField::read(args[2])?;
@@ -50,14 +62,26 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
         });
         turbine.validate()?;
     }
+    if quasi_steady_inflow {
+        turbine.dynamic_inflow = None;
+    }
     let plant = Plant::new(&turbine);
     eprintln!(
-        "{}: unsteady airfoil model {}",
+        "{}: unsteady airfoil model {}, dynamic BEM {}, flap {}",
         turbine.name,
         if plant.unsteady_len() == 0 {
             "off"
         } else {
             "on (UA_Mod 3)"
+        },
+        match turbine.dynamic_inflow {
+            None => "off".to_string(),
+            Some(d) => format!("on (DBEMT_Mod {})", d.dbemt_mod),
+        },
+        if recorded_flap {
+            "blade 1's recorded"
+        } else {
+            "simulated"
         }
     );
     let channel = |name: &str| -> Result<&[f64], String> {
@@ -72,38 +96,80 @@ fn main() -> Result<(), Box<dyn std::error::Error>> {
     let tower_top = channel("TTDspFA")?;
     let tower_velocity = channel("YawBrTVxp")?;
     let flap = channel("OoPDefl1")?;
+    let generator_torque = channel("GenTq")?;
     let time = &record.time_s;
     let n = time.len();
     if n < 3 {
         return Err(format!("{}: fewer than 3 samples", args[1]).into());
     }
+    let dd = &turbine.drivetrain;
+    let torque_scale = if record.channel("GenTq").is_some_and(|c| c.unit == "kN-m") {
+        1000.0
+    } else {
+        1.0
+    };
     let mut out = std::io::BufWriter::new(std::fs::File::create(args[3])?);
-    let mut unsteady = vec![UaState::default(); plant.unsteady_len()];
-    let mut next = unsteady.clone();
-    writeln!(out, "Time [s],RtAeroMxh [N-m],RtAeroFxh [N]")?;
+    writeln!(
+        out,
+        "Time [s],RtAeroMxh [N-m],RtAeroFxh [N],OoPDefl1 [m],RtVAvgxh [m/s]"
+    )?;
+    let omega0 = rotor_speed[1] * std::f64::consts::PI / 30.0;
+    let mut s = PlantState {
+        blade_flap_m: [flap[1]; 3],
+        blade_flap_velocity_m_s: [0.0; 3],
+        ..towerwse::sim::steady::steady_start(&turbine, 10.0)?
+    };
+    s.rotor_speed_rad_s = omega0;
+    plant.settle_blades(&wind, &mut s);
+    if !recorded_flap {
+        s.blade_flap_m = [flap[1]; 3];
+        s.blade_flap_velocity_m_s = [0.0; 3];
+    }
     for k in 1..n - 1 {
+        let dt = time[k] - time[k - 1];
         let omega = rotor_speed[k] * std::f64::consts::PI / 30.0;
-        let rate = (flap[k + 1] - flap[k - 1]) / (time[k + 1] - time[k - 1]);
-        let s = PlantState {
-            time_s: time[k],
-            azimuth_rad: azimuth[k].to_radians(),
-            rotor_speed_rad_s: omega,
-            generator_lss_speed_rad_s: omega,
-            drivetrain_twist_rad: 0.0,
-            tower_top_m: tower_top[k],
-            tower_top_velocity_m_s: tower_velocity[k],
-            tower_top_acceleration_m_s2: 0.0,
-            pitch_rad: pitch[k].to_radians(),
-            generator_torque_n_m: 0.0,
-            blade_flap_m: [flap[k]; 3],
-            blade_flap_velocity_m_s: [rate; 3],
-            unsteady,
-            unsteady_pending: Vec::new(),
+        s.time_s = time[k];
+        s.azimuth_rad = azimuth[k].to_radians();
+        s.rotor_speed_rad_s = omega;
+        s.generator_lss_speed_rad_s = omega;
+        s.tower_top_m = tower_top[k];
+        s.tower_top_velocity_m_s = tower_velocity[k];
+        s.pitch_rad = pitch[k].to_radians();
+        let q_gen = generator_torque[k] * torque_scale;
+        s.generator_torque_n_m = q_gen;
+        // The shaft carries the generator's torque: a flap's reaction sees the rotor's.
+        s.drivetrain_twist_rad = if dd.torsional_stiffness_n_m_per_rad > 0.0 {
+            dd.gearbox_ratio * q_gen / dd.gearbox_efficiency / dd.torsional_stiffness_n_m_per_rad
+        } else {
+            0.0
         };
-        let loads = plant.loads_unsteady(&wind, time[k], time[k] - time[k - 1], &s, &mut next);
-        unsteady = s.unsteady;
-        std::mem::swap(&mut unsteady, &mut next);
-        writeln!(out, "{},{},{}", time[k], loads.torque_n_m, loads.thrust_n)?;
+        if recorded_flap {
+            let rate = (flap[k + 1] - flap[k - 1]) / (time[k + 1] - time[k - 1]);
+            s.blade_flap_m = [flap[k]; 3];
+            s.blade_flap_velocity_m_s = [rate; 3];
+        }
+        let (loads, m) = plant.measure(&wind, dt, &mut s);
+        writeln!(
+            out,
+            "{},{},{},{},{}",
+            time[k], loads.torque_n_m, loads.thrust_n, s.blade_flap_m[0], loads.rotor_avg_wind_m_s
+        )?;
+        let cmd = Commands {
+            pitch_rad: [s.pitch_rad; 3],
+            generator_torque_n_m: q_gen,
+        };
+        let m = Measurements {
+            generator_speed_rad_s: omega * dd.gearbox_ratio,
+            ..m
+        };
+        plant.advance(
+            time[k + 1] - time[k],
+            &mut s,
+            &loads,
+            &m,
+            &cmd,
+            &Actuators::direct(),
+        );
     }
     Ok(())
 }

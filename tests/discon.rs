@@ -336,11 +336,11 @@ fn controller_failure_and_missing_symbol_are_reported() {
 /// ROSCO in the simulator's loop on the TurbSim field of the shared NREL 5 MW U14_B run,
 /// against OpenFAST with ROSCO on the same field, 60-660 s. The correlations in time were
 /// measured with the simulator of this commit (`towerwse validate-sim --controller`, see
-/// README "Simulator fidelity"): RtVAvgxh 0.986, RotSpeed 0.889, BldPitch1 0.975, GenPwr
-/// 0.981, TTDspFA 0.794 (without the flap mode's in-plane inertia coupling: 0.986 / 0.868 /
-/// 0.971 / 0.981 / 0.766; rigid blades, no tilt moment: 0.972 / 0.859 / 0.971 / 0.975 /
-/// 0.642). The bounds sit 0.01-0.025 under them; the mean tower-top deflection, 2.5 % under
-/// OpenFAST's (10 % before), is held within 6 %.
+/// README "Simulator fidelity"), which runs the deck's dynamic BEM (`DBEMT_Mod` 2) and
+/// unsteady airfoil model (`UA_Mod` 3): RtVAvgxh 0.992, RotSpeed 0.954, BldPitch1 0.989,
+/// GenPwr 0.988, TTDspFA 0.904, RtAeroFxh 0.932 (quasi-steady, before: 0.986 / 0.889 /
+/// 0.975 / 0.981 / 0.794 / 0.844). The bounds sit 0.01-0.015 under them; the mean tower-top
+/// deflection, 1.8 % under OpenFAST's (2.5 % before), is held within 4 %.
 #[test]
 fn rosco_in_the_loop_follows_openfast_on_u14_b() {
     let _guard = ROSCO.lock().unwrap_or_else(|e| e.into_inner());
@@ -370,15 +370,16 @@ fn rosco_in_the_loop_follows_openfast_on_u14_b() {
     eprintln!("{}", c.markdown_table());
     assert!(c.window_s.0 <= 60.0 + 1e-9 && c.window_s.1 >= 660.0 - 0.1);
     for (name, least) in [
-        ("RtVAvgxh", 0.975),
-        ("RotSpeed", 0.87),
-        ("BldPitch1", 0.96),
-        ("GenPwr", 0.965),
-        ("TTDspFA", 0.77),
+        ("RtVAvgxh", 0.98),
+        ("RotSpeed", 0.94),
+        ("BldPitch1", 0.975),
+        ("GenPwr", 0.975),
+        ("TTDspFA", 0.89),
+        ("RtAeroFxh", 0.92),
     ] {
         let r = c.channel(name).unwrap().correlation;
         assert!(r > least, "{name}: correlation {r}, expected > {least}");
     }
     let d = c.channel("TTDspFA").unwrap().mean_error().abs();
-    assert!(d < 0.06, "TTDspFA mean off by {d}");
+    assert!(d < 0.04, "TTDspFA mean off by {d}");
 }

@@ -438,23 +438,77 @@ pub fn element(
             ..ElementLoads::default()
         };
     }
+    loads_at(polar, q_c, theta, vx, vy, phi, ev.a, ev.ap, ev.f)
+}
+
+/// The loads at inflow angle φ with induction factors `a`, `a'` (`W` from them, the full
+/// polar at `α = φ − θ`).
+#[allow(clippy::too_many_arguments)]
+#[inline]
+fn loads_at(
+    polar: &Polar,
+    q_c: f64,
+    theta: f64,
+    vx: f64,
+    vy: f64,
+    phi: f64,
+    a: f64,
+    ap: f64,
+    loss_factor: f64,
+) -> ElementLoads {
     let c = polar.coefficients(phi - theta);
     let (s, co) = phi.sin_cos();
-    let (wx, wy) = (vx * (1.0 - ev.a), vy * (1.0 + ev.ap));
+    let (wx, wy) = (vx * (1.0 - a), vy * (1.0 + ap));
     let w2 = wx * wx + wy * wy;
     ElementLoads {
         normal_force_per_length_n_m: q_c * w2 * (c.cl * co + c.cd * s),
         tangential_force_per_length_n_m: q_c * w2 * (c.cl * s - c.cd * co),
         phi_rad: phi,
         alpha_rad: phi - theta,
-        axial_induction: ev.a,
-        tangential_induction: ev.ap,
+        axial_induction: a,
+        tangential_induction: ap,
         cl: c.cl,
         cd: c.cd,
         relative_speed_m_s: w2.sqrt(),
-        loss_factor: ev.f,
+        loss_factor,
         converged: true,
     }
+}
+
+/// The loads of a solved element ([`element`]'s result `solved`, at the same inflow) with
+/// other induction factors `a`, `a'`: the inflow angle `φ = atan2(Vx (1 − a), Vy (1 + a'))`,
+/// `W` and the polar at `α = φ − θ` from them, AeroDyn's way of applying the dynamic
+/// inflow's induction ([`super::dynamic_inflow`]). An element without a momentum solution,
+/// or without load (F = 0), is returned as it is.
+#[allow(clippy::too_many_arguments)]
+pub fn element_with_induction(
+    solved: &ElementLoads,
+    el: &BladeElement,
+    polar: &Polar,
+    inflow_axial_m_s: f64,
+    inflow_tangential_m_s: f64,
+    pitch_rad: f64,
+    air_density_kg_m3: f64,
+    a: f64,
+    ap: f64,
+) -> ElementLoads {
+    if !solved.converged || solved.loss_factor < 1e-9 {
+        return *solved;
+    }
+    let (vx, vy) = (inflow_axial_m_s, inflow_tangential_m_s);
+    let phi = (vx * (1.0 - a)).atan2(vy * (1.0 + ap));
+    let q_c = 0.5 * air_density_kg_m3 * el.chord_m;
+    loads_at(
+        polar,
+        q_c,
+        el.twist_rad + pitch_rad,
+        vx,
+        vy,
+        phi,
+        a,
+        ap,
+        solved.loss_factor,
+    )
 }
 
 #[cfg(test)]
@@ -617,6 +671,44 @@ mod tests {
         assert!(!l.converged);
         assert!((l.phi_rad - FRAC_PI_2).abs() < 1e-12);
         assert_eq!(l.axial_induction, 0.0);
+    }
+
+    /// At the element's own induction factors the loads are the solve's, to rounding; more
+    /// axial induction lowers the inflow angle and the normal force.
+    #[test]
+    fn loads_at_the_solved_induction_are_the_solves() {
+        let rotor = RotorGeometry {
+            number_of_blades: 3.0,
+            tip_radius_m: 50.0,
+            hub_radius_m: 1.0,
+        };
+        let el = BladeElement {
+            radius_m: 35.0,
+            chord_m: 2.0,
+            twist_rad: 0.02,
+            airfoil: 0,
+            span_m: 1.0,
+        };
+        let (p, o) = (flat(), BemOptions::default());
+        let l = element(&rotor, &el, &p, 10.0, 70.0, 0.05, 1.225, &o);
+        let (a, ap) = (l.axial_induction, l.tangential_induction);
+        let same = element_with_induction(&l, &el, &p, 10.0, 70.0, 0.05, 1.225, a, ap);
+        let rel = |x: f64, y: f64| (x - y).abs() / y.abs();
+        assert!(
+            rel(
+                same.normal_force_per_length_n_m,
+                l.normal_force_per_length_n_m
+            ) < 1e-9
+        );
+        assert!(
+            rel(
+                same.tangential_force_per_length_n_m,
+                l.tangential_force_per_length_n_m
+            ) < 1e-9
+        );
+        let more = element_with_induction(&l, &el, &p, 10.0, 70.0, 0.05, 1.225, a + 0.05, ap);
+        assert!(more.phi_rad < l.phi_rad);
+        assert!(more.normal_force_per_length_n_m < l.normal_force_per_length_n_m);
     }
 
     #[test]

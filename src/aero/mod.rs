@@ -8,10 +8,12 @@
 //!   smoothing spline (CCBlade's polar smoothing);
 //! - [`bem`]: the element-level BEM solve (Ning's residual, bracketed root);
 //! - [`unsteady`]: AeroDyn's unsteady airfoil model (`UA_Mod = 3`, Beddoes-Leishman);
+//! - [`dynamic_inflow`]: AeroDyn's dynamic BEM (`DBEMT_Mod` 1, 2: Øye's filter of the induction);
 //! - [`rotor`]: rotor-level coefficients and tables;
 //! - [`rotor_table`]: the [`RotorTable`] type; [`rosco_format`]: ROSCO's `Cp_Ct_Cq` files
 //!   and CSV.
 pub mod bem;
+pub mod dynamic_inflow;
 pub mod error;
 pub mod openfast;
 pub mod polar;

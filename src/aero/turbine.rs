@@ -15,6 +15,7 @@ use std::path::Path;
 
 use serde::{Deserialize, Serialize};
 
+use super::dynamic_inflow::DynamicInflow;
 use super::error::AeroError;
 use super::polar::Polar;
 use super::unsteady::UnsteadyAero;
@@ -60,6 +61,9 @@ pub struct Turbine {
     /// polars. Every airfoil then carries its [`Polar::unsteady`] coefficients.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub unsteady_aero: Option<UnsteadyAero>,
+    /// The dynamic BEM (AeroDyn `DBEMT_Mod`, `tau1_const`); none: quasi-steady induction.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub dynamic_inflow: Option<DynamicInflow>,
     /// Drivetrain, generator and rotating inertia.
     pub drivetrain: Drivetrain,
     /// Operating envelope.
@@ -529,6 +533,18 @@ impl Turbine {
                     &format!("airfoils[{i}] ({}).unsteady", p.name),
                     "missing: the unsteady airfoil model needs every airfoil's coefficients".into(),
                 ));
+            }
+        }
+        if let Some(di) = &self.dynamic_inflow {
+            match di.dbemt_mod {
+                1 => positive("dynamic_inflow.tau1_const_s", di.tau1_const_s)?,
+                2 => {}
+                m => {
+                    return Err(bad(
+                        "dynamic_inflow.dbemt_mod",
+                        format!("only 1 (constant tau1) and 2 (time-dependent tau1) are implemented, is {m}"),
+                    ))
+                }
             }
         }
         let d = &self.drivetrain;

@@ -13,7 +13,8 @@
 //! commands) at t, then the three blades' flap deflections and their rates, before the
 //! controller's update for the step that starts at t ([`ClosedLoop::STATE_LEN`] numbers);
 //! then, when the turbine runs the unsteady airfoil model, [`UaState::LEN`] numbers per
-//! blade element.
+//! blade element, and when it runs the dynamic BEM, [`InflowState::LEN`] numbers per blade
+//! element.
 //! Everything else is rebuilt from them deterministically, so a restored state reproduces
 //! the trajectory bit for bit.
 
@@ -21,6 +22,7 @@ use super::control::{Actuators, Commands, Measurements};
 use super::controller::Controller;
 use super::plant::{Loads, Plant, PlantState, Sample};
 use super::steady::steady_start;
+use crate::aero::dynamic_inflow::InflowState;
 use crate::aero::error::AeroError;
 use crate::aero::turbine::Turbine;
 use crate::aero::unsteady::UaState;
@@ -234,10 +236,12 @@ impl ClosedLoop {
     /// Numbers in [`ClosedLoop::state`] before the unsteady airfoil states.
     pub const STATE_LEN: usize = 20;
 
-    /// Numbers in [`ClosedLoop::state`]: [`ClosedLoop::STATE_LEN`] and [`UaState::LEN`]
-    /// per unsteady airfoil state of the plant.
+    /// Numbers in [`ClosedLoop::state`]: [`ClosedLoop::STATE_LEN`], [`UaState::LEN`] per
+    /// unsteady airfoil state of the plant and [`InflowState::LEN`] per dynamic BEM state.
     pub fn state_len(&self) -> usize {
-        Self::STATE_LEN + UaState::LEN * self.plant.unsteady_len()
+        Self::STATE_LEN
+            + UaState::LEN * self.plant.unsteady_len()
+            + InflowState::LEN * self.plant.inflow_len()
     }
 
     /// A closed loop for `turbine` in `wind`, starting at the steady operating point of
@@ -361,6 +365,9 @@ impl ClosedLoop {
         for u in &s.unsteady {
             x.extend_from_slice(&u.to_array());
         }
+        for u in &s.inflow {
+            x.extend_from_slice(&u.to_array());
+        }
         x
     }
 
@@ -372,12 +379,21 @@ impl ClosedLoop {
                 got: x.len(),
             });
         }
-        let unsteady: Vec<UaState> = x[Self::STATE_LEN..]
+        let ua_end = Self::STATE_LEN + UaState::LEN * self.plant.unsteady_len();
+        let unsteady: Vec<UaState> = x[Self::STATE_LEN..ua_end]
             .chunks_exact(UaState::LEN)
             .map(|c| {
                 let mut a = [0.0; UaState::LEN];
                 a.copy_from_slice(c);
                 UaState::from_array(&a)
+            })
+            .collect();
+        let inflow: Vec<InflowState> = x[ua_end..]
+            .chunks_exact(InflowState::LEN)
+            .map(|c| {
+                let mut a = [0.0; InflowState::LEN];
+                a.copy_from_slice(c);
+                InflowState::from_array(&a)
             })
             .collect();
         self.state = PlantState {
@@ -395,6 +411,8 @@ impl ClosedLoop {
             blade_flap_velocity_m_s: [x[17], x[18], x[19]],
             unsteady_pending: unsteady.clone(),
             unsteady,
+            inflow_pending: inflow.clone(),
+            inflow,
         };
         self.controller_at_t = [x[10], x[11], x[12], x[13]];
         self.evaluate();

@@ -62,9 +62,14 @@
 //! weights of the rotor and nacelle and the thrust's lever above the tower top. (The
 //! node velocity from the tower top's rotation, `s z_disc q̇`, is left out of `V_n`: with
 //! it the 5 MW's TTDspFA correlation with OpenFAST under ROSCO came out 0.009 lower.) The
-//! BEM is quasi-steady (no dynamic inflow); with the turbine file's `unsteady_aero` the
-//! loads come from AeroDyn's unsteady airfoil model ([`crate::aero::unsteady`], `UA_Mod` 3)
-//! at the BEM's inflow angle and relative speed, one state per element and blade. The
+//! BEM's induction is quasi-steady unless the turbine file has `dynamic_inflow`: then, as
+//! AeroDyn's dynamic BEM (`DBEMT_Mod` 1, 2), each element's quasi-steady induced velocity
+//! is filtered by Øye's two-stage model ([`crate::aero::dynamic_inflow`], τ₁ from the last
+//! evaluation's disk-averaged induction and inflow) and the element's inflow angle, relative
+//! speed and loads follow from the filtered induction. With the turbine file's
+//! `unsteady_aero` the loads come from AeroDyn's unsteady airfoil model
+//! ([`crate::aero::unsteady`], `UA_Mod` 3) at that inflow angle and relative speed. Both
+//! keep one state per element and blade. The
 //! rotor-averaged wind (`RtVAvgxh`) is, as AeroDyn's (`V_DiskAvg` projected on the hub x
 //! axis), the mean of `V_n` over all blade nodes: the undisturbed inflow relative to the
 //! moving nodes. The flap states start at their static deflection in the wind at t = 0
@@ -80,7 +85,8 @@
 //! and advances the states by semi-implicit Euler (velocities first), which is stable
 //! for the tower and flap modes at the usual 80 Hz.
 
-use crate::aero::bem::{element, BemOptions, BladeElement, RotorGeometry};
+use crate::aero::bem::{element, element_with_induction, BemOptions, BladeElement, RotorGeometry};
+use crate::aero::dynamic_inflow::{DynamicInflow, InflowState};
 use crate::aero::polar::Polar;
 use crate::aero::rotor::{blade_elements, rotor_geometry};
 use crate::aero::tower_modes::TowerMode;
@@ -131,6 +137,11 @@ pub struct Plant {
     flap_twist: Vec<f64>,
     /// Speed of sound when the unsteady airfoil model runs [m/s]; none: quasi-steady.
     speed_of_sound_m_s: Option<f64>,
+    /// The dynamic BEM; none: quasi-steady induction.
+    dynamic_inflow: Option<DynamicInflow>,
+    /// Disk radius of the dynamic BEM's τ₁, the blade tip's distance from the shaft
+    /// `R cos γ` (AeroDyn's `R_disk`) [m].
+    disk_radius_m: f64,
 }
 
 /// Blades that carry a flap mode (the per-blade arrays hold three).
@@ -169,6 +180,11 @@ pub struct PlantState {
     pub unsteady: Vec<UaState>,
     /// Scratch for the states [`Plant::measure`] computes and [`Plant::advance`] takes.
     pub unsteady_pending: Vec<UaState>,
+    /// The dynamic BEM's states of every element of every blade (blade-major), from the
+    /// last evaluation; empty when it is off ([`Plant::settle_blades`] sizes it).
+    pub inflow: Vec<InflowState>,
+    /// Scratch for the dynamic BEM's states, as `unsteady_pending`.
+    pub inflow_pending: Vec<InflowState>,
 }
 
 /// What one step produced, in SI units.
@@ -294,6 +310,8 @@ impl Plant {
             flap_shape,
             flap_twist,
             speed_of_sound_m_s: turbine.unsteady_aero.map(|u| u.speed_of_sound_m_s),
+            dynamic_inflow: turbine.dynamic_inflow,
+            disk_radius_m: turbine.rotor.rotor_radius_m * turbine.rotor.precone_rad.cos(),
             turbine: turbine.clone(),
         }
     }
@@ -308,6 +326,15 @@ impl Plant {
         }
     }
 
+    /// Dynamic BEM states the plant carries: elements × blades, 0 when it is off.
+    pub fn inflow_len(&self) -> usize {
+        if self.dynamic_inflow.is_some() {
+            self.elements.len() * self.blades
+        } else {
+            0
+        }
+    }
+
     /// Whether the drivetrain is torsionally flexible: a positive shaft stiffness and
     /// generator inertia in the turbine file.
     pub fn flexible_drivetrain(&self) -> bool {
@@ -316,14 +343,15 @@ impl Plant {
     }
 
     /// Aerodynamic loads at a state, sampling `wind` at time `t`, with the quasi-steady
-    /// polars (the unsteady airfoil states are not used).
+    /// polars and induction (the unsteady airfoil and dynamic BEM states are not used).
     pub fn loads(&self, wind: &dyn WindSource, t: f64, s: &PlantState) -> Loads {
-        self.evaluate(wind, t, s, None)
+        self.evaluate(wind, t, s, None, None)
     }
 
-    /// Aerodynamic loads at a state, with the unsteady airfoil model (when the turbine has
-    /// one, else as [`Plant::loads`]) stepped `dt` [s] from the states `s.unsteady`; the new
-    /// states go to `next` (of [`Plant::unsteady_len`]).
+    /// Aerodynamic loads at a state, with the unsteady airfoil model and the dynamic BEM
+    /// (those the turbine has; without either, as [`Plant::loads`]) stepped `dt` [s] from
+    /// the states `s.unsteady` and `s.inflow`; the new states go to `next` (of
+    /// [`Plant::unsteady_len`]) and `next_inflow` (of [`Plant::inflow_len`]).
     pub fn loads_unsteady(
         &self,
         wind: &dyn WindSource,
@@ -331,8 +359,9 @@ impl Plant {
         dt: f64,
         s: &PlantState,
         next: &mut [UaState],
+        next_inflow: &mut [InflowState],
     ) -> Loads {
-        self.evaluate(wind, t, s, Some((dt, next)))
+        self.evaluate(wind, t, s, Some((dt, next)), Some((dt, next_inflow)))
     }
 
     fn evaluate(
@@ -341,6 +370,7 @@ impl Plant {
         t: f64,
         s: &PlantState,
         mut unsteady: Option<(f64, &mut [UaState])>,
+        inflow: Option<(f64, &mut [InflowState])>,
     ) -> Loads {
         let n_ua = self.unsteady_len();
         let speed_of_sound = self.speed_of_sound_m_s.unwrap_or(0.0);
@@ -350,6 +380,21 @@ impl Plant {
         {
             unsteady = None;
         }
+        // The dynamic BEM's step and τ₁, from the disk averages of the last evaluation.
+        let n_in = self.inflow_len();
+        let mut inflow = match (inflow, &self.dynamic_inflow) {
+            (Some((dt, next)), Some(d))
+                if n_in > 0 && s.inflow.len() == n_in && next.len() == n_in =>
+            {
+                let (a, u) = s.inflow.iter().fold((0.0, 0.0), |(a, u), x| {
+                    (a + x.axial_induction, u + x.normal_inflow_m_s)
+                });
+                let n = n_in as f64;
+                Some((dt, d.tau1_s(a / n, u / n, self.disk_radius_m), next))
+            }
+            _ => None,
+        };
+        let r_tip = self.geometry.tip_radius_m;
         let rho = self.turbine.environment.air_density_kg_m3;
         let z_hub = self.turbine.rotor.hub_height_m;
         let r_hub = self.turbine.rotor.hub_radius_m;
@@ -388,7 +433,7 @@ impl Plant {
                 let vx = v_n * self.cos_precone;
                 let vy = s.rotor_speed_rad_s * r_plane + v * cp + w * sp + s_f * phi * eta_dot;
                 let polar = &self.polars[el.airfoil.min(self.polars.len() - 1)];
-                let l = element(
+                let mut l = element(
                     &self.geometry,
                     el,
                     polar,
@@ -398,6 +443,33 @@ impl Plant {
                     rho,
                     &self.options,
                 );
+                if let Some((dt, tau1, next)) = inflow.as_mut() {
+                    // The quasi-steady induced velocity filtered (AeroDyn's DBEMT); the loads
+                    // at the filtered induction.
+                    let e = b * self.elements.len() + k;
+                    let quasi_steady = [-l.axial_induction * vx, l.tangential_induction * vy];
+                    let span_ratio = (el.radius_m / r_tip).min(1.0);
+                    let x = s.inflow[e].step(
+                        quasi_steady,
+                        *dt,
+                        *tau1,
+                        span_ratio,
+                        l.axial_induction,
+                        v_n,
+                    );
+                    next[e] = x;
+                    let a = if vx != 0.0 {
+                        -x.induced_m_s[0] / vx
+                    } else {
+                        0.0
+                    };
+                    let ap = if vy != 0.0 {
+                        x.induced_m_s[1] / vy
+                    } else {
+                        0.0
+                    };
+                    l = element_with_induction(&l, el, polar, vx, vy, s.pitch_rad, rho, a, ap);
+                }
                 let (mut normal, mut tangential) = (
                     l.normal_force_per_length_n_m * el.span_m,
                     l.tangential_force_per_length_n_m * el.span_m,
@@ -472,6 +544,8 @@ impl Plant {
     pub fn settle_blades(&self, wind: &dyn WindSource, s: &mut PlantState) {
         s.unsteady = vec![UaState::default(); self.unsteady_len()];
         s.unsteady_pending.clone_from(&s.unsteady);
+        s.inflow = vec![InflowState::default(); self.inflow_len()];
+        s.inflow_pending.clone_from(&s.inflow);
         let Some(f) = &self.flap else {
             return;
         };
@@ -497,8 +571,10 @@ impl Plant {
     ) -> (Loads, Measurements) {
         let t = s.time_s;
         let mut pending = std::mem::take(&mut s.unsteady_pending);
-        let loads = self.loads_unsteady(wind, t, dt, s, &mut pending);
+        let mut inflow = std::mem::take(&mut s.inflow_pending);
+        let loads = self.loads_unsteady(wind, t, dt, s, &mut pending, &mut inflow);
         s.unsteady_pending = pending;
+        s.inflow_pending = inflow;
         let n = self.turbine.drivetrain.gearbox_ratio;
         let w_gen = s.generator_lss_speed_rad_s * n;
         let m = Measurements {
@@ -654,6 +730,9 @@ impl Plant {
         if s.unsteady.len() == s.unsteady_pending.len() {
             std::mem::swap(&mut s.unsteady, &mut s.unsteady_pending);
         }
+        if s.inflow.len() == s.inflow_pending.len() {
+            std::mem::swap(&mut s.inflow, &mut s.inflow_pending);
+        }
         sample
     }
 }
@@ -672,14 +751,19 @@ mod tests {
         use crate::aero::unsteady::UnsteadyAero;
         use crate::wind::uniform::UniformWind;
         let mut t = Turbine::builtin("nrel-5mw").unwrap();
+        t.unsteady_aero = None;
+        t.dynamic_inflow = None;
         let wind = UniformWind::constant(13.0).unwrap();
         let mut s = crate::sim::steady::steady_start(&t, 13.0).unwrap();
         let off = Plant::new(&t);
         off.settle_blades(&wind, &mut s);
         assert!(s.unsteady.is_empty());
         let quasi = off.loads(&wind, 0.0, &s);
-        let mut none = Vec::new();
-        assert_eq!(off.loads_unsteady(&wind, 0.0, 0.0125, &s, &mut none), quasi);
+        let (mut none, mut no_inflow) = (Vec::new(), Vec::new());
+        assert_eq!(
+            off.loads_unsteady(&wind, 0.0, 0.0125, &s, &mut none, &mut no_inflow),
+            quasi
+        );
         t.unsteady_aero = Some(UnsteadyAero {
             ua_mod: 3,
             speed_of_sound_m_s: 335.0,
@@ -689,13 +773,13 @@ mod tests {
         on.settle_blades(&wind, &mut u);
         assert_eq!(u.unsteady.len(), on.unsteady_len());
         let mut next = u.unsteady.clone();
-        let first = on.loads_unsteady(&wind, 0.0, 0.0125, &u, &mut next);
+        let first = on.loads_unsteady(&wind, 0.0, 0.0125, &u, &mut next, &mut no_inflow);
         // The same coefficients; the loads recomputed from them round differently.
         assert!((first.torque_n_m / quasi.torque_n_m - 1.0).abs() < 1e-12);
         assert!((first.thrust_n / quasi.thrust_n - 1.0).abs() < 1e-12);
         let mut settled = quasi;
         for _ in 0..400 {
-            settled = on.loads_unsteady(&wind, 0.0, 0.0125, &u, &mut next);
+            settled = on.loads_unsteady(&wind, 0.0, 0.0125, &u, &mut next, &mut no_inflow);
             std::mem::swap(&mut u.unsteady, &mut next);
         }
         let (dq, dt) = (
@@ -706,6 +790,51 @@ mod tests {
             "steady UA_Mod 3 against the static polars at 13 m/s: torque {dq:+.4}, thrust {dt:+.4}"
         );
         assert!(dq < -0.01 && dt < -0.01, "torque {dq}, thrust {dt}");
+    }
+
+    /// The dynamic BEM starts at the quasi-steady loads and stays there in a held state;
+    /// after a step in pitch the induction lags, so the loads first overshoot the new
+    /// quasi-steady ones (the thrust drops further) and then settle on them.
+    #[test]
+    fn the_dynamic_bem_overshoots_a_pitch_step_and_settles_quasi_steady() {
+        use crate::wind::uniform::UniformWind;
+        let mut t = Turbine::builtin("nrel-5mw").unwrap();
+        t.unsteady_aero = None;
+        t.dynamic_inflow = Some(DynamicInflow {
+            dbemt_mod: 2,
+            tau1_const_s: 4.0,
+        });
+        let p = Plant::new(&t);
+        let wind = UniformWind::constant(13.0).unwrap();
+        let mut s = crate::sim::steady::steady_start(&t, 13.0).unwrap();
+        p.settle_blades(&wind, &mut s);
+        assert_eq!(s.inflow.len(), p.inflow_len());
+        let dt = 0.0125;
+        let eval = |s: &mut PlantState| {
+            let mut next = std::mem::take(&mut s.inflow_pending);
+            let l = p.loads_unsteady(&wind, 0.0, dt, s, &mut [], &mut next);
+            std::mem::swap(&mut s.inflow, &mut next);
+            s.inflow_pending = next;
+            l
+        };
+        let quasi = p.loads(&wind, 0.0, &s);
+        let first = eval(&mut s);
+        assert!((first.thrust_n / quasi.thrust_n - 1.0).abs() < 1e-9);
+        assert!((eval(&mut s).torque_n_m / quasi.torque_n_m - 1.0).abs() < 1e-9);
+        s.pitch_rad += 1f64.to_radians();
+        let new_quasi = p.loads(&wind, 0.0, &s);
+        let after = eval(&mut s);
+        let overshoot =
+            (after.thrust_n - new_quasi.thrust_n) / (new_quasi.thrust_n - quasi.thrust_n);
+        eprintln!(
+            "thrust after a 1° pitch step: overshoot {overshoot:.3} of the quasi-steady change"
+        );
+        assert!(overshoot > 0.1, "{overshoot}");
+        let mut settled = after;
+        for _ in 0..4800 {
+            settled = eval(&mut s);
+        }
+        assert!((settled.thrust_n / new_quasi.thrust_n - 1.0).abs() < 1e-4);
     }
 
     /// With no torque on the rotor, the blades' flap oscillation trades rotor speed
@@ -731,6 +860,8 @@ mod tests {
             blade_flap_velocity_m_s: [0.0; 3],
             unsteady: Vec::new(),
             unsteady_pending: Vec::new(),
+            inflow: Vec::new(),
+            inflow_pending: Vec::new(),
         };
         let ip = f.inplane_moment_kg_m(s.pitch_rad);
         let momentum = |s: &PlantState| {

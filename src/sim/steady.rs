@@ -121,5 +121,7 @@ pub fn steady_start(turbine: &Turbine, v: f64) -> Result<PlantState, AeroError> 
         blade_flap_velocity_m_s: [0.0; 3],
         unsteady: Vec::new(),
         unsteady_pending: Vec::new(),
+        inflow: Vec::new(),
+        inflow_pending: Vec::new(),
     })
 }

@@ -4,6 +4,7 @@ use std::f64::consts::PI;
 use std::path::Path;
 
 use super::text::{display_dir, join_display, DeckFile};
+use crate::aero::dynamic_inflow::DynamicInflow;
 use crate::aero::error::AeroError;
 use crate::aero::polar::Polar;
 use crate::aero::unsteady::{UaCoefficients, UnsteadyAero};
@@ -20,8 +21,54 @@ pub struct AeroDynData {
     /// The unsteady airfoil model, when `UA_Mod` asks for one the simulator has and every
     /// airfoil has its coefficients.
     pub unsteady_aero: Option<UnsteadyAero>,
-    /// Why the deck's unsteady airfoil model is not used, when it is not.
+    /// The dynamic BEM, when the deck runs one the simulator has.
+    pub dynamic_inflow: Option<DynamicInflow>,
+    /// Why the deck's unsteady airfoil model or dynamic BEM is not used, when it is not.
     pub notes: Vec<String>,
+}
+
+/// The dynamic BEM the deck runs: `Wake_Mod` 1 (BEMT) with `DBEMT_Mod` 1 or 2, as
+/// OpenFAST v4 and later read it (a legacy `WakeMod` 2 means BEMT with `DBEMT_Mod`,
+/// `WakeMod` 1 turns it off), with `tau1_const`. `DBEMT_Mod` 0 and −1 (frozen wake, for
+/// linearisation) are quasi-steady; 3 (the continuous formulation) is not implemented and
+/// gets a note.
+fn read_dynamic_inflow(
+    ad: &DeckFile,
+    notes: &mut Vec<String>,
+) -> Result<Option<DynamicInflow>, AeroError> {
+    let bemt = match ad.i64("Wake_Mod") {
+        Ok(w) => w == 1,
+        Err(_) => match ad.i64("WakeMod") {
+            Ok(w) => w == 2,
+            Err(_) => false,
+        },
+    };
+    if !bemt {
+        return Ok(None);
+    }
+    let mode = match ad.i64("DBEMT_Mod") {
+        Ok(m) => m,
+        Err(_) => return Ok(None),
+    };
+    match mode {
+        1 | 2 => Ok(Some(DynamicInflow {
+            dbemt_mod: mode as u32,
+            tau1_const_s: if mode == 1 {
+                ad.f64("tau1_const")?
+            } else {
+                ad.f64("tau1_const").unwrap_or(0.0)
+            },
+        })),
+        3 => {
+            notes.push(format!(
+                "{}: DBEMT_Mod = 3 (continuous formulation) is not implemented; the simulator's \
+                 induction is quasi-steady",
+                ad.display
+            ));
+            Ok(None)
+        }
+        _ => Ok(None),
+    }
 }
 
 /// AeroDyn's `SpdSound` default [m/s].
@@ -219,6 +266,8 @@ pub fn read(
         }
     };
 
+    let dynamic_inflow = read_dynamic_inflow(&ad, &mut notes)?;
+
     let bl_name = ad.string("ADBlFile(1)")?;
     let bl = DeckFile::read(&dir.join(&bl_name), join_display(&ddir, &bl_name))?;
     files.push(bl.display.clone());
@@ -264,6 +313,7 @@ pub fn read(
         nodes,
         airfoils,
         unsteady_aero,
+        dynamic_inflow,
         notes,
     })
 }

@@ -154,6 +154,7 @@ pub fn import_openfast(fst_path: &Path, options: &ImportOptions) -> Result<Turbi
         },
         airfoils: ad.airfoils,
         unsteady_aero,
+        dynamic_inflow: ad.dynamic_inflow,
         drivetrain: Drivetrain {
             gearbox_ratio: ed.gearbox_ratio,
             gearbox_efficiency: ed.gearbox_efficiency,
@@ -283,6 +284,42 @@ mod tests {
             note.contains("s818_2703") && note.contains("quasi-steady"),
             "{note}"
         );
+    }
+
+    /// `Wake_Mod` 1 with `DBEMT_Mod` 1 or 2 runs the dynamic BEM (with `tau1_const`);
+    /// `DBEMT_Mod` 0 (the WindPACT deck) does not; 3 is not implemented and gets a note.
+    #[test]
+    fn the_dynamic_bem_follows_dbemt_mod() {
+        let (_d, fst) = wp_copy();
+        let opts = shipped::shipped("windpact-1.5mw").expect("o").1;
+        let t = import_openfast(&fst, &opts).expect("import");
+        assert!(t.dynamic_inflow.is_none());
+        let ad = fst
+            .parent()
+            .unwrap()
+            .join("../common/WP_Baseline_AeroDyn.dat");
+        let set = |m: &str| {
+            edit(&ad, |s| {
+                let l = s
+                    .lines()
+                    .find(|l| l.contains(" DBEMT_Mod "))
+                    .unwrap()
+                    .to_string();
+                s.replacen(&l, &format!("{m}   DBEMT_Mod   - dynamic BEM"), 1)
+            })
+        };
+        set("2");
+        let t = import_openfast(&fst, &opts).expect("import");
+        let d = t.dynamic_inflow.expect("DBEMT_Mod 2");
+        assert_eq!((d.dbemt_mod, d.tau1_const_s), (2, 4.0));
+        set("3");
+        let t = import_openfast(&fst, &opts).expect("import");
+        assert!(t.dynamic_inflow.is_none());
+        assert!(t
+            .provenance
+            .notes
+            .iter()
+            .any(|n| n.contains("DBEMT_Mod = 3")));
     }
 
     #[test]

@@ -49,7 +49,7 @@ pub fn shipped(name: &str) -> Option<(&'static str, ImportOptions)> {
                 cut_in_wind_m_s: 3.0,
                 cut_out_wind_m_s: 25.0,
                 notes: vec!["cut-in 3 m/s, cut-out 25 m/s: Jonkman et al. 2009, NREL/TP-500-38060, Table 1-1".into()],
-                unsteady_aero: false,
+                unsteady_aero: true,
             },
         )),
         "windpact-1.5mw" => Some((

@@ -18,7 +18,9 @@ use crate::fmi2::fsm::State;
 const MAGIC: &[u8; 4] = b"TWSP";
 /// 2: the state gained the blades' flap deflections and rates (20 numbers, was 14).
 /// 3: the state's length is stored; it grew by the unsteady airfoil states.
-const VERSION: u32 = 3;
+/// 4: the state grew by the dynamic BEM's states (the 5 MW runs it and its unsteady
+/// airfoil model), so a version-3 state of the same turbine has another length.
+const VERSION: u32 = 4;
 
 /// A saved plant state.
 #[derive(Debug, Clone, PartialEq)]
