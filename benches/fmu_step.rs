@@ -395,11 +395,11 @@ fn bench(c: &mut Criterion) {
         };
         cycles.push((fmu, id));
     }
-    // The shipped defaults (fused; tower orders 2 and 4), and the WindPACT's model and MLP
+    // The shipped defaults (fused; tower orders 2 and 6), and the WindPACT's model and MLP
     // inverter with the two-stage thrust estimators.
     for (name, m, order) in [
         ("windpact-1.5mw", ThrustMethod::Fused, 2),
-        ("nrel-5mw", ThrustMethod::Fused, 4),
+        ("nrel-5mw", ThrustMethod::Fused, 6),
         ("windpact-1.5mw", ThrustMethod::Akf, 2),
         ("windpact-1.5mw", ThrustMethod::KfRls, 2),
     ] {

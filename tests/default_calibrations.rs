@@ -102,14 +102,13 @@ fn build_fmu_packages_the_defaults() {
 }
 
 // Measured (README, "Default calibrations"; wind RMSE, corr, lag, thrust corr), the fused
-// defaults with 1 mm of deflection noise added: WindPACT U08 0.257 0.971 0.25 0.841, U14
-// 0.363 0.979 0.20 0.816; 5 MW U08 0.374 0.959 0.26 0.865, U14 0.504 0.941 0.23 0.624 (the
-// fused thrust, map plus bias state, follows the added noise; the wind does not). Limits
-// with a margin.
-const WP_U08: (f64, f64, f64, f64) = (0.31, 0.95, 0.30, 0.80);
-const WP_U14: (f64, f64, f64, f64) = (0.41, 0.96, 0.26, 0.78);
-const NREL_U08: (f64, f64, f64, f64) = (0.42, 0.94, 0.30, 0.83);
-const NREL_U14: (f64, f64, f64, f64) = (0.56, 0.93, 0.29, 0.58);
+// defaults with 1 mm of deflection noise added: WindPACT (thrust output: the akf beside the
+// fused filter) U08 0.257 0.971 0.25 0.986, U14 0.363 0.979 0.20 0.959; 5 MW (the filter's
+// own thrust) U08 0.379 0.959 0.27 0.992, U14 0.514 0.938 0.24 0.935. Limits with a margin.
+const WP_U08: (f64, f64, f64, f64) = (0.31, 0.95, 0.30, 0.96);
+const WP_U14: (f64, f64, f64, f64) = (0.41, 0.96, 0.26, 0.93);
+const NREL_U08: (f64, f64, f64, f64) = (0.42, 0.94, 0.30, 0.97);
+const NREL_U14: (f64, f64, f64, f64) = (0.56, 0.93, 0.29, 0.91);
 
 /// `build-fmu ARGS` run as a user runs it, into `dir/NAME.fmu`.
 fn build_fmu(dir: &std::path::Path, args: &[&str], name: &str) -> std::path::PathBuf {
@@ -145,8 +144,8 @@ fn default_fmu(dir: &std::path::Path, turbine: &str) -> std::path::PathBuf {
 fn packaged_default_fmus_on_openfast_runs() {
     use towerwse::demo::score::score_fmu;
     // Measured (wind RMSE, corr, lag, thrust corr), the fused defaults: WindPACT U08 0.258
-    // 0.972 0.25 0.988, U14 0.362 0.979 0.20 0.967; 5 MW U08 0.374 0.960 0.26 0.958, U14
-    // 0.504 0.941 0.23 0.714. No lag limit is above issue 8's target, 0.3 s.
+    // 0.972 0.25 0.988, U14 0.362 0.979 0.20 0.960; 5 MW U08 0.377 0.959 0.27 0.992, U14
+    // 0.511 0.939 0.24 0.945. No lag limit is above issue 8's target, 0.3 s.
     let cases = [
         (
             "windpact-1.5mw",
@@ -161,12 +160,12 @@ fn packaged_default_fmus_on_openfast_runs() {
         (
             "nrel-5mw",
             "NREL5MW/U08_B_s1001/U08_B_s1001",
-            (0.42, 0.94, 0.30, 0.93),
+            (0.42, 0.94, 0.30, 0.97),
         ),
         (
             "nrel-5mw",
             "NREL5MW/U14_B_s1003/U14_B_s1003",
-            (0.56, 0.93, 0.29, 0.68),
+            (0.56, 0.93, 0.29, 0.92),
         ),
     ];
     let dir = tempfile::tempdir().unwrap();

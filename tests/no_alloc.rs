@@ -549,7 +549,7 @@ fn fused_step_allocates_nothing() {
     );
 }
 
-/// The shipped defaults' fused filters (tower orders 2 and 4, each in a kernel of its
+/// The shipped defaults' fused filters (tower orders 2 and 6, each in a kernel of its
 /// own size) allocate nothing in a step either.
 #[test]
 fn default_fused_steps_allocate_nothing() {
