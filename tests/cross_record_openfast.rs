@@ -142,17 +142,7 @@ fn windpact_fused_from_acceleration_alone_meets_the_target() {
         ..CalibrateOptions::default()
     };
     opts.sysid.order = Some(2);
-    let records: Vec<Signals> = ["U08_B_s2001", "U14_B_s2003"]
-        .iter()
-        .map(|n| {
-            Signals::read(
-                &run_of("WP1.5MW", n),
-                &ChannelMap::default(),
-                opts.skip_start_s,
-            )
-            .unwrap()
-        })
-        .collect();
+    let records = windpact_records(&opts);
     assert_eq!(pipeline::default_method(&records), opts.method);
     let out = pipeline::calibrate(&turbine, &records, &opts, &|_| {}).unwrap();
     assert_eq!(out.calibration.thrust_estimator.method, opts.method);
@@ -185,6 +175,21 @@ fn windpact_fused_from_acceleration_alone_meets_the_target() {
     if let Err(e) = towerwse::fmi2::admission::admit(&out.calibration) {
         panic!("the FMU refuses the calibration `calibrate` made: {e}");
     }
+}
+
+/// The two shared WindPACT runs, read with `opts`' start-up skip.
+fn windpact_records(opts: &CalibrateOptions) -> Vec<Signals> {
+    ["U08_B_s2001", "U14_B_s2003"]
+        .iter()
+        .map(|n| {
+            Signals::read(
+                &run_of("WP1.5MW", n),
+                &ChannelMap::default(),
+                opts.skip_start_s,
+            )
+            .unwrap()
+        })
+        .collect()
 }
 
 /// The fused cross-record result took the thrust output with the higher mean thrust
@@ -221,17 +226,7 @@ fn windpact_fused_thrust_and_wind_meet_the_target() {
         ..CalibrateOptions::default()
     };
     opts.sysid.order = Some(6);
-    let records: Vec<Signals> = ["U08_B_s2001", "U14_B_s2003"]
-        .iter()
-        .map(|n| {
-            Signals::read(
-                &run_of("WP1.5MW", n),
-                &ChannelMap::default(),
-                opts.skip_start_s,
-            )
-            .unwrap()
-        })
-        .collect();
+    let records = windpact_records(&opts);
     let out = pipeline::calibrate(&turbine, &records, &opts, &|_| {}).unwrap();
     let c = out.cross_record.as_ref().unwrap();
     let f = c.fused.as_ref().expect("fused is tuned cross-record");

@@ -539,20 +539,29 @@ mod tests {
         }
     }
 
-    #[test]
-    fn solution_satisfies_momentum_and_blade_element() {
-        let rotor = RotorGeometry {
+    /// A three-bladed rotor of 50 m tip radius, 1 m hub radius.
+    fn rotor_50m() -> RotorGeometry {
+        RotorGeometry {
             number_of_blades: 3.0,
             tip_radius_m: 50.0,
             hub_radius_m: 1.0,
-        };
-        let el = BladeElement {
+        }
+    }
+
+    /// An element at 35 m: chord 2 m, twist 0.02 rad, 1 m span.
+    fn element_35m() -> BladeElement {
+        BladeElement {
             radius_m: 35.0,
             chord_m: 2.0,
             twist_rad: 0.02,
             airfoil: 0,
             span_m: 1.0,
-        };
+        }
+    }
+
+    #[test]
+    fn solution_satisfies_momentum_and_blade_element() {
+        let (rotor, el) = (rotor_50m(), element_35m());
         let p = flat();
         let (vx, vy) = (10.0, 70.0);
         let l = element(&rotor, &el, &p, vx, vy, 0.0, 1.225, &opts_plain());
@@ -588,11 +597,7 @@ mod tests {
 
     #[test]
     fn high_induction_region_is_continuous_and_converges() {
-        let rotor = RotorGeometry {
-            number_of_blades: 3.0,
-            tip_radius_m: 50.0,
-            hub_radius_m: 1.0,
-        };
+        let rotor = rotor_50m();
         let el = BladeElement {
             radius_m: 45.0,
             chord_m: 3.0,
@@ -633,11 +638,7 @@ mod tests {
 
     #[test]
     fn tip_element_has_no_load_and_parked_is_geometric() {
-        let rotor = RotorGeometry {
-            number_of_blades: 3.0,
-            tip_radius_m: 50.0,
-            hub_radius_m: 1.0,
-        };
+        let rotor = rotor_50m();
         let mut el = BladeElement {
             radius_m: 50.0,
             chord_m: 1.0,
@@ -677,18 +678,7 @@ mod tests {
     /// axial induction lowers the inflow angle and the normal force.
     #[test]
     fn loads_at_the_solved_induction_are_the_solves() {
-        let rotor = RotorGeometry {
-            number_of_blades: 3.0,
-            tip_radius_m: 50.0,
-            hub_radius_m: 1.0,
-        };
-        let el = BladeElement {
-            radius_m: 35.0,
-            chord_m: 2.0,
-            twist_rad: 0.02,
-            airfoil: 0,
-            span_m: 1.0,
-        };
+        let (rotor, el) = (rotor_50m(), element_35m());
         let (p, o) = (flat(), BemOptions::default());
         let l = element(&rotor, &el, &p, 10.0, 70.0, 0.05, 1.225, &o);
         let (a, ap) = (l.axial_induction, l.tangential_induction);
