@@ -113,7 +113,9 @@ fn nrel5mw_fused_one_direction_tracks_the_wind_above_rated() {
         .unwrap();
     cal.fused = fitting.fused_section(&train);
     let rho = turbine.environment.air_density_kg_m3;
-    let f = pipeline::fused::cross_tune(&[(&cal, &left)], rho, opts.lag_limit_s).unwrap();
+    let f =
+        pipeline::fused::cross_tune(&[(&cal, &left)], rho, opts.lag_limit_s, fitting.blade_count)
+            .unwrap();
     let w = f.rows[0].wind;
     eprintln!("{}: {w}", f.noise.label());
     assert!(w.rmse < 0.46, "fused wind RMSE {:.3} m/s", w.rmse);
@@ -124,6 +126,30 @@ fn nrel5mw_fused_one_direction_tracks_the_wind_above_rated() {
     // chosen one is within the lag limit.
     assert!(f.candidates.len() > 40, "{} settings", f.candidates.len());
     assert!(f.candidates[0].wind_lag_s.abs() <= opts.lag_limit_s);
+    // Above rated the blade-passing harmonics cost the wind: a notch is chosen, and it
+    // lowers the RMSE against no notch by more than 2 % (measured: 0.412 against
+    // 0.425 m/s, corr. 0.961 against 0.958, with ζ = 0.1 at 3P, 6P and 9P).
+    for n in &f.notch_candidates {
+        eprintln!(
+            "  {}: {:.3} m/s, corr {:.3}, lag {:.2} s",
+            n.label(),
+            n.score.wind_rmse_m_s,
+            n.score.wind_corr,
+            n.score.wind_lag_s
+        );
+    }
+    let none = f
+        .notch_candidates
+        .iter()
+        .find(|n| n.wind_notch.is_none())
+        .expect("no notch is a candidate");
+    assert!(f.wind_notch.is_some(), "no notch chosen");
+    assert!(
+        f.notch_candidates[0].score.wind_rmse_m_s < 0.98 * none.score.wind_rmse_m_s,
+        "notch {:.3} against none {:.3} m/s",
+        f.notch_candidates[0].score.wind_rmse_m_s,
+        none.score.wind_rmse_m_s
+    );
 }
 
 /// Issue 9's target from tower-top acceleration alone, through the fused estimator on

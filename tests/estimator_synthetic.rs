@@ -214,3 +214,78 @@ fn the_fused_thrust_output_from_the_akf_leaves_the_wind_alone() {
     let own_state = est_own.state();
     assert!(!restored.set_state(&own_state));
 }
+
+/// The fused estimator with a wind notch: the wind is the un-notched wind passed
+/// through the same notch on the measured rotor speed, bit for bit; the thrust, the
+/// wind's std and `valid` are untouched; and the saved state holds the notch.
+#[test]
+fn the_fused_wind_notch_filters_the_wind_alone() {
+    use towerwse::calibration::WindNotch;
+    use towerwse::estimator::notch::HarmonicNotch;
+    let case = synthetic::case(60.0, 3);
+    let plain = synthetic::fused_calibration();
+    let mut notched = plain.clone();
+    let setting = WindNotch {
+        blade_count: 3,
+        harmonics: 2,
+        damping: 0.25,
+    };
+    notched.fused.as_mut().unwrap().wind_notch = Some(setting);
+    notched.validate().unwrap();
+    let mut a = WindSpeedEstimator::new(&plain, &Overrides::default()).unwrap();
+    let mut b = WindSpeedEstimator::new(&notched, &Overrides::default()).unwrap();
+    let mut alone = HarmonicNotch::new(3, 2, 0.25, plain.tower_model.sample_time_s).unwrap();
+    let m = |k: usize| Measurements {
+        tower_top_deflection_m: case.deflection_m[k],
+        rotor_speed_rad_s: case.rotor_speed_rad_s[k],
+        blade_pitch_rad: case.pitch_rad[k],
+        generator_torque_n_m: 5.9e3,
+        air_density_kg_m3: 1.225,
+        ..Measurements::default()
+    };
+    let half = case.thrust_n.len() / 2;
+    let (mut max_diff, mut sum_a, mut sum_b): (f64, f64, f64) = (0.0, 0.0, 0.0);
+    let mut saved = Vec::new();
+    for k in 0..case.thrust_n.len() {
+        let (ea, eb) = (a.step(&m(k)), b.step(&m(k)));
+        assert_eq!(
+            eb.wind_speed_m_s,
+            alone.step(ea.wind_speed_m_s, case.rotor_speed_rad_s[k]),
+            "step {k}"
+        );
+        assert_eq!(ea.thrust_n, eb.thrust_n, "step {k}");
+        assert_eq!(ea.wind_speed_std_m_s, eb.wind_speed_std_m_s, "step {k}");
+        assert_eq!(ea.valid, eb.valid, "step {k}");
+        max_diff = max_diff.max((ea.wind_speed_m_s - eb.wind_speed_m_s).abs());
+        if k >= half {
+            sum_a += ea.wind_speed_m_s;
+            sum_b += eb.wind_speed_m_s;
+        }
+        if k == half {
+            saved = b.state();
+        }
+    }
+    // The notch did something, and kept the mean.
+    assert!(max_diff > 1e-3, "{max_diff} m/s");
+    let n = (case.thrust_n.len() - half) as f64;
+    assert!((sum_a - sum_b).abs() / n < 0.01, "mean moved");
+    // Restored, the estimator repeats the second half exactly.
+    let mut restored = WindSpeedEstimator::new(&notched, &Overrides::default()).unwrap();
+    assert!(restored.set_state(&saved));
+    let mut again = WindSpeedEstimator::new(&notched, &Overrides::default()).unwrap();
+    for k in 0..=half {
+        again.step(&m(k));
+    }
+    for k in half + 1..case.thrust_n.len() {
+        assert_eq!(restored.step(&m(k)), again.step(&m(k)), "step {k}");
+    }
+    // A state without the notch's part is refused, and so is a bad setting.
+    assert!(!restored.set_state(&a.state()));
+    let mut bad = notched.clone();
+    bad.fused.as_mut().unwrap().wind_notch = Some(WindNotch {
+        harmonics: 9,
+        ..setting
+    });
+    let e = bad.validate().unwrap_err().to_string();
+    assert!(e.contains("fused.wind_notch.harmonics"), "{e}");
+}

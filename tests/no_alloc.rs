@@ -474,9 +474,19 @@ fn fused_step_allocates_nothing() {
     let cal = synthetic::fused_calibration();
     // About the synthetic rotor's torque at 11 m/s and 2 rad/s.
     let tg = 5.9e3;
-    for out in [ThrustOutput::Filter, ThrustOutput::Akf] {
+    let notch = towerwse::calibration::WindNotch {
+        blade_count: 3,
+        harmonics: 3,
+        damping: 0.1,
+    };
+    for (out, wind_notch) in [
+        (ThrustOutput::Filter, None),
+        (ThrustOutput::Akf, None),
+        (ThrustOutput::Akf, Some(notch)),
+    ] {
         let mut c = cal.clone();
         c.fused.as_mut().unwrap().thrust_output = out;
+        c.fused.as_mut().unwrap().wind_notch = wind_notch;
         let mut est = WindSpeedEstimator::new(&c, &Overrides::default()).unwrap();
         let mut sum = 0.0;
         let n = allocations(|| {
@@ -491,8 +501,9 @@ fn fused_step_allocates_nothing() {
         assert_eq!(
             n,
             0,
-            "fused, thrust output {}: {n} allocations in WindSpeedEstimator::step",
-            out.name()
+            "fused, thrust output {}, {:?}: {n} allocations in WindSpeedEstimator::step",
+            out.name(),
+            wind_notch
         );
         assert!(sum.is_finite() && sum > 0.0);
     }

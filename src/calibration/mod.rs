@@ -134,6 +134,25 @@ pub struct FusedCalibration {
     /// Where the estimator's thrust output comes from (absent: the filter's own).
     #[serde(default, skip_serializing_if = "ThrustOutput::is_filter")]
     pub thrust_output: ThrustOutput,
+    /// A notch on the wind output at the blade-passing harmonics (absent: none).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub wind_notch: Option<WindNotch>,
+}
+
+/// A notch on the fused wind output at the blade-passing harmonics k N_b Ω, k = 1..=
+/// `harmonics`, centred on the measured rotor speed Ω (see
+/// [`crate::estimator::notch`]).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct WindNotch {
+    /// Number of blades N_b, 1 to 20 [1].
+    pub blade_count: u32,
+    /// Harmonics of the blade-passing frequency notched, 1 to
+    /// [`crate::estimator::notch::MAX_HARMONICS`] [1].
+    pub harmonics: u32,
+    /// Damping ratio ζ of each section's poles, (0, 2] [1]: the notch's width; its
+    /// low-frequency group delay is 2ζ/ω_n [s].
+    pub damping: f64,
 }
 
 /// The fused estimator's thrust output. The wind does not depend on it.
@@ -448,6 +467,17 @@ fn validate_fused(f: &FusedCalibration, radius_m: f64) -> Result<(), Calibration
             "fused.wind_time_constant_s",
             tau,
             &bounds::WIND_TIME_CONSTANT_S,
+        )?;
+    }
+    if let Some(n) = &f.wind_notch {
+        use crate::estimator::notch::{HarmonicNotch, NotchError};
+        HarmonicNotch::check(n.blade_count, n.harmonics, n.damping).map_err(
+            |NotchError::Setting { name, value, why }| {
+                CalibrationError::invalid(
+                    &format!("fused.wind_notch.{name}"),
+                    format!("is {value}, {why}"),
+                )
+            },
         )?;
     }
     Ok(())

@@ -239,6 +239,10 @@ pub fn print_summary(o: &Outcome) {
             f.drivetrain.gearbox_ratio,
             f.thrust_output.name()
         );
+        println!(
+            "fused: {}",
+            crate::pipeline::fused::notch_label(&f.wind_notch)
+        );
     }
     if let crate::inverter::Inverter::Mlp { network, .. } = &o.calibration.inverter {
         let t = &o.training;
@@ -401,6 +405,16 @@ pub fn print_cross_record(c: &crate::pipeline::CrossRecord) {
             f.thrust_output_corr[0],
             f.thrust_output_corr[1]
         );
+        println!("  wind notch (mean over the left-out records with this setting):");
+        for n in &f.notch_candidates {
+            println!(
+                "    {:<48} V RMSE {:.3}, V corr {:.3}, V lag {:.2} s",
+                n.label(),
+                n.score.wind_rmse_m_s,
+                n.score.wind_corr,
+                n.score.wind_lag_s
+            );
+        }
     }
 }
 

@@ -46,8 +46,11 @@
 //! ```
 //!
 //! The filter starts at the wind that balances the measured generator torque (searched
-//! upwards from low wind) and keeps the wind at `λ ≥` [`MIN_TIP_SPEED_RATIO`] and at
-//! `λ ≤` the surfaces' highest tip-speed ratio, where the loads still depend on it.
+//! upwards from low wind) and keeps the wind at `λ ≥ max(`[`MIN_TIP_SPEED_RATIO`]`,
+//! λ_Q(β))` and at `λ ≤` the surfaces' highest tip-speed ratio, where the loads still
+//! depend on it. λ_Q(β) is where, below the power optimum, the torque at a fixed rotor
+//! speed peaks over the wind (a local maximum of Cq/λ², so ∂Q/∂v = 0 there): below it, on
+//! the stalled side, a second wind balances the same torque.
 //!
 //! # Implementation
 //!
@@ -215,6 +218,38 @@ struct Plant {
     input_offset_n: f64,
     /// The surfaces' highest tip-speed ratio [1].
     lambda_max: f64,
+    /// The surfaces' pitch knots [rad] and, at each, the lowest tip-speed ratio kept:
+    /// the larger of [`MIN_TIP_SPEED_RATIO`] and λ_Q (see [`lowest_tip_speed_ratios`]) [1].
+    pitch_knots_rad: Vec<f64>,
+    lowest_tsr: Vec<f64>,
+}
+
+/// At each pitch knot of the surfaces, the larger of [`MIN_TIP_SPEED_RATIO`] and λ_Q:
+/// the tip-speed ratio below the power optimum where Cq/λ² stops rising as λ falls (the
+/// torque at a fixed rotor speed, as a function of the wind, peaks there). Searched on
+/// 400 points between the surfaces' first and last λ: from the λ of the highest Cp,
+/// where Cq/λ² falls with λ, downwards to its first local maximum (the surfaces' first λ
+/// if there is none).
+fn lowest_tip_speed_ratios(aero: &RotorAero) -> Vec<f64> {
+    const POINTS: usize = 400;
+    let (tsr, pitch) = (aero.surfaces().x(), aero.surfaces().y());
+    let (lo, hi) = (tsr[0].max(1e-3), tsr[tsr.len() - 1]);
+    let lambda = |i: usize| lo + (hi - lo) * i as f64 / POINTS as f64;
+    pitch
+        .iter()
+        .map(|&b| {
+            let cq = |i: usize| aero.surfaces().eval(lambda(i), b)[1].value;
+            let g = |i: usize| cq(i) / (lambda(i) * lambda(i));
+            let best_cp = (0..=POINTS)
+                .max_by(|&i, &j| (cq(i) * lambda(i)).total_cmp(&(cq(j) * lambda(j))))
+                .unwrap_or(0);
+            let mut i = best_cp;
+            while i > 0 && g(i - 1) > g(i) {
+                i -= 1;
+            }
+            lambda(i).max(MIN_TIP_SPEED_RATIO)
+        })
+        .collect()
 }
 
 impl Plant {
@@ -225,19 +260,35 @@ impl Plant {
             .loads(v, omega, inp.blade_pitch_rad, inp.air_density_kg_m3)
     }
 
-    /// Highest wind kept at rotor speed ω: `ωR / MIN_TIP_SPEED_RATIO` [m/s].
-    fn max_wind(&self, omega: f64) -> f64 {
-        (omega * self.aero.radius_m() / MIN_TIP_SPEED_RATIO).max(2.0 * MIN_WIND_M_S)
+    /// The lowest tip-speed ratio kept at pitch `pitch_rad` [rad]: linear between the
+    /// pitch knots, held beyond them [1].
+    fn lowest_tsr(&self, pitch_rad: f64) -> f64 {
+        let (k, l) = (&self.pitch_knots_rad, &self.lowest_tsr);
+        let j = k.partition_point(|&b| b <= pitch_rad);
+        if j == 0 {
+            l[0]
+        } else if j == k.len() {
+            l[j - 1]
+        } else {
+            let t = (pitch_rad - k[j - 1]) / (k[j] - k[j - 1]);
+            l[j - 1] + t * (l[j] - l[j - 1])
+        }
+    }
+
+    /// Highest wind kept at rotor speed ω and pitch β: `ωR / λ_low(β)`, λ_low the
+    /// larger of [`MIN_TIP_SPEED_RATIO`] and λ_Q(β) [m/s].
+    fn max_wind(&self, omega: f64, pitch_rad: f64) -> f64 {
+        (omega * self.aero.radius_m() / self.lowest_tsr(pitch_rad)).max(2.0 * MIN_WIND_M_S)
     }
 
     /// Lowest wind kept at rotor speed ω: `ωR / λ_max`, λ_max the surfaces' highest
     /// tip-speed ratio, and at least [`MIN_WIND_M_S`] [m/s]. Below it (λ past the table)
     /// the surfaces are flat along λ, the loads no longer depend on the wind, and a wind
     /// state that fell there (a start-up transient, say) could never be pulled back.
-    fn min_wind(&self, omega: f64) -> f64 {
+    fn min_wind(&self, omega: f64, pitch_rad: f64) -> f64 {
         (omega * self.aero.radius_m() / self.lambda_max)
             .max(MIN_WIND_M_S)
-            .min(self.max_wind(omega))
+            .min(self.max_wind(omega, pitch_rad))
     }
 
     /// The wind the filter starts from: the one at which the aerodynamic torque balances
@@ -246,7 +297,7 @@ impl Plant {
     fn starting_wind(&self, inp: &FusedInputs) -> f64 {
         let shaft = self.shaft_gain * inp.generator_torque_n_m;
         let w = inp.rotor_speed_rad_s;
-        let v_max = self.max_wind(w);
+        let v_max = self.max_wind(w, inp.blade_pitch_rad);
         let mut v0 = self.settings.initial_wind_m_s.min(v_max);
         if shaft.is_finite() && shaft > 0.0 {
             let mut v = 2.0;
@@ -258,7 +309,7 @@ impl Plant {
                 v += 0.1;
             }
         }
-        v0.max(self.min_wind(w))
+        v0.max(self.min_wind(w, inp.blade_pitch_rad))
     }
 
     /// Scaled thrust on the tower `u_s` for loads `a` and bias `b`, and `g`, its
@@ -681,10 +732,10 @@ impl<const NZ: usize, const M: usize> Filter for Ekf<NZ, M> {
                 *zr += k * eps[j];
             }
         }
-        // Keep the wind on the operating branch (λ ≥ MIN_TIP_SPEED_RATIO) and on the
-        // surfaces (λ ≤ their highest λ).
-        let w = inp.rotor_speed_rad_s;
-        let (v_min, v_max) = (plant.min_wind(w), plant.max_wind(w));
+        // Keep the wind on the operating branch (λ ≥ max(MIN_TIP_SPEED_RATIO, λ_Q(β)))
+        // and on the surfaces (λ ≤ their highest λ).
+        let (w, b) = (inp.rotor_speed_rad_s, inp.blade_pitch_rad);
+        let (v_min, v_max) = (plant.min_wind(w, b), plant.max_wind(w, b));
         z[iv] = z[iv].clamp(v_min, v_max);
         let v_f = v_f.clamp(v_min, v_max);
         self.wind_mean += plant.mean_weight * (v_f - self.wind_mean);
@@ -974,6 +1025,8 @@ impl FusedFilter {
             .into_owned();
         let plant = Plant {
             lambda_max: aero.surfaces().x().last().copied().unwrap_or(f64::INFINITY),
+            pitch_knots_rad: aero.surfaces().y().to_vec(),
+            lowest_tsr: lowest_tip_speed_ratios(&aero),
             aero,
             settings,
             n,
@@ -1103,6 +1156,37 @@ mod tests {
 
     fn model(noise_m: f64) -> TowerModel {
         SyntheticTower::default().tower_model(2.0e5, 1.0e5, 2.0e3, noise_m)
+    }
+
+    #[test]
+    fn the_wind_is_kept_off_the_stalled_side_of_the_torque() {
+        // At the first pitch Cq/λ² = 0.05 exp(−(λ − 4)²) peaks at λ_Q = 4, below the power
+        // optimum (Cp = 0.05 λ³ exp(−(λ − 4)²) peaks at λ ≈ 4.9); at the second it falls
+        // with λ everywhere, so the fixed floor holds.
+        let tsr = grid(1.0, 12.0, 45);
+        let pitch = [0.0, 0.2];
+        let mut ct = Vec::new();
+        let mut cq = Vec::new();
+        for (k, _) in pitch.iter().enumerate() {
+            for &l in &tsr {
+                ct.push(0.8);
+                cq.push(if k == 0 {
+                    0.05 * l * l * (-(l - 4.0) * (l - 4.0)).exp()
+                } else {
+                    0.02 / l
+                });
+            }
+        }
+        let aero = RotorAero::new(&tsr, &pitch, &ct, &cq, 40.0).unwrap();
+        let low = lowest_tip_speed_ratios(&aero);
+        assert!((low[0] - 4.0).abs() < 0.03, "λ_Q {}", low[0]);
+        assert_eq!(low[1], MIN_TIP_SPEED_RATIO);
+        let f = FusedFilter::new(&model(0.003), aero, drive(), FusedSettings::default()).unwrap();
+        // ω R = 80 m/s: at β = 0 the wind stops at 80/4 = 20 m/s; halfway, at 80/3.25.
+        let p = &f.plant;
+        assert!((p.max_wind(2.0, 0.0) - 20.0).abs() < 0.2);
+        assert!((p.max_wind(2.0, 0.1) - 80.0 / (0.5 * (low[0] + 2.5))).abs() < 1e-9);
+        assert!((p.max_wind(2.0, 0.5) - 32.0).abs() < 1e-9);
     }
 
     #[test]

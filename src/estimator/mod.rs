@@ -14,6 +14,7 @@
 
 pub mod aero_surface;
 pub mod fused;
+pub mod notch;
 pub mod thrust;
 
 use crate::calibration::{Calibration, ThrustMethod, ThrustOutput};
@@ -169,6 +170,9 @@ pub struct WindSpeedEstimator {
     /// An input the calibration needs has not been provided: every estimate is flagged
     /// invalid (see [`WindSpeedEstimator::set_inputs_missing`]).
     inputs_missing: bool,
+    /// The notch on the fused wind output at the blade-passing harmonics, if the
+    /// calibration has one (`fused.wind_notch`).
+    notch: Option<notch::HarmonicNotch>,
 }
 
 /// The estimator proper: two stages, or the fused filter.
@@ -237,6 +241,7 @@ impl WindSpeedEstimator {
             },
             ..Estimates::default()
         };
+        let mut wind_notch = None;
         let stage = if settings.method == ThrustMethod::Fused {
             let f = cal.fused.as_ref().ok_or(EstimatorError::Setting {
                 name: "thrust_estimator",
@@ -281,6 +286,21 @@ impl WindSpeedEstimator {
                     },
                 )?)),
             };
+            if let Some(n) = &f.wind_notch {
+                wind_notch = Some(
+                    notch::HarmonicNotch::new(
+                        n.blade_count,
+                        n.harmonics,
+                        n.damping,
+                        cal.tower_model.sample_time_s,
+                    )
+                    .map_err(|e| match e {
+                        notch::NotchError::Setting { name, value, why } => {
+                            EstimatorError::Setting { name, value, why }
+                        }
+                    })?,
+                );
+            }
             Stage::Fused(
                 Box::new(fused::FusedFilter::new(&cal.tower_model, aero, drive, fs)?),
                 thrust,
@@ -293,6 +313,7 @@ impl WindSpeedEstimator {
             signals,
             deflection_first,
             inputs_missing: false,
+            notch: wind_notch,
             stage,
             inverter: cal.inverter.clone(),
             rotor_radius_m: cal.turbine.rotor_radius_m,
@@ -353,10 +374,16 @@ impl WindSpeedEstimator {
                         e.thrust_std_n = th.thrust_std_n;
                         e.normalised_thrust = th.thrust_n / r4;
                     }
+                    if let Some(n) = &mut self.notch {
+                        e.wind_speed_m_s = n.step(e.wind_speed_m_s, w);
+                    }
                 } else {
-                    // Held, as the two-stage estimator holds; the filter restarts when
-                    // the rotor turns again.
+                    // Held, as the two-stage estimator holds; the filter (and the notch)
+                    // restart when the rotor turns again.
                     f.reset();
+                    if let Some(n) = &mut self.notch {
+                        n.reset();
+                    }
                     if let Some(th) = &th {
                         e.thrust_n = th.thrust_n;
                         e.thrust_std_n = th.thrust_std_n;
@@ -427,6 +454,9 @@ impl WindSpeedEstimator {
                 }
             }
         }
+        if let Some(n) = &mut self.notch {
+            n.reset();
+        }
         self.last = self.initial;
         self.held_nonfinite = 0;
     }
@@ -440,6 +470,9 @@ impl WindSpeedEstimator {
                 let mut v = f.state();
                 if let Some(t) = beside {
                     v.extend(t.state());
+                }
+                if let Some(n) = &self.notch {
+                    v.extend(n.state());
                 }
                 v
             }
@@ -468,17 +501,30 @@ impl WindSpeedEstimator {
         let (head, tail) = s.split_at(s.len() - TAIL);
         let ok = match &mut self.stage {
             Stage::TwoStage(t) => t.set_state(head),
-            Stage::Fused(f, beside) => match beside {
-                None => f.set_state(head),
-                Some(t) => {
-                    // The thrust estimator's part is last, of its own fixed length.
-                    let n = t.state().len();
-                    head.len() == f.state().len() + n && {
-                        let (fh, th) = head.split_at(head.len() - n);
-                        f.set_state(fh) && t.set_state(th)
-                    }
+            Stage::Fused(f, beside) => {
+                // In order: the filter's part, the akf's beside it and the notch's, each
+                // of its own fixed length (found once here, on the set-state path only).
+                let nf = f.state().len();
+                let nt = beside.as_ref().map_or(0, |t| t.state().len());
+                let nn = if self.notch.is_some() {
+                    notch::STATE_LEN
+                } else {
+                    0
+                };
+                if head.len() != nf + nt + nn {
+                    return false;
                 }
-            },
+                let (fh, rest) = head.split_at(nf);
+                let (th, nh) = rest.split_at(nt);
+                let mut notch = self.notch;
+                notch.as_mut().is_none_or(|n| n.set_state(nh))
+                    && f.set_state(fh)
+                    && beside.as_mut().is_none_or(|t| t.set_state(th))
+                    && {
+                        self.notch = notch;
+                        true
+                    }
+            }
         };
         if !ok {
             return false;

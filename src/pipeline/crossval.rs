@@ -514,7 +514,12 @@ pub fn cross_record(
             super::fused::max_settings()
         ));
         let pairs: Vec<(&Calibration, &Signals)> = fold_cals.iter().zip(noisy).collect();
-        Some(super::fused::cross_tune(&pairs, rho, opts.lag_limit_s)?)
+        Some(super::fused::cross_tune(
+            &pairs,
+            rho,
+            opts.lag_limit_s,
+            fitting.blade_count,
+        )?)
     } else {
         None
     };
@@ -607,7 +612,10 @@ pub fn cross_record(
     if let Some(fc) = &fused {
         let mut entries = Vec::new();
         for i in 0..nrec {
-            let c = super::fused::with_noise(&fold_cals[i], &fc.noise)?;
+            let c = super::fused::with_notch(
+                &super::fused::with_noise(&fold_cals[i], &fc.noise)?,
+                fc.wind_notch,
+            )?;
             entries.push(super::compare::Entry {
                 record: &noisy[i],
                 wind_m_s: super::compare::wind_of(&c, ThrustMethod::Fused, &noisy[i], rho)?,
@@ -615,7 +623,12 @@ pub fn cross_record(
         }
         compared.push(super::compare::score(
             "fused",
-            &format!("{}, {}", structure.label(), fc.noise.label()),
+            &format!(
+                "{}, {}, {}",
+                structure.label(),
+                fc.noise.label(),
+                super::fused::notch_label(&fc.wind_notch)
+            ),
             &entries,
         )?);
     }

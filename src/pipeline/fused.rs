@@ -7,14 +7,17 @@
 //! left out. The setting with the lowest mean wind RMSE among those whose mean wind lag is
 //! within the lag limit is the best for the wind (the smallest lag if none is), as for
 //! the two-stage estimator; of the settings within [`WIND_RMSE_TIE`] of its wind RMSE,
-//! the one whose thrust output correlates best with the true thrust is chosen. With a single record there is no other record: the tuning runs on the
-//! head of that record with its own model (in-sample; the log says so).
+//! the one whose thrust output correlates best with the true thrust is chosen. Then the
+//! wind notch at the blade-passing harmonics is chosen by the same yardstick
+//! ([`choose_wind_notch`], no notch among the choices) with that setting. With a single
+//! record there is no other record: the tuning runs on the head of that record with its
+//! own model (in-sample; the log says so).
 
 use super::{evaluate, fast_score, run_estimator, CalibrateError, Evaluation, FastScore, Signals};
 use crate::aero::turbine::Turbine;
 use crate::aero::RotorTable;
 use crate::calibration::{
-    AeroTable, Calibration, DrivetrainInfo, FusedCalibration, ThrustMethod, ThrustOutput,
+    AeroTable, Calibration, DrivetrainInfo, FusedCalibration, ThrustMethod, ThrustOutput, WindNotch,
 };
 use crate::estimator::Overrides;
 use serde::{Deserialize, Serialize};
@@ -39,6 +42,11 @@ pub const MAX_PASSES: usize = 2;
 /// moved the cross-record wind RMSE by 1 %) but sets how much of the tower's motion the
 /// bias takes up, so the thrust output decides it.
 pub const WIND_RMSE_TIE: f64 = 0.02;
+
+/// Damping ratios ζ of the wind notch tried [1] (see [`choose_wind_notch`]).
+pub const NOTCH_DAMPING_GRID: [f64; 3] = [0.1, 0.25, 0.5];
+/// Most harmonics of the blade-passing frequency the wind notch tried takes [1].
+pub const NOTCH_MAX_HARMONICS: u32 = 3;
 
 /// The noise intensities the tuning chooses.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -153,11 +161,45 @@ pub struct FusedCandidate {
     pub wind_lag_s: f64,
 }
 
+/// The mean cross-record score of one wind notch (with the chosen noise setting).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub struct NotchCandidate {
+    /// The notch; `None`: none.
+    pub wind_notch: Option<WindNotch>,
+    /// Its score.
+    pub score: FusedCandidate,
+}
+
+impl NotchCandidate {
+    /// A short label.
+    pub fn label(&self) -> String {
+        notch_label(&self.wind_notch)
+    }
+}
+
+/// A short label of a wind notch.
+pub fn notch_label(n: &Option<WindNotch>) -> String {
+    match n {
+        None => "no wind notch".into(),
+        Some(n) => format!(
+            "wind notch at {} harmonic{} of {}P, ζ = {}",
+            n.harmonics,
+            if n.harmonics == 1 { "" } else { "s" },
+            n.blade_count,
+            n.damping
+        ),
+    }
+}
+
 /// The fused estimator's cross-record validation.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct FusedCross {
     /// The chosen setting.
     pub noise: FusedNoise,
+    /// The chosen wind notch (see [`choose_wind_notch`]).
+    pub wind_notch: Option<WindNotch>,
+    /// Every wind notch scored, the chosen one first.
+    pub notch_candidates: Vec<NotchCandidate>,
     /// The chosen thrust output (see [`choose_thrust_output`]).
     pub thrust_output: ThrustOutput,
     /// Mean thrust correlation over the left-out records of each thrust output with the
@@ -202,6 +244,7 @@ pub fn section(turbine: &Turbine, table: &RotorTable, initial_wind_m_s: f64) -> 
         initial_thrust_bias_std_n: 0.2 * turbine.tower.rotor_mass_kg.max(1.0) * 9.81,
         wind_time_constant_s: None,
         thrust_output: ThrustOutput::Filter,
+        wind_notch: None,
     }
 }
 
@@ -246,6 +289,83 @@ pub fn with_choice(
     c.thrust_estimator.method = ThrustMethod::Fused;
     c.validate()?;
     Ok(c)
+}
+
+/// `cal` (whose `fused` section is set) with the wind notch `notch`.
+pub fn with_notch(
+    cal: &Calibration,
+    notch: Option<WindNotch>,
+) -> Result<Calibration, CalibrateError> {
+    let mut c = cal.clone();
+    c.fused
+        .as_mut()
+        .ok_or_else(|| CalibrateError::Invalid("fused section missing".into()))?
+        .wind_notch = notch;
+    c.validate()?;
+    Ok(c)
+}
+
+/// The calibrations of `pairs`, each with the wind notch `notch`.
+fn each_with_notch(
+    pairs: &[(&Calibration, &Signals)],
+    notch: Option<WindNotch>,
+) -> Result<Vec<Calibration>, CalibrateError> {
+    pairs.iter().map(|(c, _)| with_notch(c, notch)).collect()
+}
+
+/// The wind notches tried for a rotor of `blade_count` blades: none, and every
+/// harmonic count up to [`NOTCH_MAX_HARMONICS`] with every damping of
+/// [`NOTCH_DAMPING_GRID`].
+pub fn notch_grid(blade_count: u32) -> Vec<Option<WindNotch>> {
+    let mut v = vec![None];
+    for harmonics in 1..=NOTCH_MAX_HARMONICS {
+        for &damping in &NOTCH_DAMPING_GRID {
+            v.push(Some(WindNotch {
+                blade_count,
+                harmonics,
+                damping,
+            }));
+        }
+    }
+    v
+}
+
+/// Choose the wind notch by the yardstick: each of [`notch_grid`] runs with `noise` on
+/// the pairs `(calibration, record)`; the lowest mean wind RMSE among those whose mean
+/// lag is within `lag_limit_s` wins (the smallest lag if none is). Returns every notch
+/// scored, the chosen one first.
+///
+/// Why a notch: the blade-passing harmonics in the loads are not the rotor-effective
+/// wind (see [`crate::estimator::notch`]), yet the fused filter, whose wind must move
+/// within a fraction of a second to keep its lag, passes them. Whether removing them
+/// pays for the delay a notch adds depends on the turbine, so the records decide, and
+/// no notch is one of the choices.
+pub fn choose_wind_notch(
+    pairs: &[(&Calibration, &Signals)],
+    noise: &FusedNoise,
+    rho: f64,
+    lag_limit_s: f64,
+    blade_count: u32,
+) -> Result<Vec<NotchCandidate>, CalibrateError> {
+    let mut out = Vec::new();
+    for notch in notch_grid(blade_count) {
+        let cals = each_with_notch(pairs, notch)?;
+        let p: Vec<(&Calibration, &Signals)> =
+            cals.iter().zip(pairs.iter().map(|(_, s)| *s)).collect();
+        if let Some(score) = score_one(&p, noise, rho)? {
+            out.push(NotchCandidate {
+                wind_notch: notch,
+                score,
+            });
+        }
+    }
+    if out.is_empty() {
+        return Err(CalibrateError::Invalid(
+            "the chosen fused setting gave no finite wind estimate with any wind notch".into(),
+        ));
+    }
+    out.sort_by(|a, b| rank(&a.score, &b.score, lag_limit_s));
+    Ok(out)
 }
 
 /// The thrust output and the evaluations (one per pair) of the fused estimator with
@@ -409,17 +529,27 @@ pub fn choose(ranked: &[FusedCandidate], lag_limit_s: f64) -> usize {
 }
 
 /// Leave-one-record-out tuning: `pairs[i]` is the calibration fitted without record
-/// `i` (with its `fused` section) and record `i`.
+/// `i` (with its `fused` section) and record `i`; the rotor has `blade_count` blades.
+/// The noise setting ([`score_grid`]), then the wind notch with it
+/// ([`choose_wind_notch`]), then the thrust output ([`choose_thrust_output`]).
 pub fn cross_tune(
     pairs: &[(&Calibration, &Signals)],
     rho: f64,
     lag_limit_s: f64,
+    blade_count: u32,
 ) -> Result<FusedCross, CalibrateError> {
     let candidates = score_grid(pairs, rho, lag_limit_s)?;
     let noise = candidates[0].noise;
-    let (thrust_output, rows, thrust_output_corr) = choose_thrust_output(pairs, &noise, rho)?;
+    let notch_candidates = choose_wind_notch(pairs, &noise, rho, lag_limit_s, blade_count)?;
+    let wind_notch = notch_candidates[0].wind_notch;
+    let cals = each_with_notch(pairs, wind_notch)?;
+    let notched: Vec<(&Calibration, &Signals)> =
+        cals.iter().zip(pairs.iter().map(|(_, s)| *s)).collect();
+    let (thrust_output, rows, thrust_output_corr) = choose_thrust_output(&notched, &noise, rho)?;
     Ok(FusedCross {
         noise,
+        wind_notch,
+        notch_candidates,
         thrust_output,
         thrust_output_corr,
         candidates,
@@ -427,14 +557,15 @@ pub fn cross_tune(
     })
 }
 
-/// Switch `cal` (its `fused` section set) to the fused estimator with `noise` and the
-/// thrust output `out`.
+/// Switch `cal` (its `fused` section set) to the fused estimator with `noise`, the
+/// thrust output `out` and the wind notch `notch`.
 pub fn finish(
     cal: &mut Calibration,
     noise: &FusedNoise,
     out: ThrustOutput,
+    notch: Option<WindNotch>,
 ) -> Result<(), CalibrateError> {
-    *cal = with_choice(cal, noise, out)?;
+    *cal = with_choice(&with_notch(cal, notch)?, noise, out)?;
     Ok(())
 }
 

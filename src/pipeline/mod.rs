@@ -311,6 +311,8 @@ pub struct Fitting {
     pub air_density_kg_m3: f64,
     /// Rotor radius [m].
     pub rotor_radius_m: f64,
+    /// Number of blades [1] (the fused wind notch's blade-passing frequency).
+    pub blade_count: u32,
     turbine_name: String,
     min_rotor_speed_rad_s: f64,
     record_filter: tr::RecordFilter,
@@ -345,6 +347,12 @@ impl Fitting {
         Ok(Fitting {
             air_density_kg_m3: turbine.environment.air_density_kg_m3,
             rotor_radius_m: turbine.rotor.rotor_radius_m,
+            blade_count: u32::try_from(turbine.rotor.number_of_blades).map_err(|_| {
+                CalibrateError::Invalid(format!(
+                    "rotor.number_of_blades is {}, too many",
+                    turbine.rotor.number_of_blades
+                ))
+            })?,
             turbine_name: turbine.name.clone(),
             min_rotor_speed_rad_s: opts
                 .min_rotor_speed_rad_s
@@ -656,7 +664,7 @@ pub fn calibrate(
             .collect();
         if let Some(fc) = &cross.fused {
             cal.fused = fitting.fused_section(records);
-            fused::finish(&mut cal, &fc.noise, fc.thrust_output)?;
+            fused::finish(&mut cal, &fc.noise, fc.thrust_output, fc.wind_notch)?;
             validation = fc.rows.clone();
             tuning.extend(fc.candidates.iter().map(|c| {
                 (
@@ -715,23 +723,27 @@ pub fn calibrate(
             progress("tuning the fused estimator (in-sample: one record)");
             cal.fused = Some(section);
             let pairs: Vec<(&Calibration, &Signals)> = noisy_id.iter().map(|s| (&cal, s)).collect();
-            let cands = fused::score_grid(&pairs, rho, opts.lag_limit_s)?;
+            let fc = fused::cross_tune(&pairs, rho, opts.lag_limit_s, fitting.blade_count)?;
             tuning.extend(
-                cands
+                fc.candidates
                     .iter()
                     .map(|c| (format!("{} (in-sample)", c.noise.label()), c.wind_rmse_m_s)),
             );
-            let (out, _, corr) = fused::choose_thrust_output(&pairs, &cands[0].noise, rho)?;
+            tuning.extend(
+                fc.notch_candidates
+                    .iter()
+                    .map(|n| (format!("{} (in-sample)", n.label()), n.score.wind_rmse_m_s)),
+            );
             tuning.push((
                 format!(
                     "fused thrust output {} (in-sample thrust corr: filter {:.3}, akf {:.3})",
-                    out.name(),
-                    corr[0],
-                    corr[1]
+                    fc.thrust_output.name(),
+                    fc.thrust_output_corr[0],
+                    fc.thrust_output_corr[1]
                 ),
-                cands[0].wind_rmse_m_s,
+                fc.candidates[0].wind_rmse_m_s,
             ));
-            fused::finish(&mut cal, &cands[0].noise, out)?;
+            fused::finish(&mut cal, &fc.noise, fc.thrust_output, fc.wind_notch)?;
         }
         progress("validating on the held-out data");
         let val_parts = noisy(&val_parts, opts.seed + 1000)?;

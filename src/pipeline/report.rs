@@ -459,6 +459,30 @@ fn fused_section(f: &super::fused::FusedCross, structure: &str) -> Section {
         f.thrust_output_corr[0],
         f.thrust_output_corr[1]
     ));
+    s.paragraphs.push(format!(
+        "Wind notch at the blade-passing harmonics: {} (chosen by the same yardstick, \
+         with the setting above, over the {} notches below, no notch among them).",
+        super::fused::notch_label(&f.wind_notch),
+        f.notch_candidates.len()
+    ));
+    s.tables.push(Table {
+        headers: ["wind notch", "wind RMSE [m/s]", "wind corr", "wind lag [s]"]
+            .iter()
+            .map(|h| h.to_string())
+            .collect(),
+        rows: f
+            .notch_candidates
+            .iter()
+            .map(|n| {
+                vec![
+                    n.label(),
+                    format!("{:.3}", n.score.wind_rmse_m_s),
+                    format!("{:.3}", n.score.wind_corr),
+                    format!("{:.2}", n.score.wind_lag_s),
+                ]
+            })
+            .collect(),
+    });
     let mut t = evaluation_table(&f.rows);
     let m = f.mean();
     t.rows.push(vec![

@@ -228,6 +228,7 @@ pub fn fused_calibration() -> Calibration {
         initial_thrust_bias_std_n: 1e5,
         wind_time_constant_s: None,
         thrust_output: towerwse::calibration::ThrustOutput::Filter,
+        wind_notch: None,
     });
     cal.thrust_estimator.method = ThrustMethod::Fused;
     cal.validate()
