@@ -281,14 +281,15 @@ impl Plant {
         (omega * self.aero.radius_m() / self.lowest_tsr(pitch_rad)).max(2.0 * MIN_WIND_M_S)
     }
 
-    /// Lowest wind kept at rotor speed ω: `ωR / λ_max`, λ_max the surfaces' highest
-    /// tip-speed ratio, and at least [`MIN_WIND_M_S`] [m/s]. Below it (λ past the table)
-    /// the surfaces are flat along λ, the loads no longer depend on the wind, and a wind
-    /// state that fell there (a start-up transient, say) could never be pulled back.
-    fn min_wind(&self, omega: f64, pitch_rad: f64) -> f64 {
+    /// Lowest wind kept at rotor speed ω, given the highest, `v_max`: `ωR / λ_max`,
+    /// λ_max the surfaces' highest tip-speed ratio, at least [`MIN_WIND_M_S`] and at most
+    /// `v_max` [m/s]. Below it (λ past the table) the surfaces are flat along λ, the loads
+    /// no longer depend on the wind, and a wind state that fell there (a start-up
+    /// transient, say) could never be pulled back.
+    fn min_wind(&self, omega: f64, v_max: f64) -> f64 {
         (omega * self.aero.radius_m() / self.lambda_max)
             .max(MIN_WIND_M_S)
-            .min(self.max_wind(omega, pitch_rad))
+            .min(v_max)
     }
 
     /// The wind the filter starts from: the one at which the aerodynamic torque balances
@@ -309,7 +310,7 @@ impl Plant {
                 v += 0.1;
             }
         }
-        v0.max(self.min_wind(w, inp.blade_pitch_rad))
+        v0.max(self.min_wind(w, v_max))
     }
 
     /// Scaled thrust on the tower `u_s` for loads `a` and bias `b`, and `g`, its
@@ -735,7 +736,8 @@ impl<const NZ: usize, const M: usize> Filter for Ekf<NZ, M> {
         // Keep the wind on the operating branch (λ ≥ max(MIN_TIP_SPEED_RATIO, λ_Q(β)))
         // and on the surfaces (λ ≤ their highest λ).
         let (w, b) = (inp.rotor_speed_rad_s, inp.blade_pitch_rad);
-        let (v_min, v_max) = (plant.min_wind(w, b), plant.max_wind(w, b));
+        let v_max = plant.max_wind(w, b);
+        let v_min = plant.min_wind(w, v_max);
         z[iv] = z[iv].clamp(v_min, v_max);
         let v_f = v_f.clamp(v_min, v_max);
         self.wind_mean += plant.mean_weight * (v_f - self.wind_mean);

@@ -13,7 +13,8 @@
 //! k = 1..=harmonics: unit gain at DC, zero gain at ω_n, a low-frequency group delay of
 //! `2 ζ / ω_n`. It is discretised by the bilinear transform prewarped at ω_n, its
 //! coefficients recomputed every sample from the measured rotor speed, and run in
-//! direct form I. A section whose centre reaches [`MAX_CENTRE_FRACTION`] of the
+//! direct form I (tan(k ω_1 Ts/2) from tan(ω_1 Ts/2) by the addition formula, so one
+//! tangent per sample). A section whose centre reaches [`MAX_CENTRE_FRACTION`] of the
 //! Nyquist frequency passes the signal through (and tracks it, so it re-enters
 //! smoothly).
 
@@ -113,15 +114,24 @@ impl HarmonicNotch {
             self.mem = [[x; 4]; MAX_HARMONICS];
             self.primed = true;
         }
-        let half_dt = 0.5 * self.dt_s;
         let top = MAX_CENTRE_FRACTION * std::f64::consts::FRAC_PI_2;
+        let w1 = self.blades * rotor_speed_rad_s.abs();
+        let h1 = 0.5 * w1 * self.dt_s;
+        // tan(k h1) by the addition formula from tan(h1): one tan per sample.
+        let t1 = h1.tan();
+        let mut tk = 0.0;
         let mut u = x;
         for (k, m) in self.mem.iter_mut().take(self.harmonics).enumerate() {
-            let wn = (k + 1) as f64 * self.blades * rotor_speed_rad_s.abs();
-            let half_angle = wn * half_dt;
-            let y = if half_angle > 1e-9 && half_angle < top {
+            let kf = (k + 1) as f64;
+            let wn = kf * w1;
+            tk = if k == 0 {
+                t1
+            } else {
+                (tk + t1) / (1.0 - tk * t1)
+            };
+            let y = if h1 > 1e-9 && kf * h1 < top {
                 // Prewarped bilinear transform: s = c (z − 1)/(z + 1), c = ω_n / tan(ω_n Ts/2).
-                let c = wn / half_angle.tan();
+                let c = wn / tk;
                 let (c2, w2, cz) = (c * c, wn * wn, 2.0 * self.damping * wn * c);
                 let inv_a0 = 1.0 / (c2 + cz + w2);
                 let b0 = (c2 + w2) * inv_a0;
