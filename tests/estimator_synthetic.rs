@@ -152,6 +152,41 @@ fn declared_sensor_noise_repairs_a_model_identified_without_noise() {
     assert!(err.contains("deflection_noise_std_m"), "{err}");
 }
 
+/// The measurements of step `k` of `case` for a fused estimator, with the generator
+/// torque about the synthetic rotor's at 11 m/s and 2 rad/s.
+fn fused_measurements(case: &synthetic::SyntheticCase, k: usize) -> Measurements {
+    Measurements {
+        tower_top_deflection_m: case.deflection_m[k],
+        rotor_speed_rad_s: case.rotor_speed_rad_s[k],
+        blade_pitch_rad: case.pitch_rad[k],
+        generator_torque_n_m: 5.9e3,
+        air_density_kg_m3: 1.225,
+        ..Measurements::default()
+    }
+}
+
+/// An estimator of `cal` restored from `saved` (the state after step `half` of `case`)
+/// repeats the rest of `case` exactly as one that ran through it; returns the restored
+/// estimator.
+fn assert_restores(
+    cal: &towerwse::calibration::Calibration,
+    case: &synthetic::SyntheticCase,
+    half: usize,
+    saved: &[f64],
+) -> WindSpeedEstimator {
+    let mut restored = WindSpeedEstimator::new(cal, &Overrides::default()).unwrap();
+    assert!(restored.set_state(saved));
+    let mut again = WindSpeedEstimator::new(cal, &Overrides::default()).unwrap();
+    for k in 0..=half {
+        again.step(&fused_measurements(case, k));
+    }
+    for k in half + 1..case.thrust_n.len() {
+        let m = fused_measurements(case, k);
+        assert_eq!(restored.step(&m), again.step(&m), "step {k}");
+    }
+    restored
+}
+
 /// The fused estimator with its thrust output from the akf beside it: the wind is the
 /// fused filter's, bit for bit; the thrust is the two-stage akf's on the same model and
 /// settings, bit for bit; and the saved state holds both filters.
@@ -170,15 +205,7 @@ fn the_fused_thrust_output_from_the_akf_leaves_the_wind_alone() {
     let mut est_own = WindSpeedEstimator::new(&own, &Overrides::default()).unwrap();
     let mut est_beside = WindSpeedEstimator::new(&beside, &Overrides::default()).unwrap();
     let mut est_akf = WindSpeedEstimator::new(&own, &akf_only).unwrap();
-    let m = |k: usize| Measurements {
-        tower_top_deflection_m: case.deflection_m[k],
-        rotor_speed_rad_s: case.rotor_speed_rad_s[k],
-        blade_pitch_rad: case.pitch_rad[k],
-        // About the synthetic rotor's torque at 11 m/s and 2 rad/s.
-        generator_torque_n_m: 5.9e3,
-        air_density_kg_m3: 1.225,
-        ..Measurements::default()
-    };
+    let m = |k: usize| fused_measurements(&case, k);
     let half = case.thrust_n.len() / 2;
     let mut max_thrust_diff: f64 = 0.0;
     let mut saved = Vec::new();
@@ -201,15 +228,7 @@ fn the_fused_thrust_output_from_the_akf_leaves_the_wind_alone() {
     // The two thrust outputs are different estimates (else the test shows nothing).
     assert!(max_thrust_diff > 1e3, "{max_thrust_diff} N");
     // Restored, the estimator repeats the second half exactly.
-    let mut restored = WindSpeedEstimator::new(&beside, &Overrides::default()).unwrap();
-    assert!(restored.set_state(&saved));
-    let mut again = WindSpeedEstimator::new(&beside, &Overrides::default()).unwrap();
-    for k in 0..=half {
-        again.step(&m(k));
-    }
-    for k in half + 1..case.thrust_n.len() {
-        assert_eq!(restored.step(&m(k)), again.step(&m(k)), "step {k}");
-    }
+    let mut restored = assert_restores(&beside, &case, half, &saved);
     // A state without the akf's part is refused, not half-restored.
     let own_state = est_own.state();
     assert!(!restored.set_state(&own_state));
@@ -235,14 +254,7 @@ fn the_fused_wind_notch_filters_the_wind_alone() {
     let mut a = WindSpeedEstimator::new(&plain, &Overrides::default()).unwrap();
     let mut b = WindSpeedEstimator::new(&notched, &Overrides::default()).unwrap();
     let mut alone = HarmonicNotch::new(3, 2, 0.25, plain.tower_model.sample_time_s).unwrap();
-    let m = |k: usize| Measurements {
-        tower_top_deflection_m: case.deflection_m[k],
-        rotor_speed_rad_s: case.rotor_speed_rad_s[k],
-        blade_pitch_rad: case.pitch_rad[k],
-        generator_torque_n_m: 5.9e3,
-        air_density_kg_m3: 1.225,
-        ..Measurements::default()
-    };
+    let m = |k: usize| fused_measurements(&case, k);
     let half = case.thrust_n.len() / 2;
     let (mut max_diff, mut sum_a, mut sum_b): (f64, f64, f64) = (0.0, 0.0, 0.0);
     let mut saved = Vec::new();
@@ -270,15 +282,7 @@ fn the_fused_wind_notch_filters_the_wind_alone() {
     let n = (case.thrust_n.len() - half) as f64;
     assert!((sum_a - sum_b).abs() / n < 0.01, "mean moved");
     // Restored, the estimator repeats the second half exactly.
-    let mut restored = WindSpeedEstimator::new(&notched, &Overrides::default()).unwrap();
-    assert!(restored.set_state(&saved));
-    let mut again = WindSpeedEstimator::new(&notched, &Overrides::default()).unwrap();
-    for k in 0..=half {
-        again.step(&m(k));
-    }
-    for k in half + 1..case.thrust_n.len() {
-        assert_eq!(restored.step(&m(k)), again.step(&m(k)), "step {k}");
-    }
+    let mut restored = assert_restores(&notched, &case, half, &saved);
     // A state without the notch's part is refused, and so is a bad setting.
     assert!(!restored.set_state(&a.state()));
     let mut bad = notched.clone();

@@ -666,6 +666,11 @@ pub fn calibrate(
             cal.fused = fitting.fused_section(records);
             fused::finish(&mut cal, &fc.noise, fc.thrust_output, fc.wind_notch)?;
             validation = fc.rows.clone();
+            tuning.extend(
+                fc.notch_candidates
+                    .iter()
+                    .map(|n| (n.label(), n.score.wind_rmse_m_s)),
+            );
             tuning.extend(fc.candidates.iter().map(|c| {
                 (
                     format!(
