@@ -1163,7 +1163,7 @@ mod tests {
     #[test]
     fn the_wind_is_kept_off_the_stalled_side_of_the_torque() {
         // At the first pitch Cq/λ² = 0.05 exp(−(λ − 4)²) peaks at λ_Q = 4, below the power
-        // optimum (Cp = 0.05 λ³ exp(−(λ − 4)²) peaks at λ ≈ 4.9); at the second it falls
+        // optimum (Cp = 0.05 λ³ exp(−(λ − 4)²) peaks at λ ≈ 4.35); at the second it falls
         // with λ everywhere, so the fixed floor holds.
         let tsr = grid(1.0, 12.0, 45);
         let pitch = [0.0, 0.2];
