@@ -26,7 +26,7 @@ use std::ffi::CString;
 use std::path::Path;
 use std::time::Duration;
 use towerwse::calibration::ThrustMethod;
-use towerwse::fmi2::variables::{vr, GUID};
+use towerwse::fmu::variables::{vr, GUID};
 use towerwse::inverter::{Domain, Inverter, Mlp};
 use towerwse::linalg::dare;
 use towerwse::model::TowerModel;
@@ -209,7 +209,7 @@ impl<'a> Fmu<'a> {
     /// An initialised instance on `cal`, written to its own resources folder.
     fn with_calibration(api: &'a Api, cal: towerwse::calibration::Calibration) -> Fmu<'a> {
         let method = cal.thrust_estimator.method;
-        if let Err(e) = towerwse::fmi2::admission::admit(&cal) {
+        if let Err(e) = towerwse::fmu::admission::admit(&cal) {
             panic!("the FMU would refuse the bench's calibration: {e}");
         }
         let dir = tempfile::tempdir().expect("a temporary folder");
@@ -352,7 +352,7 @@ fn trivial_library(dir: &Path) -> std::path::PathBuf {
 }
 
 fn bench(c: &mut Criterion) {
-    let lib = towerwse::fmi2::package::find_library().expect("cargo bench builds the cdylib");
+    let lib = towerwse::package::fmu::find_library().expect("cargo bench builds the cdylib");
     let api = Api::load(&lib);
     let methods = [ThrustMethod::Akf, ThrustMethod::KfRls, ThrustMethod::Fused];
 
@@ -553,7 +553,7 @@ impl Drop for Fmu3 {
 }
 
 fn bench_fmi3(c: &mut Criterion) {
-    let lib = towerwse::fmi2::package::find_library().expect("cargo bench builds the cdylib");
+    let lib = towerwse::package::fmu::find_library().expect("cargo bench builds the cdylib");
     let case = synthetic::case(60.0, 5);
     let mut g = c.benchmark_group("SetFloat64+DoStep+GetFloat64");
     for m in [ThrustMethod::Akf, ThrustMethod::KfRls] {

@@ -1,7 +1,7 @@
 //! The plant FMU's generated code, from `modelDescription/plant.json` (its single source
 //! of truth):
 //! - `$OUT_DIR/plant_variables.rs`: GUID, value references, the variable table, the
-//!   parameters' defaults and the accessors (included by `src/fmi2/plant/variables.rs`);
+//!   parameters' defaults and the accessors (included by `src/fmu/plant/variables.rs`);
 //! - `$OUT_DIR/plant_modelDescription.xml`: the model description, complete.
 
 use super::xml::{self, esc, fnv};

@@ -11,11 +11,11 @@
 //! 2. [`inverter`]: wind from thrust, inverting `T / (½ρπR⁴ω²) = Ct(λ, β)/λ²` for λ.
 //!
 //! The runtime (what the FMU's shared library holds) is [`model`], [`linalg`],
-//! [`calibration`], [`estimator`], [`inverter`], [`fmi2`] and [`fmi3`]. Everything else is the
+//! [`calibration`], [`estimator`], [`inverter`], [`fmu`], [`fmi2`] and [`fmi3`]. Everything else is the
 //! offline half (identification, BEM, training, simulation, reports, the command line)
 //! and is compiled only with the default-on `offline` feature; the FMU's library is
 //! built without it. The `plant` feature (part of `offline`) adds the simulator's
-//! numerics ([`aero`], [`wind`], [`sim`]) and the plant FMU ([`fmi2::plant`]) to the
+//! numerics ([`aero`], [`wind`], [`sim`]) and the plant FMU ([`fmu::plant`]) to the
 //! runtime, for the plant FMU's library.
 #![warn(missing_docs)]
 #![deny(unsafe_code)]
@@ -25,6 +25,7 @@ pub mod calibration;
 pub mod estimator;
 pub mod fmi2;
 pub mod fmi3;
+pub mod fmu;
 pub mod inverter;
 pub mod linalg;
 pub mod model;
@@ -39,7 +40,11 @@ pub mod defaults;
 #[cfg(feature = "offline")]
 pub mod demo;
 #[cfg(feature = "offline")]
+pub mod evaluate;
+#[cfg(feature = "offline")]
 pub mod io;
+#[cfg(feature = "offline")]
+pub mod package;
 #[cfg(feature = "offline")]
 pub mod pipeline;
 #[cfg(feature = "offline")]
@@ -48,8 +53,6 @@ pub mod report;
 pub mod signal;
 #[cfg(feature = "plant")]
 pub mod sim;
-#[cfg(feature = "offline")]
-pub mod ssp;
 #[cfg(feature = "offline")]
 pub mod study;
 #[cfg(feature = "offline")]

@@ -3,7 +3,7 @@
 //! built exactly as the FMU does (`fmi2::admission::admit`) before anything is written.
 
 use towerwse::calibration::{Calibration, ThrustMethod};
-use towerwse::fmi2::package::{self, PackageError};
+use towerwse::package::fmu::{self, PackageError};
 mod support;
 use support::synthetic;
 
@@ -13,7 +13,7 @@ fn refusal(cal: &Calibration) -> String {
     let lib = dir.path().join("libstandin.so");
     std::fs::write(&lib, b"not a library").unwrap();
     let out = dir.path().join("Refused.fmu");
-    let e = package::build_fmu(cal, &lib, &out).expect_err("the FMU would refuse this");
+    let e = fmu::build_fmu(cal, &lib, &out).expect_err("the FMU would refuse this");
     assert!(matches!(e, PackageError::Refused(_)), "{e:?}");
     assert!(
         !out.exists(),
@@ -37,7 +37,7 @@ fn akf_without_process_noise_is_refused_naming_the_field() {
     }
     // The same numbers with kf-rls (q = 0: the identified gain) are fine.
     cal.thrust_estimator.method = ThrustMethod::KfRls;
-    towerwse::fmi2::admission::admit(&cal).expect("kf-rls takes q = 0");
+    towerwse::fmu::admission::admit(&cal).expect("kf-rls takes q = 0");
 }
 
 #[test]

@@ -63,7 +63,7 @@ fn nrel5mw_cross_record_thrust_is_within_the_linear_bound() {
     }
     // And the FMU admits it as it stands (build-fmu and fmi2Instantiate run this check):
     // a model with several tower signals was once refused.
-    if let Err(e) = towerwse::fmi2::admission::admit(&out.calibration) {
+    if let Err(e) = towerwse::fmu::admission::admit(&out.calibration) {
         panic!("the FMU refuses the calibration `calibrate` made: {e}");
     }
     // Side by side: the paper's estimators, the chosen one, and ROSCO's WE_Vw from the
@@ -198,7 +198,7 @@ fn windpact_fused_from_acceleration_alone_meets_the_target() {
         f.thrust_output
     );
     // And the FMU admits it as it stands (build-fmu and fmi2Instantiate run this check).
-    if let Err(e) = towerwse::fmi2::admission::admit(&out.calibration) {
+    if let Err(e) = towerwse::fmu::admission::admit(&out.calibration) {
         panic!("the FMU refuses the calibration `calibrate` made: {e}");
     }
 }

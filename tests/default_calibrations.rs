@@ -115,7 +115,7 @@ const NREL_U14: (f64, f64, f64, f64) = (0.50, 0.94, 0.26, 0.91);
 
 /// `build-fmu ARGS` run as a user runs it, into `dir/NAME.fmu`.
 fn build_fmu(dir: &std::path::Path, args: &[&str], name: &str) -> std::path::PathBuf {
-    let lib = towerwse::fmi2::package::find_library().expect("the cdylib is built by cargo test");
+    let lib = towerwse::package::fmu::find_library().expect("the cdylib is built by cargo test");
     let fmu = dir.join(format!("{name}.fmu"));
     let out = Command::new(env!("CARGO_BIN_EXE_towerwse"))
         .arg("build-fmu")
@@ -145,7 +145,7 @@ fn default_fmu(dir: &std::path::Path, turbine: &str) -> std::path::PathBuf {
 /// wind corr., max |lag| [s], min thrust corr.), the measured figures with a margin.
 #[test]
 fn packaged_default_fmus_on_openfast_runs() {
-    use towerwse::demo::score::score_fmu;
+    use towerwse::evaluate::score_fmu;
     // Measured (wind RMSE, corr, lag, thrust corr), the fused defaults: WindPACT U08 0.247
     // 0.974 0.41 0.988, U14 0.337 0.982 0.25 0.968; 5 MW U08 0.368 0.960 0.22 0.992, U14
     // 0.453 0.952 0.22 0.945. Only the WindPACT's U08 lag limit is above issue 8's target,

@@ -3,7 +3,7 @@
 //! on the synthetic case its thrust and wind estimates track the truth.
 //!
 //! `cargo test` builds the crate's cdylib next to the rlib (`target/<profile>/`), where
-//! [`towerwse::fmi2::package::find_library`] finds it from the test binary in `deps/`.
+//! [`towerwse::package::fmu::find_library`] finds it from the test binary in `deps/`.
 
 mod support;
 use support::synthetic;
@@ -13,14 +13,14 @@ use fmi::schema::fmi2::{Causality as XmlCausality, ScalarVariableElement};
 use fmi::traits::FmiImport;
 use std::path::{Path, PathBuf};
 use towerwse::calibration::ThrustMethod;
-use towerwse::demo::runner::{self, Inputs};
-use towerwse::fmi2::package;
-use towerwse::fmi2::variables::{self, Causality, Kind, VARIABLES};
+use towerwse::evaluate::runner::{self, Inputs};
+use towerwse::fmu::variables::{self, Causality, Kind, VARIABLES};
+use towerwse::package::fmu;
 
 fn build(dir: &Path, method: ThrustMethod) -> PathBuf {
-    let lib = package::find_library().expect("cargo test builds the cdylib next to the tests");
+    let lib = fmu::find_library().expect("cargo test builds the cdylib next to the tests");
     let out = dir.join(format!("TowerWSE-{}.fmu", method.name()));
-    package::build_fmu(&synthetic::calibration(method), &lib, &out).expect("packaging works");
+    fmu::build_fmu(&synthetic::calibration(method), &lib, &out).expect("packaging works");
     out
 }
 

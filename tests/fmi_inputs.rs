@@ -4,8 +4,8 @@
 use std::cell::RefCell;
 use std::rc::Rc;
 use towerwse::calibration::ThrustMethod;
-use towerwse::fmi2::instance::{Instance, Logger, Status};
-use towerwse::fmi2::variables::vr;
+use towerwse::fmu::instance::{Instance, Logger, Status};
+use towerwse::fmu::variables::vr;
 mod support;
 use support::synthetic;
 

@@ -17,8 +17,8 @@ use std::cell::Cell;
 use std::path::Path;
 use towerwse::calibration::{ThrustMethod, ThrustOutput};
 use towerwse::estimator::{Measurements, Overrides, WindSpeedEstimator};
-use towerwse::fmi2::instance::{Instance, Logger, Status};
-use towerwse::fmi2::variables::{vr, GUID};
+use towerwse::fmu::instance::{Instance, Logger, Status};
+use towerwse::fmu::variables::{vr, GUID};
 
 struct Counting;
 

@@ -2,7 +2,7 @@
 
 use crate::aero::turbine::Turbine;
 use crate::calibration::Calibration;
-use crate::fmi2::package::{self, FmiVersion};
+use crate::package::fmu::{self, FmiVersion};
 use std::path::PathBuf;
 
 /// Arguments of `build-fmu`.
@@ -48,14 +48,14 @@ pub fn run(a: Args) -> Result<(), super::CliError> {
         let turbine = Turbine::load(&a.turbine)?;
         let lib = match a.library {
             Some(l) => l,
-            None => package::find_plant_library()?,
+            None => fmu::find_plant_library()?,
         };
-        crate::fmi2::plant::package::build_plant_fmu(&turbine, &lib, &a.out)?;
+        crate::package::plant::build_plant_fmu(&turbine, &lib, &a.out)?;
         println!(
             "wrote {} (plant: turbine {}, step {} s)",
             a.out.display(),
             turbine.name,
-            crate::fmi2::plant::variables::DEFAULT_STEP_SIZE_S
+            crate::fmu::plant::variables::DEFAULT_STEP_SIZE_S
         );
         return Ok(());
     }
@@ -65,9 +65,9 @@ pub fn run(a: Args) -> Result<(), super::CliError> {
     };
     let lib = match a.library {
         Some(l) => l,
-        None => package::find_library()?,
+        None => fmu::find_library()?,
     };
-    package::build_fmu_version(&cal, &lib, &a.out, a.fmi_version)?;
+    fmu::build_fmu_version(&cal, &lib, &a.out, a.fmi_version)?;
     println!(
         "wrote {} (FMI {}, turbine {}, Ts = {} s, thrust estimator {})",
         a.out.display(),

@@ -2,9 +2,9 @@
 
 use crate::aero::turbine::Turbine;
 use crate::calibration::Calibration;
-use crate::fmi2::package;
-use crate::fmi2::plant::package::build_plant_fmu;
-use crate::ssp::{write_ssp, Experiment};
+use crate::package::fmu;
+use crate::package::plant::build_plant_fmu;
+use crate::package::ssp::{write_ssp, Experiment};
 use std::path::PathBuf;
 
 /// Arguments of `build-ssp`.
@@ -44,7 +44,7 @@ pub fn run(a: Args) -> Result<(), super::CliError> {
         None => crate::defaults::calibration(&a.turbine)?,
     };
     let ts = cal.tower_model.sample_time_s;
-    let dt = crate::fmi2::plant::variables::DEFAULT_STEP_SIZE_S;
+    let dt = crate::fmu::plant::variables::DEFAULT_STEP_SIZE_S;
     let k = (ts / dt).round();
     if k < 1.0 || (ts - k * dt).abs() > 1e-9 * ts {
         return Err(format!(
@@ -74,8 +74,8 @@ pub fn run(a: Args) -> Result<(), super::CliError> {
     let plant_fmu = dir.join("plant.fmu");
     let estimator_fmu = dir.join("estimator.fmu");
     let result = (|| -> Result<(), super::CliError> {
-        build_plant_fmu(&turbine, &package::find_plant_library()?, &plant_fmu)?;
-        package::build_fmu(&cal, &package::find_library()?, &estimator_fmu)?;
+        build_plant_fmu(&turbine, &fmu::find_plant_library()?, &plant_fmu)?;
+        fmu::build_fmu(&cal, &fmu::find_library()?, &estimator_fmu)?;
         write_ssp(&e, &plant_fmu, &estimator_fmu, &a.out)?;
         Ok(())
     })();

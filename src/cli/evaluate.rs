@@ -1,7 +1,7 @@
 //! `towerwse evaluate`: a packaged FMU scored on measured records (OpenFAST outputs),
 //! through its C ABI, as a co-simulation master would run it.
 
-use crate::demo::score::{score_fmu, FmuScore};
+use crate::evaluate::{score_fmu, FmuScore};
 use crate::io::ChannelMap;
 use crate::pipeline::Signals;
 use crate::report::{stacked_plots, Figure, PlotSpec, Report, Section, Series, Table};
@@ -82,7 +82,7 @@ fn name_of(p: &Path) -> String {
 
 /// The value reference and value of a `--set NAME=VALUE`.
 fn parameter(text: &str) -> Result<(u32, f64), super::CliError> {
-    use crate::fmi2::variables::{Causality, Kind, VARIABLES};
+    use crate::fmu::variables::{Causality, Kind, VARIABLES};
     let (name, value) = text
         .split_once('=')
         .ok_or_else(|| format!("--set {text}: expected NAME=VALUE"))?;

@@ -1,7 +1,7 @@
 //! The demo's wind cases, their simulation, and the FMU runs on them.
 
 use crate::aero::turbine::Turbine;
-use crate::demo::runner::{self, Inputs};
+use crate::evaluate::runner::{self, Inputs};
 use crate::io::ChannelMap;
 use crate::io::Record;
 use crate::pipeline::{self, Metrics, Signals};

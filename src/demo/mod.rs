@@ -13,15 +13,13 @@
 
 pub mod cases;
 mod figures;
-pub mod runner;
-pub mod score;
 
 pub use cases::{Case, CaseResult, TestCase};
 
 use crate::aero::turbine::Turbine;
 use crate::calibration::Calibration;
-use crate::fmi2::package;
 use crate::inverter::TableInverter;
+use crate::package::fmu;
 use crate::pipeline;
 use crate::train::rbf::RbfNetwork;
 use std::path::{Path, PathBuf};
@@ -75,7 +73,7 @@ pub fn run(opts: &DemoOptions) -> Result<(), DemoError> {
     let cal_path = dir.join("calibration.json");
     calibration.save(&cal_path)?;
     let fmu = dir.join("TowerWSE.fmu");
-    package::build_fmu(&calibration, &package::find_library()?, &fmu)?;
+    fmu::build_fmu(&calibration, &fmu::find_library()?, &fmu)?;
     println!(
         "   built {} (tower model of order {}, thrust estimator {})",
         fmu.display(),

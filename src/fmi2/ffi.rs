@@ -16,12 +16,12 @@
 
 #![allow(non_snake_case)]
 
-use super::api::FMI2;
-use super::component::{Component, ComponentState};
-use super::instance::{Instance, Logger, Status};
-use super::plant::variables::PlantValue;
-use super::resource::resource_path;
-use super::variables::Value;
+use crate::fmu::api::FMI2;
+use crate::fmu::component::{Component, ComponentState};
+use crate::fmu::instance::{Instance, Logger, Status};
+use crate::fmu::plant::variables::PlantValue;
+use crate::fmu::resource::resource_path;
+use crate::fmu::variables::Value;
 use fmi_sys::fmi2::*;
 use std::ffi::{c_char, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -91,7 +91,7 @@ fn with_instance(
     // SAFETY: a non-null component was returned by fmi2Instantiate and, by the FMI
     // contract, not yet freed; the master does not call one instance concurrently.
     let inst = unsafe { &mut *(c as *mut Component) };
-    if inst.state() == super::fsm::State::Fatal {
+    if inst.state() == crate::fmu::fsm::State::Fatal {
         return FATAL;
     }
     match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {

@@ -20,12 +20,12 @@
 
 #![allow(non_snake_case)]
 
-use crate::fmi2::api::FMI3;
 use crate::fmi2::ffi::{c_str, panic_message, slice, slice_mut};
-use crate::fmi2::fsm::State;
-use crate::fmi2::instance::{Instance, Logger, Status};
-use crate::fmi2::snapshot::{encode, Snapshot};
-use crate::fmi2::variables::{Value, GUID};
+use crate::fmu::api::FMI3;
+use crate::fmu::fsm::State;
+use crate::fmu::instance::{Instance, Logger, Status};
+use crate::fmu::snapshot::{encode, Snapshot};
+use crate::fmu::variables::{Value, GUID};
 use fmi_sys::fmi3::*;
 use std::ffi::{c_char, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -313,7 +313,7 @@ pub extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
 ///
 /// # Safety
 /// `vr` holds `nvr` and `values` `n_values` elements when non-null (FMI contract).
-unsafe fn get<T: Value, C: crate::fmi2::variables::Repr<T>>(
+unsafe fn get<T: Value, C: crate::fmu::variables::Repr<T>>(
     instance: fmi3Instance,
     vr: *const fmi3ValueReference,
     nvr: usize,
@@ -340,7 +340,7 @@ unsafe fn get<T: Value, C: crate::fmi2::variables::Repr<T>>(
 ///
 /// # Safety
 /// `vr` holds `nvr` and `values` `n_values` elements when non-null (FMI contract).
-unsafe fn set<T: Value, C: crate::fmi2::variables::Repr<T>>(
+unsafe fn set<T: Value, C: crate::fmu::variables::Repr<T>>(
     instance: fmi3Instance,
     vr: *const fmi3ValueReference,
     nvr: usize,

@@ -106,7 +106,7 @@ pub struct CrossRecord {
     /// chosen by the same yardstick (method fused only).
     pub fused: Option<super::fused::FusedCross>,
     /// The estimators side by side on the left-out records ([`super::compare`]).
-    pub comparison: Option<super::compare::Comparison>,
+    pub comparison: Option<super::estimator_comparison::Comparison>,
 }
 
 /// Means over the rows: `(thrust corr, wind RMSE, wind bias, wind corr, wind lag)`.
@@ -580,26 +580,40 @@ pub fn cross_record(
         };
         let mut entries = Vec::new();
         for i in 0..nrec {
-            entries.push(super::compare::Entry {
+            entries.push(super::estimator_comparison::Entry {
                 record: &noisy[i],
-                wind_m_s: super::compare::wind_of(&paper_cal(i, q, g)?, method, &noisy[i], rho)?,
+                wind_m_s: super::estimator_comparison::wind_of(
+                    &paper_cal(i, q, g)?,
+                    method,
+                    &noisy[i],
+                    rho,
+                )?,
             });
         }
         let detail = match method {
             ThrustMethod::KfRls => format!("{paper_label}, q = {q:.2e} N²/s, γ = {g}"),
             _ => format!("{paper_label}, q = {q:.2e} N²/s"),
         };
-        compared.push(super::compare::score(method.name(), &detail, &entries)?);
+        compared.push(super::estimator_comparison::score(
+            method.name(),
+            &detail,
+            &entries,
+        )?);
     }
     let two_stage = fitting.two_stage_method();
     let mut entries = Vec::new();
     for i in 0..nrec {
-        entries.push(super::compare::Entry {
+        entries.push(super::estimator_comparison::Entry {
             record: &noisy[i],
-            wind_m_s: super::compare::wind_of(&fold_cals[i], two_stage, &noisy[i], rho)?,
+            wind_m_s: super::estimator_comparison::wind_of(
+                &fold_cals[i],
+                two_stage,
+                &noisy[i],
+                rho,
+            )?,
         });
     }
-    compared.push(super::compare::score(
+    compared.push(super::estimator_comparison::score(
         "best first stage",
         &format!(
             "{} {}, q = {:.2e} N²/s",
@@ -616,12 +630,17 @@ pub fn cross_record(
                 &super::fused::with_noise(&fold_cals[i], &fc.noise)?,
                 fc.wind_notch,
             )?;
-            entries.push(super::compare::Entry {
+            entries.push(super::estimator_comparison::Entry {
                 record: &noisy[i],
-                wind_m_s: super::compare::wind_of(&c, ThrustMethod::Fused, &noisy[i], rho)?,
+                wind_m_s: super::estimator_comparison::wind_of(
+                    &c,
+                    ThrustMethod::Fused,
+                    &noisy[i],
+                    rho,
+                )?,
             });
         }
-        compared.push(super::compare::score(
+        compared.push(super::estimator_comparison::score(
             "fused",
             &format!(
                 "{}, {}, {}",
@@ -634,22 +653,22 @@ pub fn cross_record(
     }
     let mut entries = Vec::new();
     for s in noisy {
-        if let Some(w) = super::compare::rosco_wind(s)? {
-            entries.push(super::compare::Entry {
+        if let Some(w) = super::estimator_comparison::rosco_wind(s)? {
+            entries.push(super::estimator_comparison::Entry {
                 record: s,
                 wind_m_s: w,
             });
         }
     }
     if !entries.is_empty() {
-        compared.push(super::compare::score(
+        compared.push(super::estimator_comparison::score(
             "ROSCO WE_Vw",
             "ROSCO's extended Kalman filter (rosco.csv beside the record)",
             &entries,
         )?);
     }
-    let comparison = Some(super::compare::Comparison {
-        frequency_hz: super::compare::frequencies(noisy[0].dt_s, noisy[0].len()),
+    let comparison = Some(super::estimator_comparison::Comparison {
+        frequency_hz: super::estimator_comparison::frequencies(noisy[0].dt_s, noisy[0].len()),
         estimators: compared,
     });
     let mut candidates: Vec<CandidateScore> = cands.into_iter().map(|(_, c)| c).collect();

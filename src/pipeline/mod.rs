@@ -11,9 +11,9 @@
 //!    identification part;
 //! 6. run the complete estimator on the validation part and report its errors.
 
-pub mod compare;
 pub mod crossval;
 pub mod data;
+pub mod estimator_comparison;
 pub mod fir;
 pub mod fused;
 pub mod metrics;

@@ -531,7 +531,7 @@ fn fused_section(f: &super::fused::FusedCross, structure: &str) -> Section {
 }
 
 /// The estimators side by side, cross-record.
-fn comparison_section(c: &super::compare::Comparison) -> Section {
+fn comparison_section(c: &super::estimator_comparison::Comparison) -> Section {
     let mut s = Section::new("Estimators side by side (cross-record)");
     s.paragraphs.push(
         "Each left-out record estimated by calibrations fitted on the other records, \

@@ -11,11 +11,11 @@
 //! Every learned model maps the same scaled inputs: each input and the output are mapped
 //! linearly to [-1, 1] over the training data's range, as in [`Mlp`](crate::inverter::Mlp).
 
-pub mod compare;
 pub mod dataset;
 pub mod error;
 #[cfg(test)]
 pub(crate) mod fixtures;
+pub mod inverter_comparison;
 pub mod levenberg_marquardt;
 pub mod rbf;
 pub mod report;
@@ -23,12 +23,12 @@ pub mod scaling;
 pub mod split;
 pub mod svr;
 
-pub use compare::{compare, Comparison, ComparisonRow, TsrModel};
 pub use dataset::{
     dataset_from_records, dataset_from_table, domain_of_samples, Dataset, DatasetOptions,
     OperatingRegion, RecordFilter, RecordStats, Records, Sample,
 };
 pub use error::TrainError;
+pub use inverter_comparison::{compare, Comparison, ComparisonRow, TsrModel};
 pub use levenberg_marquardt::{
     train_mlp, train_mlp_inverter, EpochRecord, Init, StopReason, TrainOptions, TrainReport,
 };

@@ -1,7 +1,7 @@
 //! One plant FMU instance, in safe Rust: the FMI calls' semantics without the C ABI.
 //!
-//! The same discipline as the estimator's [`crate::fmi2::instance::Instance`]: every
-//! method checks the state machine ([`crate::fmi2::fsm`]) first; a call where it is not
+//! The same discipline as the estimator's [`crate::fmu::instance::Instance`]: every
+//! method checks the state machine ([`crate::fmu::fsm`]) first; a call where it is not
 //! allowed, an unknown value reference, a value out of range or bad data returns
 //! [`Status::Error`], logs why, and moves the instance to the error state, which only
 //! `fmi2Reset` and `fmi2FreeInstance` leave.
@@ -15,10 +15,10 @@
 use super::snapshot::{self, PlantSnapshot};
 use super::variables::{self, Causality, Kind, Outputs, Parameters, PlantValue, CATEGORIES};
 use crate::aero::turbine::Turbine;
-use crate::fmi2::api::FMI2;
-use crate::fmi2::fsm::{self, State};
-use crate::fmi2::instance::{Logger, Status};
-use crate::fmi2::variables::{Repr, Value};
+use crate::fmu::api::FMI2;
+use crate::fmu::fsm::{self, State};
+use crate::fmu::instance::{Logger, Status};
+use crate::fmu::variables::{Repr, Value};
 use crate::sim::cosim::{ClosedLoop, CosimError, TurbulentWind};
 use std::ffi::CString;
 use std::path::{Path, PathBuf};

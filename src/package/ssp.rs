@@ -12,10 +12,10 @@
 //!     └── TowerWSE.fmu
 //! ```
 
-use crate::fmi2::package::PackageError;
-use crate::fmi2::plant::variables as plant;
-use crate::fmi2::variables as estimator;
-use crate::fmi2::variables::{Causality, Kind};
+use crate::fmu::plant::variables as plant;
+use crate::fmu::variables as estimator;
+use crate::fmu::variables::{Causality, Kind};
+use crate::package::fmu::PackageError;
 use std::fmt::Write as _;
 use std::io::Write as _;
 use std::path::Path;

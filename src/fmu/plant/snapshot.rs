@@ -13,7 +13,7 @@ use super::variables::{
     get_integer, get_real, set_integer, set_real, Causality, Kind, Outputs, Parameters, LAYOUT,
     VARIABLES,
 };
-use crate::fmi2::fsm::State;
+use crate::fmu::fsm::State;
 
 const MAGIC: &[u8; 4] = b"TWSP";
 /// 2: the state gained the blades' flap deflections and rates (20 numbers, was 14).

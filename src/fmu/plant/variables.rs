@@ -4,7 +4,7 @@
 //! description ([`MODEL_DESCRIPTION`]). Adding an output is one JSON entry plus its
 //! field in [`Outputs`]; a parameter, one entry plus its field in [`Parameters`].
 
-pub use crate::fmi2::variables::{Causality, Kind, Variable};
+pub use crate::fmu::variables::{Causality, Kind, Variable};
 
 /// What the plant FMU reports at the current time (the simulator's record row).
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -127,7 +127,7 @@ mod tests {
             get_real(&Outputs::default(), &q, vr::SHEAR_EXPONENT),
             Some(0.1)
         );
-        assert_ne!(GUID, crate::fmi2::variables::GUID);
+        assert_ne!(GUID, crate::fmu::variables::GUID);
         assert!(MODEL_DESCRIPTION.contains(GUID));
         assert!(MODEL_DESCRIPTION.contains(r#"modelIdentifier="TowerPlant""#));
     }

@@ -5,7 +5,7 @@ use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common};
 use std::path::Path;
 
-use crate::fmi2::variables::vr;
+use crate::fmu::variables::vr;
 
 /// Measurements over time, at the FMU's sample time or a multiple of it.
 #[derive(Debug, Clone, PartialEq, Default)]

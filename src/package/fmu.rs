@@ -13,8 +13,8 @@
 //! functions.
 
 use crate::calibration::Calibration;
-use crate::fmi2::admission::{self, AdmissionError};
-use crate::fmi2::variables::{
+use crate::fmu::admission::{self, AdmissionError};
+use crate::fmu::variables::{
     Kind, Value, View, MODEL_DESCRIPTION_TEMPLATE, MODEL_DESCRIPTION_TEMPLATE_FMI3,
     MODEL_IDENTIFIER, VARIABLES,
 };

@@ -3,7 +3,9 @@
 //! connected), then compare its wind and thrust with the record's truth (OpenFAST's
 //! `RtVAvgxh` and `RtAeroFxh`) from a settling time on. What `towerwse evaluate` prints.
 
-use super::runner::{self, Inputs, Outputs, RunError};
+pub mod runner;
+
+use self::runner::{Inputs, Outputs, RunError};
 use crate::pipeline::{Metrics, Signals};
 use crate::signal::SignalError;
 use std::path::{Path, PathBuf};

@@ -8,10 +8,10 @@
 //! └── documentation/index.html
 //! ```
 
-use super::instance::TURBINE_FILE;
-use super::variables::{MODEL_DESCRIPTION, MODEL_IDENTIFIER, VARIABLES};
 use crate::aero::turbine::Turbine;
-use crate::fmi2::package::{PackageError, LIBRARY_FILE, PLATFORM};
+use crate::fmu::plant::instance::TURBINE_FILE;
+use crate::fmu::plant::variables::{MODEL_DESCRIPTION, MODEL_IDENTIFIER, VARIABLES};
+use crate::package::fmu::{PackageError, LIBRARY_FILE, PLATFORM};
 use std::io::Write;
 use std::path::Path;
 
@@ -40,7 +40,7 @@ fn documentation(turbine: &Turbine) -> String {
 }
 
 /// Write the plant FMU of `turbine` to `out`, with the shared library at `library` (built
-/// with the `plant` feature: see [`crate::fmi2::package::find_plant_library`]).
+/// with the `plant` feature: see [`crate::package::fmu::find_plant_library`]).
 pub fn build_plant_fmu(turbine: &Turbine, library: &Path, out: &Path) -> Result<(), PackageError> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
