@@ -14,13 +14,20 @@
 //! [`calibration`], [`estimator`], [`inverter`], [`fmu`], [`fmi2`] and [`fmi3`]. Everything else is the
 //! offline half (identification, BEM, training, simulation, reports, the command line)
 //! and is compiled only with the default-on `offline` feature; the FMU's library is
-//! built without it. The `plant` feature (part of `offline`) adds the simulator's
+//! built without it. All `unsafe` code is in the C boundary of the FMI fronts (`cabi`,
+//! `fmi2::ffi`, `fmi3::ffi`) and in the controller loader `sim::discon`; the rest of the
+//! crate denies it. The `plant` feature (part of `offline`) adds the simulator's
 //! numerics ([`aero`], [`wind`], [`sim`]) and the plant FMU ([`fmu::plant`]) to the
 //! runtime, for the plant FMU's library.
 #![warn(missing_docs)]
 #![deny(unsafe_code)]
 #![allow(rustdoc::broken_intra_doc_links)]
 
+// The C boundary both FMI fronts share (pointer, string and FMU-state conversion,
+// panic catching): with `fmi2::ffi`, `fmi3::ffi` and `sim::discon`, the crate's only
+// `unsafe` code.
+#[allow(unsafe_code)]
+mod cabi;
 pub mod calibration;
 pub mod estimator;
 pub mod fmi2;

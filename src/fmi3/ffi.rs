@@ -1,38 +1,27 @@
-//! The FMI 3.0 co-simulation C ABI: thin `extern "C"` shims over the same
-//! [`Instance`] as the FMI 2.0 ABI (`fmi2::ffi`), created with [`FMI3`] so that its
-//! messages name the FMI 3.0 functions and types.
+//! The FMI 3.0 C front: the exported `fmi3*` functions. Each converts its C types
+//! (the status to `fmi3Status`, a C `bool` read as a byte, enumerations as `Int64`) and
+//! calls the shared C boundary ([`crate::cabi`]), which checks the pointers, catches
+//! panics and runs the safe [`crate::fmu::component::Component`] (the estimator or the
+//! plant, by `instantiationToken`), as the FMI 2.0 front does.
 //!
-//! With `fmi2::ffi`, this file holds the FMU's `unsafe` code. Every export
-//! - catches panics (`catch_unwind`): a caught panic returns `fmi3Fatal` and never
-//!   unwinds into the host;
-//! - checks its pointers: a null instance or a null array with a nonzero length
-//!   returns `fmi3Error`;
-//! - checks `nValues` against the number of value references (every variable is a
-//!   scalar);
-//! - forwards to the safe [`Instance`] method, as the FMI 2.0 export does.
-//!
-//! What FMI 3.0 has and this FMU does not (no event mode, clocks, configuration mode,
-//! derivatives, intermediate update, variables of the other types) returns `fmi3Error`
-//! with a message saying so. The model-exchange and scheduled-execution instantiation
-//! functions return NULL; their other functions are exported (importers such as fmpy
-//! load every FMI 3.0 function) and return `fmi3Error`. Signatures are checked against the official FMI 3.0 headers
-//! through `fmi-sys`'s `fmi3*TYPE` types (the `const` block at the end).
+//! What is FMI 3.0's own lives here: `logMessage` (unformatted), the native resource
+//! path, the start time in `fmi3EnterInitializationMode`, `fmi3DoStep`'s out
+//! arguments, and the functions of what FMI 3.0 has and this FMU does not (no event
+//! mode, clocks, configuration mode, derivatives, intermediate update, variables of the
+//! other types): they return `fmi3Error` with a message saying so. The model-exchange
+//! and scheduled-execution instantiation functions return NULL; their other functions
+//! are exported (importers such as fmpy load every FMI 3.0 function) and return
+//! `fmi3Error`. Signatures are checked against the official FMI 3.0 headers through
+//! `fmi-sys`'s `fmi3*TYPE` types (the `const` block at the end).
 
 #![allow(non_snake_case)]
 
-use crate::fmi2::ffi::{c_str, panic_message, slice, slice_mut};
+use crate::cabi::{self, c_str, guard, with};
 use crate::fmu::api::FMI3;
-use crate::fmu::fsm::State;
-use crate::fmu::instance::{Instance, Logger, Status};
-use crate::fmu::snapshot::{encode, Snapshot};
-use crate::fmu::variables::{Value, GUID};
+use crate::fmu::core::{Logger, Status};
 use fmi_sys::fmi3::*;
-use std::ffi::{c_char, CString};
-use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::ffi::c_char;
 use std::path::PathBuf;
-
-const ERROR: fmi3Status = fmi3Status_fmi3Error;
-const FATAL: fmi3Status = fmi3Status_fmi3Fatal;
 
 fn to_c(s: Status) -> fmi3Status {
     match s {
@@ -53,51 +42,12 @@ struct CallbackLogger {
 impl Logger for CallbackLogger {
     fn log(&self, status: Status, category: &str, message: &str) {
         let Some(cb) = self.callback else { return };
-        let cat = CString::new(category.replace('\0', " ")).unwrap_or_default();
-        let msg = CString::new(message.replace('\0', " ")).unwrap_or_default();
+        let (cat, msg) = cabi::c_message(category, message);
         // SAFETY: the callback and its environment come from the importer's
         // fmi3InstantiateCoSimulation; both strings are NUL-terminated and live across
         // the call.
         unsafe { cb(self.env, to_c(status), cat.as_ptr(), msg.as_ptr()) };
     }
-}
-
-/// Run `body` on the instance behind `c`, catching panics.
-fn with_instance(
-    c: fmi3Instance,
-    f: &str,
-    body: impl FnOnce(&mut Instance) -> Status,
-) -> fmi3Status {
-    if c.is_null() {
-        return ERROR;
-    }
-    // SAFETY: a non-null instance was returned by fmi3InstantiateCoSimulation and, by
-    // the FMI contract, not yet freed; the importer does not call one instance
-    // concurrently.
-    let inst = unsafe { &mut *(c as *mut Instance) };
-    if inst.state() == State::Fatal {
-        return FATAL;
-    }
-    match catch_unwind(AssertUnwindSafe(|| body(&mut *inst))) {
-        Ok(s) => to_c(s),
-        Err(p) => {
-            let msg = format!("internal error (panic): {}", panic_message(p.as_ref()));
-            let _ = catch_unwind(AssertUnwindSafe(|| inst.fatal(f, &msg)));
-            FATAL
-        }
-    }
-}
-
-/// Every variable is a scalar: `nValues` must equal `nValueReferences`.
-fn scalars(inst: &mut Instance, f: &str, nvr: usize, n_values: usize) -> bool {
-    if nvr == n_values {
-        return true;
-    }
-    inst.error(
-        f,
-        &format!("nValues = {n_values} but nValueReferences = {nvr}: every variable of this FMU is a scalar"),
-    );
-    false
 }
 
 #[no_mangle]
@@ -112,25 +62,12 @@ pub unsafe extern "C" fn fmi3SetDebugLogging(
     nCategories: usize,
     categories: *const fmi3String,
 ) -> fmi3Status {
-    const F: &str = "fmi3SetDebugLogging";
-    with_instance(instance, F, |inst| {
-        // SAFETY: categories holds nCategories strings when non-null.
-        let Some(raw) = (unsafe { slice(inst, F, "categories", categories, nCategories) }) else {
-            return Status::Error;
-        };
-        let mut cats = Vec::with_capacity(raw.len());
-        for &p in raw {
-            // SAFETY: each entry is null or NUL-terminated.
-            match unsafe { c_str(p) } {
-                Some(s) => cats.push(s),
-                None => return inst.error(F, "a category is NULL or not UTF-8"),
-            }
-        }
-        inst.set_debug_logging(loggingOn, &cats)
-    })
+    let f = FMI3.set_debug_logging;
+    // SAFETY: forwarded under the FMI contract.
+    to_c(unsafe { cabi::set_debug_logging(instance, f, loggingOn, nCategories, categories) })
 }
 
-/// Log an instantiation failure through `logMessage` (if any) and return NULL.
+/// Log an instantiation failure through `logMessage` (if any).
 fn refuse(logMessage: fmi3LogMessageCallback, env: fmi3InstanceEnvironment, f: &str, msg: &str) {
     CallbackLogger {
         callback: logMessage,
@@ -138,6 +75,8 @@ fn refuse(logMessage: fmi3LogMessageCallback, env: fmi3InstanceEnvironment, f: &
     }
     .log(Status::Error, "logStatusError", &format!("{f}: {msg}"));
 }
+
+const CO_SIMULATION: &str = "this FMU supports co-simulation only";
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3InstantiateModelExchange(
@@ -149,13 +88,9 @@ pub unsafe extern "C" fn fmi3InstantiateModelExchange(
     instanceEnvironment: fmi3InstanceEnvironment,
     logMessage: fmi3LogMessageCallback,
 ) -> fmi3Instance {
-    let _ = catch_unwind(|| {
-        refuse(
-            logMessage,
-            instanceEnvironment,
-            "fmi3InstantiateModelExchange",
-            "this FMU supports co-simulation only",
-        )
+    let f = "fmi3InstantiateModelExchange";
+    guard((), || {
+        refuse(logMessage, instanceEnvironment, f, CO_SIMULATION)
     });
     std::ptr::null_mut()
 }
@@ -173,13 +108,9 @@ pub unsafe extern "C" fn fmi3InstantiateScheduledExecution(
     _lockPreemption: fmi3LockPreemptionCallback,
     _unlockPreemption: fmi3UnlockPreemptionCallback,
 ) -> fmi3Instance {
-    let _ = catch_unwind(|| {
-        refuse(
-            logMessage,
-            instanceEnvironment,
-            "fmi3InstantiateScheduledExecution",
-            "this FMU supports co-simulation only",
-        )
+    let f = "fmi3InstantiateScheduledExecution";
+    guard((), || {
+        refuse(logMessage, instanceEnvironment, f, CO_SIMULATION)
     });
     std::ptr::null_mut()
 }
@@ -200,7 +131,7 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
     _intermediateUpdate: fmi3IntermediateUpdateCallback,
 ) -> fmi3Instance {
     const F: &str = "fmi3InstantiateCoSimulation";
-    catch_unwind(AssertUnwindSafe(|| {
+    guard(std::ptr::null_mut(), || {
         let fail = |msg: &str| {
             refuse(logMessage, instanceEnvironment, F, msg);
             std::ptr::null_mut()
@@ -211,7 +142,9 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
             _ => return fail("instanceName is NULL or empty"),
         }
         if eventModeUsed {
-            return fail("this FMU has no event mode (hasEventMode = false): eventModeUsed must be false");
+            return fail(
+                "this FMU has no event mode (hasEventMode = false): eventModeUsed must be false",
+            );
         }
         if nRequiredIntermediateVariables != 0 {
             return fail(
@@ -219,16 +152,7 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
             );
         }
         // SAFETY: null or NUL-terminated.
-        match unsafe { c_str(instantiationToken) } {
-            Some(g) if g == GUID => {}
-            other => {
-                let m = format!(
-                    "instantiationToken `{}` does not match this FMU's `{GUID}`",
-                    other.unwrap_or("(null)")
-                );
-                return fail(&m);
-            }
-        }
+        let token = unsafe { c_str(instantiationToken) };
         // FMI 3.0 passes a native path (with a trailing separator), not a URI.
         // SAFETY: null or NUL-terminated.
         let resources = match unsafe { c_str(resourcePath) } {
@@ -239,26 +163,14 @@ pub unsafe extern "C" fn fmi3InstantiateCoSimulation(
             callback: logMessage,
             env: instanceEnvironment,
         };
-        match Instance::with_api(&FMI3, Box::new(logger), loggingOn, resources) {
-            Ok(inst) => Box::into_raw(Box::new(inst)) as fmi3Instance,
-            Err((logger, e)) => {
-                logger.log(Status::Error, "logStatusError", &format!("{F}: {e}"));
-                std::ptr::null_mut()
-            }
-        }
-    }))
-    .unwrap_or(std::ptr::null_mut())
+        cabi::instantiate(&FMI3, token, Box::new(logger), loggingOn, resources)
+    })
 }
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3FreeInstance(instance: fmi3Instance) {
-    if instance.is_null() {
-        return;
-    }
-    let _ = catch_unwind(AssertUnwindSafe(|| {
-        // SAFETY: created by Box::into_raw in fmi3InstantiateCoSimulation; freed once.
-        drop(unsafe { Box::from_raw(instance as *mut Instance) });
-    }));
+    // SAFETY: null or an instance from fmi3InstantiateCoSimulation (FMI contract).
+    unsafe { cabi::free(instance) }
 }
 
 #[no_mangle]
@@ -267,183 +179,97 @@ pub extern "C" fn fmi3EnterInitializationMode(
     _toleranceDefined: fmi3Boolean,
     _tolerance: fmi3Float64,
     startTime: fmi3Float64,
-    _stopTimeDefined: fmi3Boolean,
-    _stopTime: fmi3Float64,
+    stopTimeDefined: fmi3Boolean,
+    stopTime: fmi3Float64,
 ) -> fmi3Status {
-    with_instance(instance, "fmi3EnterInitializationMode", |inst| {
-        match inst.setup_experiment(startTime) {
+    let stop = stopTimeDefined.then_some(stopTime);
+    to_c(with(
+        instance,
+        FMI3.enter_initialization_mode,
+        |inst| match inst.setup_experiment(startTime, stop) {
             Status::Ok => inst.enter_initialization_mode(),
             s => s,
-        }
-    })
+        },
+    ))
 }
 
 #[no_mangle]
 pub extern "C" fn fmi3ExitInitializationMode(instance: fmi3Instance) -> fmi3Status {
-    with_instance(instance, "fmi3ExitInitializationMode", |inst| {
+    to_c(with(instance, FMI3.exit_initialization_mode, |inst| {
         inst.exit_initialization_mode()
-    })
+    }))
 }
 
 /// A function of a capability this FMU does not have: `fmi3Error` and a message.
 fn unsupported(instance: fmi3Instance, f: &'static str, why: &'static str) -> fmi3Status {
-    with_instance(instance, f, |inst| inst.error(f, why))
+    to_c(cabi::unsupported(instance, f, why))
 }
 
 #[no_mangle]
 pub extern "C" fn fmi3EnterEventMode(instance: fmi3Instance) -> fmi3Status {
-    unsupported(
-        instance,
-        "fmi3EnterEventMode",
-        "this FMU has no event mode (hasEventMode = false)",
-    )
+    unsupported(instance, "fmi3EnterEventMode", NO_EVENT_MODE)
 }
 
 #[no_mangle]
 pub extern "C" fn fmi3Terminate(instance: fmi3Instance) -> fmi3Status {
-    with_instance(instance, "fmi3Terminate", |inst| inst.terminate())
+    to_c(with(instance, FMI3.terminate, |inst| {
+        inst.core().terminate()
+    }))
 }
 
 #[no_mangle]
 pub extern "C" fn fmi3Reset(instance: fmi3Instance) -> fmi3Status {
-    with_instance(instance, "fmi3Reset", |inst| inst.reset())
+    to_c(with(instance, FMI3.reset, |inst| inst.reset()))
 }
 
-/// The one getter behind `fmi3GetFloat64`, `fmi3GetInt64` and `fmi3GetBoolean`.
-///
-/// # Safety
-/// `vr` holds `nvr` and `values` `n_values` elements when non-null (FMI contract).
-unsafe fn get<T: Value, C: crate::fmu::variables::Repr<T>>(
-    instance: fmi3Instance,
-    vr: *const fmi3ValueReference,
-    nvr: usize,
-    values: *mut C,
-    n_values: usize,
-) -> fmi3Status {
-    let f = FMI3.getter(T::KIND);
-    with_instance(instance, f, |inst| {
-        if !scalars(inst, f, nvr, n_values) {
-            return Status::Error;
+/// `fmi3Get<Type>` and `fmi3Set<Type>` of the scalar types: values of type `$t` as the
+/// C type `$c` (read from the C type `$read`).
+macro_rules! scalar {
+    ($get:ident, $set:ident, $t:ty, $c:ty, $read:ty) => {
+        #[no_mangle]
+        pub unsafe extern "C" fn $get(
+            instance: fmi3Instance,
+            valueReferences: *const fmi3ValueReference,
+            nValueReferences: usize,
+            values: *mut $c,
+            nValues: usize,
+        ) -> fmi3Status {
+            let f = FMI3.getter(<$t as crate::fmu::variables::Value>::KIND);
+            let (vr, n) = (valueReferences, nValueReferences);
+            // SAFETY: the arrays hold their lengths when non-null (FMI contract).
+            to_c(unsafe { cabi::get::<$t, $c>(instance, f, vr, n, values, nValues) })
         }
-        // SAFETY: vr and values hold nvr elements when non-null (FMI contract).
-        let (Some(vr), Some(values)) = (
-            unsafe { slice(inst, f, "valueReferences", vr, nvr) },
-            unsafe { slice_mut(inst, f, "values", values, nvr) },
-        ) else {
-            return Status::Error;
-        };
-        inst.get_as::<T, C>(vr, values)
-    })
-}
 
-/// The one setter behind `fmi3SetFloat64`, `fmi3SetInt64` and `fmi3SetBoolean`.
-///
-/// # Safety
-/// `vr` holds `nvr` and `values` `n_values` elements when non-null (FMI contract).
-unsafe fn set<T: Value, C: crate::fmu::variables::Repr<T>>(
-    instance: fmi3Instance,
-    vr: *const fmi3ValueReference,
-    nvr: usize,
-    values: *const C,
-    n_values: usize,
-) -> fmi3Status {
-    let f = FMI3.setter(T::KIND);
-    with_instance(instance, f, |inst| {
-        if !scalars(inst, f, nvr, n_values) {
-            return Status::Error;
+        #[no_mangle]
+        pub unsafe extern "C" fn $set(
+            instance: fmi3Instance,
+            valueReferences: *const fmi3ValueReference,
+            nValueReferences: usize,
+            values: *const $c,
+            nValues: usize,
+        ) -> fmi3Status {
+            let f = FMI3.setter(<$t as crate::fmu::variables::Value>::KIND);
+            let (vr, n) = (valueReferences, nValueReferences);
+            // SAFETY: the arrays hold their lengths when non-null (FMI contract); `$c`
+            // and `$read` have one layout.
+            to_c(unsafe {
+                cabi::set::<$t, $read>(instance, f, vr, n, values.cast::<$read>(), nValues)
+            })
         }
-        // SAFETY: vr and values hold nvr elements when non-null (FMI contract).
-        let (Some(vr), Some(values)) = (
-            unsafe { slice(inst, f, "valueReferences", vr, nvr) },
-            unsafe { slice(inst, f, "values", values, nvr) },
-        ) else {
-            return Status::Error;
-        };
-        inst.set_as::<T, C>(vr, values)
-    })
+    };
 }
 
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetFloat64(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut fmi3Float64,
-    nValues: usize,
-) -> fmi3Status {
-    // SAFETY: forwarded under the same contract.
-    unsafe { get::<f64, f64>(instance, valueReferences, nValueReferences, values, nValues) }
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetInt64(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut fmi3Int64,
-    nValues: usize,
-) -> fmi3Status {
-    // SAFETY: forwarded under the same contract.
-    unsafe { get::<i32, i64>(instance, valueReferences, nValueReferences, values, nValues) }
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi3GetBoolean(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *mut fmi3Boolean,
-    nValues: usize,
-) -> fmi3Status {
-    // SAFETY: forwarded under the same contract.
-    unsafe { get::<bool, bool>(instance, valueReferences, nValueReferences, values, nValues) }
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetFloat64(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const fmi3Float64,
-    nValues: usize,
-) -> fmi3Status {
-    // SAFETY: forwarded under the same contract.
-    unsafe { set::<f64, f64>(instance, valueReferences, nValueReferences, values, nValues) }
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetInt64(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const fmi3Int64,
-    nValues: usize,
-) -> fmi3Status {
-    // SAFETY: forwarded under the same contract.
-    unsafe { set::<i32, i64>(instance, valueReferences, nValueReferences, values, nValues) }
-}
-
-#[no_mangle]
-pub unsafe extern "C" fn fmi3SetBoolean(
-    instance: fmi3Instance,
-    valueReferences: *const fmi3ValueReference,
-    nValueReferences: usize,
-    values: *const fmi3Boolean,
-    nValues: usize,
-) -> fmi3Status {
-    // Read as bytes: a C `bool` other than 0 or 1 would be undefined behaviour as a Rust
-    // `bool`; any nonzero byte is true.
-    // SAFETY: forwarded under the same contract; bool and u8 have the same layout.
-    unsafe {
-        set::<bool, u8>(
-            instance,
-            valueReferences,
-            nValueReferences,
-            values.cast::<u8>(),
-            nValues,
-        )
-    }
-}
+scalar!(
+    fmi3GetFloat64,
+    fmi3SetFloat64,
+    f64,
+    fmi3Float64,
+    fmi3Float64
+);
+scalar!(fmi3GetInt64, fmi3SetInt64, i32, fmi3Int64, fmi3Int64);
+// A C `bool` is read as a byte: one other than 0 or 1 would be undefined behaviour as a
+// Rust `bool`; any nonzero byte is true.
+scalar!(fmi3GetBoolean, fmi3SetBoolean, bool, fmi3Boolean, u8);
 
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetString(
@@ -453,35 +279,9 @@ pub unsafe extern "C" fn fmi3GetString(
     values: *mut fmi3String,
     nValues: usize,
 ) -> fmi3Status {
-    const F: &str = "fmi3GetString";
-    with_instance(instance, F, |inst| {
-        if !scalars(inst, F, nValueReferences, nValues) {
-            return Status::Error;
-        }
-        // SAFETY: valueReferences and values hold nValueReferences elements when non-null.
-        let (Some(vr), Some(values)) = (
-            unsafe {
-                slice(
-                    inst,
-                    F,
-                    "valueReferences",
-                    valueReferences,
-                    nValueReferences,
-                )
-            },
-            unsafe { slice_mut(inst, F, "values", values, nValueReferences) },
-        ) else {
-            return Status::Error;
-        };
-        match inst.get_string(vr) {
-            Ok(s) => {
-                let p = s.as_ptr();
-                values.iter_mut().for_each(|v| *v = p);
-                Status::Ok
-            }
-            Err(s) => s,
-        }
-    })
+    let (vr, n) = (valueReferences, nValueReferences);
+    // SAFETY: the arrays hold their lengths when non-null (FMI contract).
+    to_c(unsafe { cabi::get_string(instance, "fmi3GetString", vr, n, values, nValues) })
 }
 
 #[no_mangle]
@@ -492,63 +292,9 @@ pub unsafe extern "C" fn fmi3SetString(
     values: *const fmi3String,
     nValues: usize,
 ) -> fmi3Status {
-    const F: &str = "fmi3SetString";
-    with_instance(instance, F, |inst| {
-        if !scalars(inst, F, nValueReferences, nValues) {
-            return Status::Error;
-        }
-        // SAFETY: valueReferences and values hold nValueReferences elements when non-null.
-        let (Some(vr), Some(raw)) = (
-            unsafe {
-                slice(
-                    inst,
-                    F,
-                    "valueReferences",
-                    valueReferences,
-                    nValueReferences,
-                )
-            },
-            unsafe { slice(inst, F, "values", values, nValueReferences) },
-        ) else {
-            return Status::Error;
-        };
-        let mut vals = Vec::with_capacity(raw.len());
-        for &p in raw {
-            // SAFETY: each entry is null or NUL-terminated.
-            match unsafe { c_str(p) } {
-                Some(s) => vals.push(s),
-                None => return inst.error(F, "a value is NULL or not UTF-8"),
-            }
-        }
-        inst.set_string(vr, &vals)
-    })
-}
-
-/// A getter or setter of a type this FMU has no variables of: with no value
-/// references it does nothing; any value reference is an error naming it.
-///
-/// # Safety
-/// `vr` holds `nvr` elements when non-null.
-unsafe fn absent(
-    instance: fmi3Instance,
-    f: &'static str,
-    type_name: &'static str,
-    vr: *const fmi3ValueReference,
-    nvr: usize,
-) -> fmi3Status {
-    with_instance(instance, f, |inst| {
-        // SAFETY: vr holds nvr elements when non-null.
-        let Some(vr) = (unsafe { slice(inst, f, "valueReferences", vr, nvr) }) else {
-            return Status::Error;
-        };
-        match vr.first() {
-            None => Status::Ok,
-            Some(r) => inst.error(
-                f,
-                &format!("no {type_name} variable has value reference {r} (this FMU has no {type_name} variables)"),
-            ),
-        }
-    })
+    let (vr, n) = (valueReferences, nValueReferences);
+    // SAFETY: the arrays hold their lengths when non-null (FMI contract).
+    to_c(unsafe { cabi::set_string(instance, "fmi3SetString", vr, n, values, nValues) })
 }
 
 /// `fmi3Get<T>` and `fmi3Set<T>` of a type without variables.
@@ -562,16 +308,9 @@ macro_rules! absent_type {
             _values: *mut $t,
             _nValues: usize,
         ) -> fmi3Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe {
-                absent(
-                    instance,
-                    stringify!($get),
-                    $name,
-                    valueReferences,
-                    nValueReferences,
-                )
-            }
+            let f = stringify!($get);
+            // SAFETY: valueReferences holds nValueReferences elements when non-null.
+            to_c(unsafe { cabi::absent(instance, f, $name, valueReferences, nValueReferences) })
         }
 
         #[no_mangle]
@@ -582,16 +321,9 @@ macro_rules! absent_type {
             _values: *const $t,
             _nValues: usize,
         ) -> fmi3Status {
-            // SAFETY: forwarded under the same contract.
-            unsafe {
-                absent(
-                    instance,
-                    stringify!($set),
-                    $name,
-                    valueReferences,
-                    nValueReferences,
-                )
-            }
+            let f = stringify!($set);
+            // SAFETY: valueReferences holds nValueReferences elements when non-null.
+            to_c(unsafe { cabi::absent(instance, f, $name, valueReferences, nValueReferences) })
         }
     };
 }
@@ -614,16 +346,9 @@ pub unsafe extern "C" fn fmi3GetBinary(
     _values: *mut fmi3Binary,
     _nValues: usize,
 ) -> fmi3Status {
-    // SAFETY: forwarded under the same contract.
-    unsafe {
-        absent(
-            instance,
-            "fmi3GetBinary",
-            "Binary",
-            valueReferences,
-            nValueReferences,
-        )
-    }
+    let f = "fmi3GetBinary";
+    // SAFETY: valueReferences holds nValueReferences elements when non-null.
+    to_c(unsafe { cabi::absent(instance, f, "Binary", valueReferences, nValueReferences) })
 }
 
 #[no_mangle]
@@ -635,16 +360,9 @@ pub unsafe extern "C" fn fmi3SetBinary(
     _values: *const fmi3Binary,
     _nValues: usize,
 ) -> fmi3Status {
-    // SAFETY: forwarded under the same contract.
-    unsafe {
-        absent(
-            instance,
-            "fmi3SetBinary",
-            "Binary",
-            valueReferences,
-            nValueReferences,
-        )
-    }
+    let f = "fmi3SetBinary";
+    // SAFETY: valueReferences holds nValueReferences elements when non-null.
+    to_c(unsafe { cabi::absent(instance, f, "Binary", valueReferences, nValueReferences) })
 }
 
 #[no_mangle]
@@ -654,16 +372,9 @@ pub unsafe extern "C" fn fmi3GetClock(
     nValueReferences: usize,
     _values: *mut fmi3Clock,
 ) -> fmi3Status {
-    // SAFETY: forwarded under the same contract.
-    unsafe {
-        absent(
-            instance,
-            "fmi3GetClock",
-            "Clock",
-            valueReferences,
-            nValueReferences,
-        )
-    }
+    let f = "fmi3GetClock";
+    // SAFETY: valueReferences holds nValueReferences elements when non-null.
+    to_c(unsafe { cabi::absent(instance, f, "Clock", valueReferences, nValueReferences) })
 }
 
 #[no_mangle]
@@ -673,16 +384,9 @@ pub unsafe extern "C" fn fmi3SetClock(
     nValueReferences: usize,
     _values: *const fmi3Clock,
 ) -> fmi3Status {
-    // SAFETY: forwarded under the same contract.
-    unsafe {
-        absent(
-            instance,
-            "fmi3SetClock",
-            "Clock",
-            valueReferences,
-            nValueReferences,
-        )
-    }
+    let f = "fmi3SetClock";
+    // SAFETY: valueReferences holds nValueReferences elements when non-null.
+    to_c(unsafe { cabi::absent(instance, f, "Clock", valueReferences, nValueReferences) })
 }
 
 #[no_mangle]
@@ -715,39 +419,13 @@ pub extern "C" fn fmi3GetVariableDependencies(
     )
 }
 
-/// Store `snap` in the importer's slot: a new box if the slot is empty, else in place.
-///
-/// # Safety
-/// `slot` is valid; a non-null `*slot` holds a state this FMU returned earlier.
-unsafe fn store(slot: *mut fmi3FMUState, snap: Snapshot) {
-    // SAFETY: the caller guarantees a valid slot.
-    let slot = unsafe { &mut *slot };
-    if slot.is_null() {
-        *slot = Box::into_raw(Box::new(snap)) as fmi3FMUState;
-    } else {
-        // SAFETY: a non-null slot holds a Box<Snapshot> made by this FMU.
-        unsafe { *(*slot as *mut Snapshot) = snap };
-    }
-}
-
 #[no_mangle]
 pub unsafe extern "C" fn fmi3GetFMUState(
     instance: fmi3Instance,
     FMUState: *mut fmi3FMUState,
 ) -> fmi3Status {
-    with_instance(instance, "fmi3GetFMUState", |inst| {
-        if FMUState.is_null() {
-            return inst.error("fmi3GetFMUState", "FMUState is NULL");
-        }
-        match inst.snapshot() {
-            Ok(snap) => {
-                // SAFETY: FMUState is the importer's slot (FMI contract).
-                unsafe { store(FMUState, snap) };
-                Status::Ok
-            }
-            Err(s) => s,
-        }
-    })
+    // SAFETY: FMUState is null or the importer's slot (FMI contract).
+    to_c(unsafe { cabi::get_state(instance, "fmi3GetFMUState", FMUState) })
 }
 
 #[no_mangle]
@@ -755,15 +433,8 @@ pub unsafe extern "C" fn fmi3SetFMUState(
     instance: fmi3Instance,
     FMUState: fmi3FMUState,
 ) -> fmi3Status {
-    with_instance(instance, "fmi3SetFMUState", |inst| {
-        if FMUState.is_null() {
-            return inst.error("fmi3SetFMUState", "FMUState is NULL");
-        }
-        // SAFETY: a non-null state was returned by fmi3GetFMUState or
-        // fmi3DeserializeFMUState.
-        let snap = unsafe { &*(FMUState as *const Snapshot) };
-        inst.restore(snap)
-    })
+    // SAFETY: FMUState is null or a state of this FMU (FMI contract).
+    to_c(unsafe { cabi::set_state(instance, "fmi3SetFMUState", FMUState) })
 }
 
 #[no_mangle]
@@ -771,19 +442,8 @@ pub unsafe extern "C" fn fmi3FreeFMUState(
     instance: fmi3Instance,
     FMUState: *mut fmi3FMUState,
 ) -> fmi3Status {
-    with_instance(instance, "fmi3FreeFMUState", |_inst| {
-        if FMUState.is_null() {
-            return Status::Ok;
-        }
-        // SAFETY: a valid pointer to the importer's slot.
-        let slot = unsafe { &mut *FMUState };
-        if !slot.is_null() {
-            // SAFETY: the slot holds a Box<Snapshot> made by this FMU; freed once.
-            drop(unsafe { Box::from_raw(*slot as *mut Snapshot) });
-            *slot = std::ptr::null_mut();
-        }
-        Status::Ok
-    })
+    // SAFETY: FMUState is null or the importer's slot (FMI contract).
+    to_c(unsafe { cabi::free_state(instance, "fmi3FreeFMUState", FMUState) })
 }
 
 #[no_mangle]
@@ -792,14 +452,9 @@ pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
     FMUState: fmi3FMUState,
     size: *mut usize,
 ) -> fmi3Status {
-    with_instance(instance, "fmi3SerializedFMUStateSize", |inst| {
-        if FMUState.is_null() || size.is_null() {
-            return inst.error("fmi3SerializedFMUStateSize", "FMUState or size is NULL");
-        }
-        // SAFETY: a state made by this FMU, and a valid out pointer.
-        unsafe { *size = encode(&*(FMUState as *const Snapshot)).len() };
-        Status::Ok
-    })
+    let f = "fmi3SerializedFMUStateSize";
+    // SAFETY: a state of this FMU and an out pointer, each null or valid (FMI contract).
+    to_c(unsafe { cabi::serialized_size(instance, f, FMUState, size) })
 }
 
 #[no_mangle]
@@ -809,28 +464,9 @@ pub unsafe extern "C" fn fmi3SerializeFMUState(
     serializedState: *mut fmi3Byte,
     size: usize,
 ) -> fmi3Status {
-    const F: &str = "fmi3SerializeFMUState";
-    with_instance(instance, F, |inst| {
-        if FMUState.is_null() {
-            return inst.error(F, "FMUState is NULL");
-        }
-        // SAFETY: a state made by this FMU.
-        let bytes = encode(unsafe { &*(FMUState as *const Snapshot) });
-        if size < bytes.len() {
-            let m = format!(
-                "buffer of {size} bytes is smaller than the {} needed",
-                bytes.len()
-            );
-            return inst.error(F, &m);
-        }
-        // SAFETY: serializedState holds size >= bytes.len() writable bytes.
-        let Some(out) = (unsafe { slice_mut(inst, F, "serializedState", serializedState, size) })
-        else {
-            return Status::Error;
-        };
-        out[..bytes.len()].copy_from_slice(&bytes);
-        Status::Ok
-    })
+    let f = "fmi3SerializeFMUState";
+    // SAFETY: serializedState holds size bytes when non-null (FMI contract).
+    to_c(unsafe { cabi::serialize(instance, f, FMUState, serializedState, size) })
 }
 
 #[no_mangle]
@@ -840,25 +476,9 @@ pub unsafe extern "C" fn fmi3DeserializeFMUState(
     size: usize,
     FMUState: *mut fmi3FMUState,
 ) -> fmi3Status {
-    const F: &str = "fmi3DeserializeFMUState";
-    with_instance(instance, F, |inst| {
-        if FMUState.is_null() {
-            return inst.error(F, "FMUState is NULL");
-        }
-        // SAFETY: serializedState holds size bytes when non-null.
-        let Some(bytes) = (unsafe { slice(inst, F, "serializedState", serializedState, size) })
-        else {
-            return Status::Error;
-        };
-        match inst.deserialize(bytes) {
-            Ok(snap) => {
-                // SAFETY: FMUState is the importer's slot (FMI contract).
-                unsafe { store(FMUState, snap) };
-                Status::Ok
-            }
-            Err(s) => s,
-        }
-    })
+    let f = FMI3.deserialize_fmu_state;
+    // SAFETY: serializedState holds size bytes when non-null (FMI contract).
+    to_c(unsafe { cabi::deserialize(instance, f, serializedState, size, FMUState) })
 }
 
 #[no_mangle]
@@ -1055,13 +675,13 @@ pub unsafe extern "C" fn fmi3DoStep(
     lastSuccessfulTime: *mut fmi3Float64,
 ) -> fmi3Status {
     const F: &str = "fmi3DoStep";
-    with_instance(instance, F, |inst| {
+    to_c(with(instance, F, |inst| {
         if eventHandlingNeeded.is_null()
             || terminateSimulation.is_null()
             || earlyReturn.is_null()
             || lastSuccessfulTime.is_null()
         {
-            return inst.error(
+            return inst.core().error(
                 F,
                 "eventHandlingNeeded, terminateSimulation, earlyReturn or lastSuccessfulTime is NULL",
             );
@@ -1074,10 +694,10 @@ pub unsafe extern "C" fn fmi3DoStep(
             *eventHandlingNeeded = false;
             *terminateSimulation = false;
             *earlyReturn = false;
-            *lastSuccessfulTime = inst.time();
+            *lastSuccessfulTime = inst.core().time;
         }
         s
-    })
+    }))
 }
 
 const CO_SIMULATION_ONLY: &str =

@@ -48,6 +48,14 @@ pub struct Api {
     types: [&'static str; 4],
     /// The name of [`State::StepComplete`].
     step_state: &'static str,
+    /// The name of a saved state in messages (`FMUstate`, `FMUState`).
+    pub fmu_state: &'static str,
+    /// The name of the value-reference array of the getters and setters.
+    pub value_references: &'static str,
+    /// The name of the value array of the getters and setters.
+    pub values: &'static str,
+    /// The name of the model description's GUID at instantiation.
+    pub token: &'static str,
     /// True if the model description declares the independent variable `time`
     /// ([`super::variables::TIME_VR`]), which the Real getter reads.
     pub independent_time: bool,
@@ -82,6 +90,10 @@ pub const FMI2: Api = Api {
     ],
     types: ["Real", "Integer", "Boolean", "String"],
     step_state: "StepComplete",
+    fmu_state: "FMUstate",
+    value_references: "vr",
+    values: "value",
+    token: "GUID",
     independent_time: false,
 };
 
@@ -114,6 +126,10 @@ pub const FMI3: Api = Api {
     ],
     types: ["Float64", "Int64", "Boolean", "String"],
     step_state: "StepMode",
+    fmu_state: "FMUState",
+    value_references: "valueReferences",
+    values: "values",
+    token: "instantiationToken",
     independent_time: true,
 };
 

@@ -5,6 +5,8 @@
 //! forwards to the model's safe instance. Without the `plant` feature the enum has one
 //! variant and the estimator's library holds no simulator code.
 
+use super::api::Api;
+use super::core::Core;
 use super::instance::{Instance, Logger, Status};
 #[cfg(feature = "plant")]
 use super::plant::instance::PlantInstance;
@@ -12,7 +14,7 @@ use super::plant::instance::PlantInstance;
 use super::plant::snapshot::PlantSnapshot;
 use super::plant::variables::PlantValue;
 use super::snapshot::{encode, Snapshot};
-use super::variables::Value;
+use super::variables::{Repr, Value};
 use std::ffi::CString;
 use std::path::PathBuf;
 
@@ -76,26 +78,31 @@ fn known_guids() -> String {
 }
 
 impl Component {
-    /// `fmi2Instantiate` after its pointer checks: the model of `guid`.
+    /// `fmi2Instantiate`, `fmi3InstantiateCoSimulation` after their pointer checks: the
+    /// model of `guid`, served through `api`'s C ABI.
     pub fn instantiate(
+        api: &'static Api,
         guid: Option<&str>,
         logger: Box<dyn Logger>,
         logging_on: bool,
         resources: Option<PathBuf>,
     ) -> Result<Component, (Box<dyn Logger>, String)> {
         match guid {
-            Some(g) if g == super::variables::GUID => Instance::new(logger, logging_on, resources)
-                .map(Component::Estimator)
-                .map_err(|(l, e)| (l, e.to_string())),
+            Some(g) if g == super::variables::GUID => {
+                Instance::with_api(api, logger, logging_on, resources)
+                    .map(Component::Estimator)
+                    .map_err(|(l, e)| (l, e.to_string()))
+            }
             #[cfg(feature = "plant")]
             Some(g) if g == super::plant::variables::GUID => {
-                PlantInstance::new(logger, logging_on, resources.as_deref())
+                PlantInstance::new(api, logger, logging_on, resources.as_deref())
                     .map(Component::Plant)
                     .map_err(|(l, e)| (l, e.to_string()))
             }
             other => {
                 let m = format!(
-                    "GUID `{}` is none of this library's: {}",
+                    "{} `{}` is none of this library's: {}",
+                    api.token,
                     other.unwrap_or("(null)"),
                     known_guids()
                 );
@@ -104,32 +111,13 @@ impl Component {
         }
     }
 
-    /// Current state.
-    pub fn state(&self) -> super::fsm::State {
-        each!(self, i => i.state())
+    /// The machinery all models share: state, time, logging, errors.
+    pub fn core(&mut self) -> &mut Core {
+        each!(self, i => i.core())
     }
 
-    /// Log through the master's logger.
-    pub fn log(&self, status: Status, category: &str, message: &str) {
-        each!(self, i => i.log(status, category, message))
-    }
-
-    /// Log an error and enter the error state.
-    pub fn error(&mut self, function: &str, message: &str) -> Status {
-        each!(self, i => i.error(function, message))
-    }
-
-    /// Log a fatal error and enter the fatal state.
-    pub fn fatal(&mut self, function: &str, message: &str) -> Status {
-        each!(self, i => i.fatal(function, message))
-    }
-
-    /// `fmi2SetDebugLogging`.
-    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
-        each!(self, i => i.set_debug_logging(on, categories))
-    }
-
-    /// `fmi2SetupExperiment`.
+    /// `fmi2SetupExperiment` (FMI 3.0: the start and stop time of
+    /// `fmi3EnterInitializationMode`).
     pub fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> Status {
         match self {
             Component::Estimator(i) => {
@@ -141,65 +129,58 @@ impl Component {
         }
     }
 
-    /// `fmi2EnterInitializationMode`.
+    /// `fmi*EnterInitializationMode`.
     pub fn enter_initialization_mode(&mut self) -> Status {
         each!(self, i => i.enter_initialization_mode())
     }
 
-    /// `fmi2ExitInitializationMode`.
+    /// `fmi*ExitInitializationMode`.
     pub fn exit_initialization_mode(&mut self) -> Status {
         each!(self, i => i.exit_initialization_mode())
     }
 
-    /// `fmi2Terminate`.
-    pub fn terminate(&mut self) -> Status {
-        each!(self, i => i.terminate())
-    }
-
-    /// `fmi2Reset`.
+    /// `fmi*Reset`.
     pub fn reset(&mut self) -> Status {
         each!(self, i => i.reset())
     }
 
-    /// `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean`.
-    pub fn get<T: Value + PlantValue>(&mut self, vrs: &[u32], values: &mut [T::C]) -> Status {
-        each!(self, i => i.get::<T>(vrs, values))
+    /// `fmi2GetReal`, `fmi3GetFloat64`, ...: values of type `T` as the C type `C`.
+    pub fn get<T: Value + PlantValue, C: Repr<T>>(
+        &mut self,
+        vrs: &[u32],
+        values: &mut [C],
+    ) -> Status {
+        each!(self, i => i.get_as::<T, C>(vrs, values))
     }
 
-    /// `fmi2SetReal`, `fmi2SetInteger`, `fmi2SetBoolean`.
-    pub fn set<T: Value + PlantValue>(&mut self, vrs: &[u32], values: &[T::C]) -> Status {
-        each!(self, i => i.set::<T>(vrs, values))
+    /// `fmi2SetReal`, `fmi3SetFloat64`, ...: values of type `T` from the C type `C`.
+    pub fn set<T: Value + PlantValue, C: Repr<T>>(&mut self, vrs: &[u32], values: &[C]) -> Status {
+        each!(self, i => i.set_as::<T, C>(vrs, values))
     }
 
-    /// `fmi2GetString`.
+    /// `fmi*GetString`.
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<&CString, Status> {
-        match self {
-            Component::Estimator(i) => i.get_string(vrs),
-            #[cfg(feature = "plant")]
-            Component::Plant(i) => i.get_string(vrs),
-        }
+        each!(self, i => i.get_string(vrs))
     }
 
-    /// `fmi2SetString`.
+    /// `fmi*SetString`.
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Status {
         match self {
             Component::Estimator(i) => i.set_string(vrs, values),
             #[cfg(feature = "plant")]
-            Component::Plant(i) => i.string_call("fmi2SetString", vrs),
+            Component::Plant(i) => {
+                let f = i.core().api().setter(super::variables::Kind::String);
+                i.string_call(f, vrs)
+            }
         }
     }
 
-    /// `fmi2DoStep`.
+    /// `fmi*DoStep`.
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
         each!(self, i => i.do_step(t, h))
     }
 
-    /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`.
-    pub fn last_successful_time(&mut self) -> Result<f64, Status> {
-        each!(self, i => i.last_successful_time())
-    }
-
-    /// `fmi2GetFMUstate`.
+    /// `fmi*GetFMUstate`.
     pub fn snapshot(&mut self) -> Result<ComponentState, Status> {
         match self {
             Component::Estimator(i) => i.snapshot().map(ComponentState::Estimator),
@@ -208,21 +189,25 @@ impl Component {
         }
     }
 
-    /// `fmi2SetFMUstate`: a state of the other model is refused.
+    /// `fmi*SetFMUstate`: a state of the other model is refused.
     pub fn restore(&mut self, s: &ComponentState) -> Status {
         match (self, s) {
             (Component::Estimator(i), ComponentState::Estimator(s)) => i.restore(s),
             #[cfg(feature = "plant")]
             (Component::Plant(i), ComponentState::Plant(s)) => i.restore(s),
             #[cfg(feature = "plant")]
-            (c, _) => c.error(
-                "fmi2SetFMUstate",
-                "the FMUstate belongs to an instance of the other model of this library",
-            ),
+            (c, _) => {
+                let core = c.core();
+                let f = core.api().set_fmu_state;
+                core.error(
+                    f,
+                    "the FMUstate belongs to an instance of the other model of this library",
+                )
+            }
         }
     }
 
-    /// `fmi2DeSerializeFMUstate`.
+    /// `fmi*DeSerializeFMUstate`.
     pub fn deserialize(&mut self, bytes: &[u8]) -> Result<ComponentState, Status> {
         match self {
             Component::Estimator(i) => i.deserialize(bytes).map(ComponentState::Estimator),

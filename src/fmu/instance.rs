@@ -10,6 +10,7 @@
 
 use super::admission::{self, load, AdmissionError};
 use super::api::{Api, FMI2};
+use super::core::Core;
 use super::fsm::{self, State};
 use super::snapshot::Snapshot;
 use super::variables::{self, Causality, Kind, Repr, Settable, Value, View, CATEGORIES};
@@ -19,45 +20,20 @@ use crate::model::TowerSignal;
 use std::ffi::CString;
 use std::path::PathBuf;
 
-/// FMI status, in escalating order.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
-pub enum Status {
-    /// All well.
-    Ok,
-    /// Something to note; results usable.
-    Warning,
-    /// The call's result should be discarded; the instance is intact.
-    Discard,
-    /// The call failed; the instance is in the error state.
-    Error,
-    /// The instance is corrupt.
-    Fatal,
-}
-
-/// Where log messages go: the master's logger callback, behind the C ABI.
-pub trait Logger {
-    /// Pass one message on.
-    fn log(&self, status: Status, category: &str, message: &str);
-}
+pub use super::core::{Logger, Status};
 
 /// Default value of the `calibration` parameter.
 pub const DEFAULT_CALIBRATION: &str = "calibration.json";
 
 /// One instance of the estimator FMU.
 pub struct Instance {
-    api: &'static Api,
-    logger: Box<dyn Logger>,
-    logging_on: bool,
-    /// Bit i set: category `CATEGORIES[i]` enabled.
-    categories: u32,
-    pub(super) state: State,
+    core: Core,
     resources: Option<PathBuf>,
     calibration_name: CString,
     calibration: Calibration,
     pub(super) overrides: Overrides,
     pub(super) estimator: WindSpeedEstimator,
     pub(super) inputs: Measurements,
-    pub(super) time: f64,
     /// Bit i: the tower-signal input `TowerSignal::ALL[i]` was set since instantiation
     /// (or the last reset); bit [`GENERATOR_TORQUE_BIT`]: `generator_torque` was.
     inputs_set: u8,
@@ -148,18 +124,13 @@ impl Instance {
             Err(e) => return Err((logger, e)),
         };
         Ok(Instance {
-            api,
-            logger,
-            logging_on,
-            categories: u32::MAX,
-            state: State::Instantiated,
+            core: Core::new(api, logger, logging_on, CATEGORIES),
             resources,
             calibration_name: CString::new(DEFAULT_CALIBRATION).expect("no NUL"),
             calibration,
             overrides: Overrides::default(),
             estimator,
             inputs: Measurements::default(),
-            time: 0.0,
             inputs_set: 0,
             warned_unset: false,
             nonfinite_logged: false,
@@ -171,148 +142,57 @@ impl Instance {
         &self.calibration
     }
 
+    /// The machinery shared with the other models.
+    pub fn core(&mut self) -> &mut Core {
+        &mut self.core
+    }
+
     /// Current state.
     pub fn state(&self) -> State {
-        self.state
+        self.core.state
     }
 
     /// The FMI version this instance serves.
     pub fn api(&self) -> &'static Api {
-        self.api
+        self.core.api()
     }
 
     /// The current simulation time [s].
     pub fn time(&self) -> f64 {
-        self.time
+        self.core.time
     }
 
     /// Log a message if its category is enabled (errors always are).
     pub fn log(&self, status: Status, category: &str, message: &str) {
-        let always = status >= Status::Error;
-        let bit = |name: &str| {
-            CATEGORIES
-                .iter()
-                .position(|c| *c == name)
-                .is_some_and(|i| self.categories & (1 << i) != 0)
-        };
-        let enabled = self.logging_on && (bit("logAll") || bit(category));
-        if always || enabled {
-            self.logger.log(status, category, message);
-        }
+        self.core.log(status, category, message)
     }
 
     /// Log an error, enter the error state, return [`Status::Error`].
     pub fn error(&mut self, function: &str, message: &str) -> Status {
-        self.log(
-            Status::Error,
-            "logStatusError",
-            &format!("{function}: {message}"),
-        );
-        if self.state != State::Fatal {
-            self.state = State::Error;
-        }
-        Status::Error
+        self.core.error(function, message)
     }
 
-    /// Log a fatal error, enter the fatal state, return [`Status::Fatal`].
-    pub fn fatal(&mut self, function: &str, message: &str) -> Status {
-        self.log(
-            Status::Fatal,
-            "logStatusFatal",
-            &format!("{function}: {message}"),
-        );
-        self.state = State::Fatal;
-        Status::Fatal
-    }
-
-    /// Check that `function` may be called now.
-    #[inline]
-    pub fn allowed(&mut self, function: &str, mask: u32) -> bool {
-        if self.state.is_in(mask) {
-            return true;
-        }
-        self.not_allowed(function);
-        false
-    }
-
-    /// Log the illegal call sequence and enter the error state (the cold half of
-    /// [`Instance::allowed`]).
-    #[cold]
-    #[inline(never)]
-    fn not_allowed(&mut self, function: &str) {
-        let msg = format!(
-            "illegal call sequence: not allowed in state {}",
-            self.api.state_name(self.state)
-        );
-        self.error(function, &msg);
-    }
-
-    /// `fmi2SetDebugLogging`.
-    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
-        let f = self.api.set_debug_logging;
-        if !self.allowed(f, fsm::SET_DEBUG_LOGGING) {
-            return Status::Error;
-        }
-        let mut mask = 0;
-        for c in categories {
-            match CATEGORIES.iter().position(|k| k == c) {
-                Some(i) => mask |= 1 << i,
-                None => {
-                    return self.error(
-                        f,
-                        &format!(
-                            "unknown log category `{c}` (known: {})",
-                            CATEGORIES.join(", ")
-                        ),
-                    )
-                }
-            }
-        }
-        self.logging_on = on;
-        self.categories = if categories.is_empty() {
-            u32::MAX
-        } else {
-            mask
-        };
-        Status::Ok
-    }
-
-    /// `fmi2SetupExperiment`.
+    /// `fmi2SetupExperiment`: the start time (the stop time does not matter).
     pub fn setup_experiment(&mut self, start_time: f64) -> Status {
-        let f = self.api.setup_experiment;
-        if !self.allowed(f, fsm::SETUP_EXPERIMENT) {
-            return Status::Error;
-        }
-        if !start_time.is_finite() {
-            return self.error(f, &format!("startTime = {start_time} is not finite"));
-        }
-        self.time = start_time;
-        Status::Ok
+        self.core.setup_experiment(start_time, None)
     }
 
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization_mode(&mut self) -> Status {
-        if !self.allowed(
-            self.api.enter_initialization_mode,
-            fsm::ENTER_INITIALIZATION_MODE,
-        ) {
-            return Status::Error;
-        }
-        self.state = State::InitializationMode;
-        Status::Ok
+        self.core.enter_initialization_mode()
     }
 
     /// `fmi2ExitInitializationMode`: build the estimator with the parameters as set.
     pub fn exit_initialization_mode(&mut self) -> Status {
-        let f = self.api.exit_initialization_mode;
-        if !self.allowed(f, fsm::EXIT_INITIALIZATION_MODE) {
+        let f = self.core.api().exit_initialization_mode;
+        if !self.core.allowed(f, fsm::EXIT_INITIALIZATION_MODE) {
             return Status::Error;
         }
         match admission::estimator(&self.calibration, &self.overrides) {
             Ok(e) => self.estimator = e,
             Err(e) => return self.error(f, &e.to_string()),
         }
-        self.state = State::StepComplete;
+        self.core.state = State::StepComplete;
         self.log(
             Status::Ok,
             "logEvents",
@@ -326,20 +206,11 @@ impl Instance {
         Status::Ok
     }
 
-    /// `fmi2Terminate`.
-    pub fn terminate(&mut self) -> Status {
-        if !self.allowed(self.api.terminate, fsm::TERMINATE) {
-            return Status::Error;
-        }
-        self.state = State::Terminated;
-        Status::Ok
-    }
-
     /// `fmi2Reset`: back to the state right after instantiation, every variable at its
     /// default.
     pub fn reset(&mut self) -> Status {
-        let f = self.api.reset;
-        if !self.allowed(f, fsm::RESET) {
+        let f = self.core.api().reset;
+        if !self.core.allowed(f, fsm::RESET) {
             return Status::Error;
         }
         if self.calibration_name.as_bytes() != DEFAULT_CALIBRATION.as_bytes() {
@@ -357,9 +228,9 @@ impl Instance {
         self.inputs = Measurements::default();
         self.inputs_set = 0;
         self.warned_unset = false;
-        self.time = 0.0;
+        self.core.time = 0.0;
         self.nonfinite_logged = false;
-        self.state = State::Instantiated;
+        self.core.state = State::Instantiated;
         self.log(Status::Ok, "logEvents", "reset");
         Status::Ok
     }
@@ -385,7 +256,7 @@ impl Instance {
     fn lookup(&mut self, f: &str, vrs: &[u32], kind: Kind) -> bool {
         match vrs.iter().find(|&&r| variables::by_vr(r, kind).is_none()) {
             Some(&r) => {
-                self.unknown_vr(f, kind, r);
+                self.core.unknown_vr(f, kind, r);
                 false
             }
             None => true,
@@ -401,31 +272,19 @@ impl Instance {
     /// `fmi*Get<Type>` into the C type `C`: the generated accessors of
     /// `variables.json`. Allocates nothing.
     pub fn get_as<T: Value, C: Repr<T>>(&mut self, vrs: &[u32], values: &mut [C]) -> Status {
-        let f = self.api.getter(T::KIND);
-        if !self.allowed(f, fsm::GET) {
+        let f = self.core.api().getter(T::KIND);
+        if !self.core.allowed(f, fsm::GET) {
             return Status::Error;
         }
         let view = self.view();
-        let time = (self.api.independent_time).then_some(self.time);
         for (&r, out) in vrs.iter().zip(values.iter_mut()) {
-            let x = match time {
-                Some(t) if r == variables::TIME_VR => T::independent(t),
-                _ => T::get(&view, r),
-            };
+            let x = self.core.independent::<T>(r).or_else(|| T::get(&view, r));
             match x {
                 Some(x) => *out = C::to_c(x),
-                None => return self.unknown_vr(f, T::KIND, r),
+                None => return self.core.unknown_vr(f, T::KIND, r),
             }
         }
         Status::Ok
-    }
-
-    /// Log "no such variable" and enter the error state.
-    #[cold]
-    #[inline(never)]
-    fn unknown_vr(&mut self, f: &str, kind: Kind, r: u32) -> Status {
-        let t = self.api.type_name(kind);
-        self.error(f, &format!("no {t} variable has value reference {r}"))
     }
 
     /// `fmi2SetReal`, `fmi2SetInteger`, `fmi2SetBoolean` with FMI 2.0's C types: see
@@ -437,19 +296,19 @@ impl Instance {
     /// `fmi*Set<Type>` from the C type `C`: checks every value against its variable's
     /// causality and range before applying any. Allocates nothing unless it fails.
     pub fn set_as<T: Value, C: Repr<T>>(&mut self, vrs: &[u32], values: &[C]) -> Status {
-        let f = self.api.setter(T::KIND);
+        let f = self.core.api().setter(T::KIND);
         let mask = if T::KIND == Kind::Real {
             fsm::SET_REAL
         } else {
             fsm::SET_OTHER
         };
-        if !self.allowed(f, mask) {
+        if !self.core.allowed(f, mask) {
             return Status::Error;
         }
         // Every value is checked before any is applied; the reason for a refusal is
         // worked out (and logged) only when there is one.
         for (&r, &c) in vrs.iter().zip(values) {
-            let settable = !(self.api.independent_time && r == variables::TIME_VR)
+            let settable = !(self.core.api().independent_time && r == variables::TIME_VR)
                 && variables::by_vr(r, T::KIND).is_some_and(|v| self.may_set(v))
                 && c.to_rust().is_some_and(|x| T::check(r, x).is_ok());
             if !settable {
@@ -484,14 +343,14 @@ impl Instance {
     #[cold]
     #[inline(never)]
     fn refuse_set<T: Value, C: Repr<T>>(&mut self, f: &str, r: u32, c: C) -> Status {
-        if self.api.independent_time && r == variables::TIME_VR {
+        if self.core.api().independent_time && r == variables::TIME_VR {
             let m = format!(
                 "value reference {r} is the independent variable `time`, which cannot be set"
             );
             return self.error(f, &m);
         }
         let Some(v) = variables::by_vr(r, T::KIND) else {
-            return self.unknown_vr(f, T::KIND, r);
+            return self.core.unknown_vr(f, T::KIND, r);
         };
         if !self.check_settable(f, v) {
             return Status::Error;
@@ -509,8 +368,8 @@ impl Instance {
     /// `fmi2GetString` (`calibration`): the returned pointers stay valid until the
     /// parameter changes.
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<&CString, Status> {
-        let f = self.api.getter(Kind::String);
-        if !self.allowed(f, fsm::GET) || !self.lookup(f, vrs, Kind::String) {
+        let f = self.core.api().getter(Kind::String);
+        if !self.core.allowed(f, fsm::GET) || !self.lookup(f, vrs, Kind::String) {
             return Err(Status::Error);
         }
         Ok(&self.calibration_name)
@@ -522,7 +381,7 @@ impl Instance {
     fn may_set(&self, v: &variables::Variable) -> bool {
         match v.causality {
             Causality::Input => true,
-            Causality::Parameter => self.state.is_in(fsm::SET_FIXED),
+            Causality::Parameter => self.core.state.is_in(fsm::SET_FIXED),
             _ => false,
         }
     }
@@ -535,7 +394,8 @@ impl Instance {
             Causality::Parameter => {
                 let m = format!(
                     "fixed parameter `{}` can only be set before {}",
-                    v.name, self.api.exit_initialization_mode
+                    v.name,
+                    self.core.api().exit_initialization_mode
                 );
                 self.error(f, &m);
                 false
@@ -549,8 +409,8 @@ impl Instance {
 
     /// `fmi2SetString` (`calibration`): loads and checks the named calibration at once.
     pub fn set_string(&mut self, vrs: &[u32], values: &[&str]) -> Status {
-        let f = self.api.setter(Kind::String);
-        if !self.allowed(f, fsm::SET_OTHER) {
+        let f = self.core.api().setter(Kind::String);
+        if !self.core.allowed(f, fsm::SET_OTHER) {
             return Status::Error;
         }
         if !self.lookup(f, vrs, Kind::String) {
@@ -582,29 +442,18 @@ impl Instance {
 
     /// `fmi2DoStep`: `h / Ts` estimator steps with the inputs held.
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
-        let f = self.api.do_step;
-        if !self.allowed(f, fsm::DO_STEP) {
-            return Status::Error;
-        }
+        let f = self.core.api().do_step;
         let ts = self.calibration.tower_model.sample_time_s;
-        if !(h.is_finite() && h > 0.0) {
-            return self.error(f, &format!("communicationStepSize h = {h} s: must be > 0"));
-        }
-        if !(t - self.time).abs().le(&(1e-9 * self.time.abs().max(1.0))) {
-            let m = format!(
-                "currentCommunicationPoint = {t} s is not the FMU's current time {} s",
-                self.time
-            );
-            return self.error(f, &m);
-        }
-        // The nearest integer to h / Ts (a truncating cast: `round` is a libm call).
-        let k = ((h / ts).min(1e15) + 0.5) as u64 as f64;
-        if k < 1.0 || (h - k * ts).abs() > 1e-6 * ts {
-            let m = format!(
-                "communicationStepSize h = {h} s is not an integer multiple of the model's sample time Ts = {ts} s (the model is discrete; use h = k * Ts)"
-            );
-            return self.error(f, &m);
-        }
+        let k = match self.core.steps(
+            t,
+            h,
+            ts,
+            "the model's sample time Ts",
+            " (the model is discrete; use h = k * Ts)",
+        ) {
+            Ok(k) => k,
+            Err(s) => return s,
+        };
         let missing = needed_inputs(&self.estimator, self.method()) & !self.inputs_set;
         if missing != 0 && !self.warned_unset {
             self.warned_unset = true;
@@ -620,10 +469,10 @@ impl Instance {
             self.log(Status::Warning, "logStatusWarning", &m);
         }
         self.estimator.set_inputs_missing(missing != 0);
-        for _ in 0..k as u64 {
+        for _ in 0..k {
             self.estimator.step(&self.inputs);
         }
-        self.time = t + h;
+        self.core.time = t + h;
         if !self.nonfinite_logged && self.estimator.held_nonfinite() > 0 {
             self.nonfinite_logged = true;
             let m = format!(
@@ -638,22 +487,17 @@ impl Instance {
         Status::Ok
     }
 
-    /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`.
-    pub fn last_successful_time(&mut self) -> Result<f64, Status> {
-        if !self.allowed(self.api.last_successful_time, fsm::GET_STATUS) {
-            return Err(Status::Error);
-        }
-        Ok(self.time)
-    }
-
     /// `fmi2GetFMUstate`.
     pub fn snapshot(&mut self) -> Result<Snapshot, Status> {
-        if !self.allowed(self.api.get_fmu_state, fsm::FMU_STATE) {
+        if !self
+            .core
+            .allowed(self.core.api().get_fmu_state, fsm::FMU_STATE)
+        {
             return Err(Status::Error);
         }
         Ok(Snapshot {
-            state: self.state,
-            time: self.time,
+            state: self.core.state,
+            time: self.core.time,
             inputs: self.inputs,
             overrides: self.overrides,
             calibration: self.calibration_name.to_string_lossy().into_owned(),
@@ -663,8 +507,8 @@ impl Instance {
 
     /// `fmi2SetFMUstate`.
     pub fn restore(&mut self, s: &Snapshot) -> Status {
-        let f = self.api.set_fmu_state;
-        if !self.allowed(f, fsm::FMU_STATE) {
+        let f = self.core.api().set_fmu_state;
+        if !self.core.allowed(f, fsm::FMU_STATE) {
             return Status::Error;
         }
         if s.calibration.as_bytes() != self.calibration_name.as_bytes() {
@@ -675,8 +519,8 @@ impl Instance {
             self.calibration_name =
                 CString::new(s.calibration.clone()).expect("came from a CString");
         }
-        self.state = s.state;
-        self.time = s.time;
+        self.core.state = s.state;
+        self.core.time = s.time;
         self.inputs = s.inputs;
         self.overrides = s.overrides;
         self.estimator = s.estimator.clone();
@@ -690,8 +534,8 @@ impl Instance {
 
     /// `fmi2DeSerializeFMUstate`: rebuild a snapshot from bytes.
     pub fn deserialize(&mut self, bytes: &[u8]) -> Result<Snapshot, Status> {
-        let f = self.api.deserialize_fmu_state;
-        if !self.allowed(f, fsm::FMU_STATE) {
+        let f = self.core.api().deserialize_fmu_state;
+        if !self.core.allowed(f, fsm::FMU_STATE) {
             return Err(Status::Error);
         }
         let raw = match super::snapshot::decode(bytes) {

@@ -40,7 +40,8 @@
 //! is a failure, reported with the library's `avcMSG`; `aviFAIL > 0` a warning, kept in
 //! [`Discon::warnings`].
 //!
-//! This file and the FMI boundary (`fmi2::ffi`) are the only places with `unsafe` code:
+//! This file and the FMI boundary (`cabi`, `fmi2::ffi`, `fmi3::ffi`) are the only places
+//! with `unsafe` code:
 //! a foreign controller is a foreign C function by nature.
 
 use super::control::{Commands, Measurements, SimError, TurbineControl};

@@ -15,7 +15,8 @@
 use super::snapshot::{self, PlantSnapshot};
 use super::variables::{self, Causality, Kind, Outputs, Parameters, PlantValue, CATEGORIES};
 use crate::aero::turbine::Turbine;
-use crate::fmu::api::FMI2;
+use crate::fmu::api::Api;
+use crate::fmu::core::Core;
 use crate::fmu::fsm::{self, State};
 use crate::fmu::instance::{Logger, Status};
 use crate::fmu::variables::{Repr, Value};
@@ -46,10 +47,7 @@ pub enum PlantError {
 
 /// One instance of the plant FMU.
 pub struct PlantInstance {
-    logger: Box<dyn Logger>,
-    logging_on: bool,
-    categories: u32,
-    state: State,
+    core: Core,
     turbine: Turbine,
     parameters: Parameters,
     /// The loop and the parameters its wind was made with.
@@ -57,7 +55,6 @@ pub struct PlantInstance {
     outputs: Outputs,
     start_time: f64,
     stop_time: Option<f64>,
-    time: f64,
     /// Steps taken since initialisation.
     steps: u64,
     warned_wind_end: bool,
@@ -95,8 +92,10 @@ fn outputs_of(c: &ClosedLoop) -> Outputs {
 }
 
 impl PlantInstance {
-    /// Create an instance: load and check the turbine from `resources`.
+    /// Create an instance served through `api`'s C ABI: load and check the turbine
+    /// from `resources`.
     pub fn new(
+        api: &'static Api,
         logger: Box<dyn Logger>,
         logging_on: bool,
         resources: Option<&Path>,
@@ -115,17 +114,13 @@ impl PlantInstance {
             Err(message) => return Err((logger, PlantError::Turbine { path, message })),
         };
         Ok(PlantInstance {
-            logger,
-            logging_on,
-            categories: u32::MAX,
-            state: State::Instantiated,
+            core: Core::new(api, logger, logging_on, &CATEGORIES),
             turbine,
             parameters: Parameters::default(),
             closed_loop: None,
             outputs: Outputs::default(),
             start_time: 0.0,
             stop_time: None,
-            time: 0.0,
             steps: 0,
             warned_wind_end: false,
             no_string: CString::default(),
@@ -133,9 +128,14 @@ impl PlantInstance {
         })
     }
 
+    /// The machinery shared with the other models.
+    pub fn core(&mut self) -> &mut Core {
+        &mut self.core
+    }
+
     /// Current state.
     pub fn state(&self) -> State {
-        self.state
+        self.core.state
     }
 
     /// The turbine.
@@ -143,117 +143,21 @@ impl PlantInstance {
         &self.turbine
     }
 
-    /// Log a message if its category is enabled (errors always are).
-    pub fn log(&self, status: Status, category: &str, message: &str) {
-        let always = status >= Status::Error;
-        let bit = |name: &str| {
-            CATEGORIES
-                .iter()
-                .position(|c| *c == name)
-                .is_some_and(|i| self.categories & (1 << i) != 0)
-        };
-        if always || (self.logging_on && (bit("logAll") || bit(category))) {
-            self.logger.log(status, category, message);
-        }
-    }
-
-    /// Log an error, enter the error state, return [`Status::Error`].
-    pub fn error(&mut self, function: &str, message: &str) -> Status {
-        self.log(
-            Status::Error,
-            "logStatusError",
-            &format!("{function}: {message}"),
-        );
-        if self.state != State::Fatal {
-            self.state = State::Error;
-        }
-        Status::Error
-    }
-
-    /// Log a fatal error, enter the fatal state, return [`Status::Fatal`].
-    pub fn fatal(&mut self, function: &str, message: &str) -> Status {
-        self.log(
-            Status::Fatal,
-            "logStatusFatal",
-            &format!("{function}: {message}"),
-        );
-        self.state = State::Fatal;
-        Status::Fatal
-    }
-
-    fn allowed(&mut self, function: &str, mask: u32) -> bool {
-        if self.state.is_in(mask) {
-            return true;
-        }
-        let msg = format!(
-            "illegal call sequence: not allowed in state {:?}",
-            self.state
-        );
-        self.error(function, &msg);
-        false
-    }
-
-    /// `fmi2SetDebugLogging`.
-    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
-        const F: &str = "fmi2SetDebugLogging";
-        if !self.allowed(F, fsm::SET_DEBUG_LOGGING) {
-            return Status::Error;
-        }
-        let mut mask = 0;
-        for c in categories {
-            match CATEGORIES.iter().position(|k| k == c) {
-                Some(i) => mask |= 1 << i,
-                None => {
-                    let m = format!(
-                        "unknown log category `{c}` (known: {})",
-                        CATEGORIES.join(", ")
-                    );
-                    return self.error(F, &m);
-                }
-            }
-        }
-        self.logging_on = on;
-        self.categories = if categories.is_empty() {
-            u32::MAX
-        } else {
-            mask
-        };
-        Status::Ok
-    }
-
     /// `fmi2SetupExperiment`: the start time, and the stop time the wind must reach.
     pub fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> Status {
-        const F: &str = "fmi2SetupExperiment";
-        if !self.allowed(F, fsm::SETUP_EXPERIMENT) {
-            return Status::Error;
+        let s = self.core.setup_experiment(start_time, stop_time);
+        if s == Status::Ok {
+            self.start_time = start_time;
+            self.stop_time = stop_time;
         }
-        if !start_time.is_finite() {
-            return self.error(F, &format!("startTime = {start_time} is not finite"));
-        }
-        if let Some(stop) = stop_time {
-            if !(stop.is_finite() && stop >= start_time) {
-                let m =
-                    format!("stopTime = {stop} is not finite or before startTime = {start_time}");
-                return self.error(F, &m);
-            }
-        }
-        self.start_time = start_time;
-        self.time = start_time;
-        self.stop_time = stop_time;
-        Status::Ok
+        s
     }
 
     /// `fmi2EnterInitializationMode`.
     pub fn enter_initialization_mode(&mut self) -> Status {
-        if !self.allowed(
-            "fmi2EnterInitializationMode",
-            fsm::ENTER_INITIALIZATION_MODE,
-        ) {
-            return Status::Error;
-        }
-        self.state = State::InitializationMode;
+        let s = self.core.enter_initialization_mode();
         self.preview_stale = true;
-        Status::Ok
+        s
     }
 
     /// The outputs in initialisation mode: the turbine at the steady operating point of
@@ -292,19 +196,19 @@ impl PlantInstance {
 
     /// `fmi2ExitInitializationMode`: generate the wind and start the turbine.
     pub fn exit_initialization_mode(&mut self) -> Status {
-        const F: &str = "fmi2ExitInitializationMode";
-        if !self.allowed(F, fsm::EXIT_INITIALIZATION_MODE) {
+        let f = self.core.api().exit_initialization_mode;
+        if !self.core.allowed(f, fsm::EXIT_INITIALIZATION_MODE) {
             return Status::Error;
         }
         if let Err(e) = self.build() {
-            return self.error(F, &e.to_string());
+            return self.core.error(f, &e.to_string());
         }
         self.steps = 0;
-        self.time = self.start_time;
+        self.core.time = self.start_time;
         self.warned_wind_end = false;
-        self.state = State::StepComplete;
+        self.core.state = State::StepComplete;
         let p = self.parameters;
-        self.log(
+        self.core.log(
             Status::Ok,
             "logEvents",
             &format!(
@@ -320,19 +224,10 @@ impl PlantInstance {
         Status::Ok
     }
 
-    /// `fmi2Terminate`.
-    pub fn terminate(&mut self) -> Status {
-        if !self.allowed("fmi2Terminate", fsm::TERMINATE) {
-            return Status::Error;
-        }
-        self.state = State::Terminated;
-        Status::Ok
-    }
-
     /// `fmi2Reset`: back to the state right after instantiation, every parameter at its
     /// default (a wind field already generated is kept for reuse).
     pub fn reset(&mut self) -> Status {
-        if !self.allowed("fmi2Reset", fsm::RESET) {
+        if !self.core.allowed(self.core.api().reset, fsm::RESET) {
             return Status::Error;
         }
         self.parameters = Parameters::default();
@@ -340,33 +235,38 @@ impl PlantInstance {
         self.preview_stale = true;
         self.start_time = 0.0;
         self.stop_time = None;
-        self.time = 0.0;
+        self.core.time = 0.0;
         self.steps = 0;
         self.warned_wind_end = false;
-        self.state = State::Instantiated;
-        self.log(Status::Ok, "logEvents", "reset");
+        self.core.state = State::Instantiated;
+        self.core.log(Status::Ok, "logEvents", "reset");
         Status::Ok
     }
 
     /// `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean`. Allocates nothing unless it
     /// fails.
-    pub fn get<T: Value + PlantValue>(&mut self, vrs: &[u32], values: &mut [T::C]) -> Status {
-        let f = FMI2.getter(T::KIND);
-        if !self.allowed(f, fsm::GET) {
+    pub fn get_as<T: Value + PlantValue, C: Repr<T>>(
+        &mut self,
+        vrs: &[u32],
+        values: &mut [C],
+    ) -> Status {
+        let f = self.core.api().getter(T::KIND);
+        if !self.core.allowed(f, fsm::GET) {
             return Status::Error;
         }
-        if self.state == State::InitializationMode && self.preview_stale {
+        if self.core.state == State::InitializationMode && self.preview_stale {
             if let Err(e) = self.preview() {
-                return self.error(f, &e.to_string());
+                return self.core.error(f, &e.to_string());
             }
         }
         for (&r, out) in vrs.iter().zip(values.iter_mut()) {
-            match T::plant_get(&self.outputs, &self.parameters, r) {
-                Some(x) => *out = <T::C as Repr<T>>::to_c(x),
-                None => {
-                    let m = format!("no {:?} variable has value reference {r}", T::KIND);
-                    return self.error(f, &m);
-                }
+            let x = self
+                .core
+                .independent::<T>(r)
+                .or_else(|| T::plant_get(&self.outputs, &self.parameters, r));
+            match x {
+                Some(x) => *out = C::to_c(x),
+                None => return self.core.unknown_vr(f, T::KIND, r),
             }
         }
         Status::Ok
@@ -374,31 +274,39 @@ impl PlantInstance {
 
     /// `fmi2SetReal`, `fmi2SetInteger`, `fmi2SetBoolean`: parameters only, before
     /// `fmi2ExitInitializationMode`; every value is checked before any is applied.
-    pub fn set<T: Value + PlantValue>(&mut self, vrs: &[u32], values: &[T::C]) -> Status {
-        let f = FMI2.setter(T::KIND);
-        if !self.allowed(f, fsm::SET_OTHER) {
+    pub fn set_as<T: Value + PlantValue, C: Repr<T>>(
+        &mut self,
+        vrs: &[u32],
+        values: &[C],
+    ) -> Status {
+        let f = self.core.api().setter(T::KIND);
+        if !self.core.allowed(f, fsm::SET_OTHER) {
             return Status::Error;
         }
         for (&r, &c) in vrs.iter().zip(values) {
             let Some(v) = variables::by_vr(r, T::KIND) else {
-                let m = format!("no {:?} variable has value reference {r}", T::KIND);
-                return self.error(f, &m);
+                return self.core.unknown_vr(f, T::KIND, r);
             };
             if v.causality != Causality::Parameter {
-                return self.error(f, &format!("`{}` is an output and cannot be set", v.name));
+                return self
+                    .core
+                    .error(f, &format!("`{}` is an output and cannot be set", v.name));
             }
-            if !self.state.is_in(fsm::SET_FIXED) {
+            if !self.core.state.is_in(fsm::SET_FIXED) {
                 let m = format!(
-                    "fixed parameter `{}` can only be set before fmi2ExitInitializationMode",
-                    v.name
+                    "fixed parameter `{}` can only be set before {}",
+                    v.name,
+                    self.core.api().exit_initialization_mode
                 );
-                return self.error(f, &m);
+                return self.core.error(f, &m);
             }
             let Some(x) = c.to_rust() else {
-                return self.error(f, &format!("`{}`: the value is not representable", v.name));
+                return self
+                    .core
+                    .error(f, &format!("`{}`: the value is not representable", v.name));
             };
             if let Err(range) = T::plant_check(r, x) {
-                return self.error(f, &format!("`{}` = {x}: {range}", v.name));
+                return self.core.error(f, &format!("`{}` = {x}: {range}", v.name));
             }
         }
         for (&r, &c) in vrs.iter().zip(values) {
@@ -412,26 +320,23 @@ impl PlantInstance {
 
     /// `fmi2GetString`, `fmi2SetString`: the plant has no String variables.
     pub fn string_call(&mut self, f: &str, vrs: &[u32]) -> Status {
-        let mask = if f == "fmi2GetString" {
+        let mask = if f == self.core.api().getter(Kind::String) {
             fsm::GET
         } else {
             fsm::SET_OTHER
         };
-        if !self.allowed(f, mask) {
+        if !self.core.allowed(f, mask) {
             return Status::Error;
         }
         match vrs.first() {
             None => Status::Ok,
-            Some(r) => self.error(
-                f,
-                &format!("no {:?} variable has value reference {r}", Kind::String),
-            ),
+            Some(&r) => self.core.unknown_vr(f, Kind::String, r),
         }
     }
 
     /// `fmi2GetString`: the plant has no String variables, so only an empty call works.
     pub fn get_string(&mut self, vrs: &[u32]) -> Result<&CString, Status> {
-        match self.string_call("fmi2GetString", vrs) {
+        match self.string_call(self.core.api().getter(Kind::String), vrs) {
             Status::Ok => Ok(&self.no_string),
             s => Err(s),
         }
@@ -439,74 +344,56 @@ impl PlantInstance {
 
     /// `fmi2DoStep`: `h / step_size` simulator steps.
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
-        const F: &str = "fmi2DoStep";
-        if !self.allowed(F, fsm::DO_STEP) {
-            return Status::Error;
-        }
+        let f = self.core.api().do_step;
         let dt = self.parameters.step_size_s;
-        if !(h.is_finite() && h > 0.0) {
-            return self.error(F, &format!("communicationStepSize h = {h} s: must be > 0"));
-        }
-        if !(t - self.time).abs().le(&(1e-9 * self.time.abs().max(1.0))) {
-            let m = format!(
-                "currentCommunicationPoint = {t} s is not the FMU's current time {} s",
-                self.time
-            );
-            return self.error(F, &m);
-        }
-        let k = (h / dt).round();
-        if k < 1.0 || (h - k * dt).abs() > 1e-6 * dt {
-            let m = format!(
-                "communicationStepSize h = {h} s is not an integer multiple of the plant's step_size = {dt} s"
-            );
-            return self.error(F, &m);
-        }
-        let Some((c, wind)) = self.closed_loop.as_mut() else {
-            return self.fatal(F, "the closed loop is missing after initialisation");
+        let k = match self.core.steps(t, h, dt, "the plant's step_size", "") {
+            Ok(k) => k,
+            Err(s) => return s,
         };
-        for _ in 0..k as u64 {
+        let Some((c, wind)) = self.closed_loop.as_mut() else {
+            return self
+                .core
+                .fatal(f, "the closed loop is missing after initialisation");
+        };
+        for _ in 0..k {
             c.step();
         }
-        self.steps += k as u64;
+        self.steps += k;
         self.outputs = outputs_of(c);
         let end = wind.duration_s;
-        self.time = t + h;
+        self.core.time = t + h;
         if !self.warned_wind_end && self.steps as f64 * dt > end * (1.0 + 1e-9) {
             self.warned_wind_end = true;
             let m = format!(
-                "{F}: at t = {} s the wind field ({end} s long) has ended: the wind holds its last value (set wind_duration, or stopTime in fmi2SetupExperiment)",
-                self.time
+                "{f}: at t = {} s the wind field ({end} s long) has ended: the wind holds its last value (set wind_duration, or stopTime in fmi2SetupExperiment)",
+                self.core.time
             );
-            self.log(Status::Warning, "logStatusWarning", &m);
+            self.core.log(Status::Warning, "logStatusWarning", &m);
         }
         Status::Ok
     }
 
-    /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)`.
-    pub fn last_successful_time(&mut self) -> Result<f64, Status> {
-        if !self.allowed("fmi2GetRealStatus", fsm::GET_STATUS) {
-            return Err(Status::Error);
-        }
-        Ok(self.time)
-    }
-
     /// `fmi2GetFMUstate`.
     pub fn snapshot(&mut self) -> Result<PlantSnapshot, Status> {
-        if !self.allowed("fmi2GetFMUstate", fsm::FMU_STATE) {
+        if !self
+            .core
+            .allowed(self.core.api().get_fmu_state, fsm::FMU_STATE)
+        {
             return Err(Status::Error);
         }
         Ok(PlantSnapshot {
-            state: self.state,
+            state: self.core.state,
             start_time: self.start_time,
             stop_time: self.stop_time,
-            time: self.time,
+            time: self.core.time,
             steps: self.steps,
             parameters: self.parameters,
             dynamics: self
                 .closed_loop
                 .as_ref()
                 .filter(|_| {
-                    self.state != State::Instantiated && self.state != State::InitializationMode
+                    self.core.state != State::Instantiated
+                        && self.core.state != State::InitializationMode
                 })
                 .map(|(c, _)| c.state()),
             warned_wind_end: self.warned_wind_end,
@@ -516,8 +403,8 @@ impl PlantInstance {
     /// `fmi2SetFMUstate`: regenerates the wind if the state's parameters differ from
     /// those of the current field.
     pub fn restore(&mut self, s: &PlantSnapshot) -> Status {
-        const F: &str = "fmi2SetFMUstate";
-        if !self.allowed(F, fsm::FMU_STATE) {
+        let f = self.core.api().set_fmu_state;
+        if !self.core.allowed(f, fsm::FMU_STATE) {
             return Status::Error;
         }
         self.parameters = s.parameters;
@@ -525,22 +412,22 @@ impl PlantInstance {
         self.stop_time = s.stop_time;
         if let Some(x) = &s.dynamics {
             if let Err(e) = self.build() {
-                return self.error(F, &e.to_string());
+                return self.core.error(f, &e.to_string());
             }
             let (c, _) = self.closed_loop.as_mut().expect("built");
             if let Err(e) = c.set_state(x) {
-                return self.error(F, &e.to_string());
+                return self.core.error(f, &e.to_string());
             }
             self.outputs = outputs_of(c);
         } else {
             self.outputs = Outputs::default();
             self.preview_stale = true;
         }
-        self.state = s.state;
-        self.time = s.time;
+        self.core.state = s.state;
+        self.core.time = s.time;
         self.steps = s.steps;
         self.warned_wind_end = s.warned_wind_end;
-        self.log(
+        self.core.log(
             Status::Ok,
             "logEvents",
             &format!("restored the state at t = {} s", s.time),
@@ -550,10 +437,10 @@ impl PlantInstance {
 
     /// `fmi2DeSerializeFMUstate`.
     pub fn deserialize(&mut self, bytes: &[u8]) -> Result<PlantSnapshot, Status> {
-        const F: &str = "fmi2DeSerializeFMUstate";
-        if !self.allowed(F, fsm::FMU_STATE) {
+        let f = self.core.api().deserialize_fmu_state;
+        if !self.core.allowed(f, fsm::FMU_STATE) {
             return Err(Status::Error);
         }
-        snapshot::decode(bytes).map_err(|e| self.error(F, &e.to_string()))
+        snapshot::decode(bytes).map_err(|e| self.core.error(f, &e.to_string()))
     }
 }

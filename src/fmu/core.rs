@@ -1,0 +1,336 @@
+//! The instance machinery every model of this library shares, written once: the
+//! status, the logger and its categories, error and fatal escalation, the state
+//! machine's allowed-call checks, `fmi*SetDebugLogging`, the start time of
+//! `fmi2SetupExperiment` (or `fmi3EnterInitializationMode`), the checks of a
+//! communication step, `fmi*Terminate` and the last successful time.
+//!
+//! A model's instance (the estimator's [`super::instance::Instance`], the plant's
+//! `super::plant::instance::PlantInstance`) holds one [`Core`] and adds only what is
+//! its own: what its variables read and write, what a step computes, what a saved
+//! state holds.
+
+use super::api::Api;
+use super::fsm::{self, State};
+use super::variables::{Kind, Value, TIME_VR};
+
+/// FMI status, in escalating order.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
+pub enum Status {
+    /// All well.
+    Ok,
+    /// Something to note; results usable.
+    Warning,
+    /// The call's result should be discarded; the instance is intact.
+    Discard,
+    /// The call failed; the instance is in the error state.
+    Error,
+    /// The instance is corrupt.
+    Fatal,
+}
+
+/// Where log messages go: the master's logger callback, behind the C ABI.
+pub trait Logger {
+    /// Pass one message on.
+    fn log(&self, status: Status, category: &str, message: &str);
+}
+
+/// The part of an instance that does not depend on the model.
+pub struct Core {
+    api: &'static Api,
+    logger: Box<dyn Logger>,
+    logging_on: bool,
+    /// The model's log categories (of its model description).
+    known: &'static [&'static str],
+    /// Bit i set: category `known[i]` enabled.
+    categories: u32,
+    /// The state machine's state.
+    pub state: State,
+    /// The current simulation time [s].
+    pub time: f64,
+}
+
+impl Core {
+    /// A core in state [`State::Instantiated`] at time 0 s, logging the categories
+    /// `known` of its model.
+    pub fn new(
+        api: &'static Api,
+        logger: Box<dyn Logger>,
+        logging_on: bool,
+        known: &'static [&'static str],
+    ) -> Core {
+        Core {
+            api,
+            logger,
+            logging_on,
+            known,
+            categories: u32::MAX,
+            state: State::Instantiated,
+            time: 0.0,
+        }
+    }
+
+    /// The FMI version served.
+    pub fn api(&self) -> &'static Api {
+        self.api
+    }
+
+    /// Log a message if its category is enabled (errors always are).
+    pub fn log(&self, status: Status, category: &str, message: &str) {
+        let always = status >= Status::Error;
+        let bit = |name: &str| {
+            self.known
+                .iter()
+                .position(|c| *c == name)
+                .is_some_and(|i| self.categories & (1 << i) != 0)
+        };
+        if always || (self.logging_on && (bit("logAll") || bit(category))) {
+            self.logger.log(status, category, message);
+        }
+    }
+
+    /// Log an error, enter the error state, return [`Status::Error`].
+    pub fn error(&mut self, function: &str, message: &str) -> Status {
+        self.log(
+            Status::Error,
+            "logStatusError",
+            &format!("{function}: {message}"),
+        );
+        if self.state != State::Fatal {
+            self.state = State::Error;
+        }
+        Status::Error
+    }
+
+    /// Log a fatal error, enter the fatal state, return [`Status::Fatal`].
+    pub fn fatal(&mut self, function: &str, message: &str) -> Status {
+        self.log(
+            Status::Fatal,
+            "logStatusFatal",
+            &format!("{function}: {message}"),
+        );
+        self.state = State::Fatal;
+        Status::Fatal
+    }
+
+    /// Check that `function` may be called now (its state mask is `mask`).
+    #[inline]
+    pub fn allowed(&mut self, function: &str, mask: u32) -> bool {
+        if self.state.is_in(mask) {
+            return true;
+        }
+        self.not_allowed(function);
+        false
+    }
+
+    /// Log the illegal call sequence and enter the error state (the cold half of
+    /// [`Core::allowed`]).
+    #[cold]
+    #[inline(never)]
+    fn not_allowed(&mut self, function: &str) {
+        let msg = format!(
+            "illegal call sequence: not allowed in state {}",
+            self.api.state_name(self.state)
+        );
+        self.error(function, &msg);
+    }
+
+    /// The independent variable `time` [s] as `T` if `vr` is its value reference in
+    /// this FMI version (FMI 3.0's [`TIME_VR`]; FMI 2.0 has none).
+    #[inline]
+    pub fn independent<T: Value>(&self, vr: u32) -> Option<T> {
+        if self.api.independent_time && vr == TIME_VR {
+            T::independent(self.time)
+        } else {
+            None
+        }
+    }
+
+    /// Log "no such variable" and enter the error state.
+    #[cold]
+    #[inline(never)]
+    pub fn unknown_vr(&mut self, f: &str, kind: Kind, r: u32) -> Status {
+        let t = self.api.type_name(kind);
+        self.error(f, &format!("no {t} variable has value reference {r}"))
+    }
+
+    /// `fmi*SetDebugLogging`: the categories given (all if none) of the model's.
+    pub fn set_debug_logging(&mut self, on: bool, categories: &[&str]) -> Status {
+        let f = self.api.set_debug_logging;
+        if !self.allowed(f, fsm::SET_DEBUG_LOGGING) {
+            return Status::Error;
+        }
+        let mut mask = 0;
+        for c in categories {
+            match self.known.iter().position(|k| k == c) {
+                Some(i) => mask |= 1 << i,
+                None => {
+                    let m = format!(
+                        "unknown log category `{c}` (known: {})",
+                        self.known.join(", ")
+                    );
+                    return self.error(f, &m);
+                }
+            }
+        }
+        self.logging_on = on;
+        self.categories = if categories.is_empty() {
+            u32::MAX
+        } else {
+            mask
+        };
+        Status::Ok
+    }
+
+    /// `fmi2SetupExperiment` (in FMI 3.0 part of `fmi3EnterInitializationMode`): check
+    /// the start time and a stop time if one is given (after the start), and set the
+    /// time to the start.
+    pub fn setup_experiment(&mut self, start_time: f64, stop_time: Option<f64>) -> Status {
+        let f = self.api.setup_experiment;
+        if !self.allowed(f, fsm::SETUP_EXPERIMENT) {
+            return Status::Error;
+        }
+        if !start_time.is_finite() {
+            return self.error(f, &format!("startTime = {start_time} is not finite"));
+        }
+        if let Some(stop) = stop_time {
+            if !(stop.is_finite() && stop >= start_time) {
+                let m =
+                    format!("stopTime = {stop} is not finite or before startTime = {start_time}");
+                return self.error(f, &m);
+            }
+        }
+        self.time = start_time;
+        Status::Ok
+    }
+
+    /// `fmi*EnterInitializationMode` (after the start time).
+    pub fn enter_initialization_mode(&mut self) -> Status {
+        if !self.allowed(
+            self.api.enter_initialization_mode,
+            fsm::ENTER_INITIALIZATION_MODE,
+        ) {
+            return Status::Error;
+        }
+        self.state = State::InitializationMode;
+        Status::Ok
+    }
+
+    /// `fmi*Terminate`.
+    pub fn terminate(&mut self) -> Status {
+        if !self.allowed(self.api.terminate, fsm::TERMINATE) {
+            return Status::Error;
+        }
+        self.state = State::Terminated;
+        Status::Ok
+    }
+
+    /// `fmi2GetRealStatus(fmi2LastSuccessfulTime)` (FMI 3.0: `fmi3DoStep`'s
+    /// `lastSuccessfulTime`).
+    pub fn last_successful_time(&mut self) -> Result<f64, Status> {
+        if !self.allowed(self.api.last_successful_time, fsm::GET_STATUS) {
+            return Err(Status::Error);
+        }
+        Ok(self.time)
+    }
+
+    /// The checks of `fmi*DoStep(t, h)` on a model of internal step `ts` [s]: allowed
+    /// now, `h > 0`, `t` the current time, `h` an integer multiple `k` of `ts`. Returns
+    /// `k`; `Err` after logging why not. `step_name` names `ts` in the message ("the
+    /// model's sample time Ts"), `hint` is appended to it.
+    pub fn steps(
+        &mut self,
+        t: f64,
+        h: f64,
+        ts: f64,
+        step_name: &str,
+        hint: &str,
+    ) -> Result<u64, Status> {
+        let f = self.api.do_step;
+        if !self.allowed(f, fsm::DO_STEP) {
+            return Err(Status::Error);
+        }
+        if !(h.is_finite() && h > 0.0) {
+            let m = format!("communicationStepSize h = {h} s: must be > 0");
+            return Err(self.error(f, &m));
+        }
+        if !(t - self.time).abs().le(&(1e-9 * self.time.abs().max(1.0))) {
+            let m = format!(
+                "currentCommunicationPoint = {t} s is not the FMU's current time {} s",
+                self.time
+            );
+            return Err(self.error(f, &m));
+        }
+        // The nearest integer to h / ts (a truncating cast: `round` is a libm call).
+        let k = ((h / ts).min(1e15) + 0.5) as u64 as f64;
+        if k < 1.0 || (h - k * ts).abs() > 1e-6 * ts {
+            let m = format!(
+                "communicationStepSize h = {h} s is not an integer multiple of {step_name} = {ts} s{hint}"
+            );
+            return Err(self.error(f, &m));
+        }
+        Ok(k as u64)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::fmu::api::{FMI2, FMI3};
+    use std::cell::RefCell;
+    use std::rc::Rc;
+
+    #[derive(Clone, Default)]
+    struct Log(Rc<RefCell<Vec<String>>>);
+    impl Logger for Log {
+        fn log(&self, _: Status, category: &str, message: &str) {
+            self.0.borrow_mut().push(format!("{category}: {message}"));
+        }
+    }
+
+    const KNOWN: &[&str] = &["logEvents", "logStatusError", "logAll"];
+
+    #[test]
+    fn errors_escalate_and_only_enabled_categories_log() {
+        let log = Log::default();
+        let mut c = Core::new(&FMI3, Box::new(log.clone()), true, KNOWN);
+        assert_eq!(c.set_debug_logging(true, &["logStatusError"]), Status::Ok);
+        c.log(Status::Ok, "logEvents", "not logged");
+        assert_eq!(c.terminate(), Status::Error);
+        assert_eq!(c.state, State::Error);
+        assert_eq!(
+            log.0.borrow().as_slice(),
+            ["logStatusError: fmi3Terminate: illegal call sequence: not allowed in state Instantiated"]
+        );
+        assert_eq!(c.fatal("f", "broken"), Status::Fatal);
+        assert_eq!(c.error("f", "after"), Status::Error);
+        assert_eq!(
+            c.state,
+            State::Fatal,
+            "an error does not leave the fatal state"
+        );
+        let mut d = Core::new(&FMI2, Box::new(log.clone()), true, KNOWN);
+        assert_eq!(d.set_debug_logging(true, &["logNothing"]), Status::Error);
+        assert!(log.0.borrow().last().unwrap().contains("known: logEvents"));
+    }
+
+    #[test]
+    fn step_checks_name_the_step() {
+        let log = Log::default();
+        let mut c = Core::new(&FMI2, Box::new(log.clone()), false, KNOWN);
+        assert_eq!(c.setup_experiment(1.0, Some(0.5)), Status::Error);
+        let mut c = Core::new(&FMI2, Box::new(log.clone()), false, KNOWN);
+        assert_eq!(c.setup_experiment(1.0, Some(2.0)), Status::Ok);
+        assert_eq!(c.enter_initialization_mode(), Status::Ok);
+        c.state = State::StepComplete;
+        assert_eq!(c.steps(1.0, 0.5, 0.1, "Ts", ""), Ok(5));
+        assert_eq!(
+            c.steps(1.0, 0.55, 0.1, "the step", " (hint)"),
+            Err(Status::Error)
+        );
+        let last = log.0.borrow().last().unwrap().clone();
+        assert!(
+            last.ends_with("integer multiple of the step = 0.1 s (hint)"),
+            "{last}"
+        );
+    }
+}
