@@ -151,11 +151,7 @@ impl Signals {
         let normal = Normal::new(0.0, std_m)
             .ok()
             .filter(|_| std_m >= 0.0)
-            .ok_or_else(|| {
-                super::CalibrateError::Invalid(format!(
-                    "deflection noise {std_m} m: must be finite and >= 0 [m]"
-                ))
-            })?;
+            .ok_or(super::CalibrateError::DeflectionNoise { std_m })?;
         let mut out = self.clone();
         if std_m > 0.0 {
             let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(seed);

@@ -1,5 +1,5 @@
 //! The estimators side by side, cross-record: each left-out record is estimated by
-//! calibrations fitted on the other records (the folds of [`super::crossval`]), and every
+//! calibrations fitted on the other records (the folds of [`super::folds`]), and every
 //! estimate is scored against the rotor-averaged wind (RMSE, bias, correlation, lag) and
 //! by its coherence with it against frequency.
 //!
@@ -17,10 +17,19 @@
 //! (Welch, Hann segments of [`COHERENCE_SEGMENT`] samples, 50 % overlap), after the
 //! settling time, averaged over the records.
 
-use super::{run_estimator, CalibrateError, EstimateSeries, Metrics, Signals, SETTLE_S};
+use super::candidates::{coarse_steps, settings_grid, Structure};
+use super::error::CalibrateError;
+use super::estimate::{mean_fast_score, run_estimator, EstimateSeries, FastScore, SETTLE_S};
+use super::fitting::Fitting;
+use super::folds::FoldFits;
+use super::fused::{self, FusedCross};
+use super::options::CalibrateOptions;
+use super::scores::CandidateScore;
+use super::{Metrics, Signals};
 use crate::calibration::{Calibration, ThrustMethod};
 use crate::estimator::Overrides;
 use crate::io::Record;
+use crate::model::TowerSignal;
 use serde::{Deserialize, Serialize};
 
 /// Samples per Welch segment of the coherence (4096 at 80 Hz: 51 s, 0.02 Hz bins).
@@ -70,6 +79,157 @@ pub struct Entry<'a> {
     pub record: &'a Signals,
     /// The wind estimate, one value per sample of `record` [m/s].
     pub wind_m_s: Vec<f64>,
+}
+
+/// What the comparison compares: the folds, the records they score, and the choice.
+pub struct Compared<'a> {
+    /// The fit steps.
+    pub fitting: &'a Fitting,
+    /// The fold fits.
+    pub folds: &'a FoldFits,
+    /// The candidate structures the folds fitted.
+    pub structs: &'a [Structure],
+    /// The records with the sensor noise, each scored by the calibration fitted without it.
+    pub noisy: &'a [Signals],
+    /// The chosen structure's index.
+    pub chosen_index: usize,
+    /// The chosen candidate.
+    pub chosen: &'a CandidateScore,
+    /// The chosen candidate's calibration for each record (fitted without it).
+    pub fold_calibrations: &'a [Calibration],
+    /// The fused tuning on them (method fused only).
+    pub fused: Option<&'a FusedCross>,
+}
+
+/// The paper's estimators on the deflection-only structure of the options' order (the
+/// chosen one if that did not fit in every fold), with q (and γ) chosen by the yardstick.
+fn paper_estimators(
+    c: &Compared<'_>,
+    opts: &CalibrateOptions,
+) -> Result<Vec<ComparedEstimator>, CalibrateError> {
+    let (fitting, folds, noisy) = (c.fitting, c.folds, c.noisy);
+    let rho = fitting.air_density_kg_m3;
+    let paper = c
+        .structs
+        .iter()
+        .position(|st| st.signals == [TowerSignal::Deflection] && st.order == opts.sysid.order)
+        .filter(|&i| folds.fitted_everywhere(i))
+        .unwrap_or(c.chosen_index);
+    let paper_st = &c.structs[paper];
+    let paper_label = paper_st.label();
+    let paper_cal = |i: usize, q: f64, g: f64| folds.calibration(fitting, i, paper, paper_st, q, g);
+    let mut compared = Vec::new();
+    for method in [ThrustMethod::KfRls, ThrustMethod::Akf] {
+        let o = CalibrateOptions {
+            method,
+            ..opts.clone()
+        };
+        let over = Overrides {
+            method: Some(method),
+            ..Overrides::default()
+        };
+        let mut scored: Vec<((f64, f64), FastScore)> = Vec::new();
+        for (q, g) in settings_grid(&o, folds.q0, &coarse_steps()) {
+            let runs = noisy
+                .iter()
+                .enumerate()
+                .map(|(i, s)| (paper_cal(i, q, g).map(Some), s));
+            if let Some(acc) = mean_fast_score(runs, &over, rho)? {
+                scored.push(((q, g), acc));
+            }
+        }
+        let within = scored
+            .iter()
+            .filter(|(_, f)| f.wind_lag_s.abs() <= opts.lag_limit_s)
+            .min_by(|a, b| a.1.wind_rmse.total_cmp(&b.1.wind_rmse));
+        let Some(&((q, g), _)) = within.or_else(|| {
+            scored
+                .iter()
+                .min_by(|a, b| a.1.wind_lag_s.abs().total_cmp(&b.1.wind_lag_s.abs()))
+        }) else {
+            continue;
+        };
+        let mut entries = Vec::new();
+        for (i, s) in noisy.iter().enumerate() {
+            entries.push(Entry {
+                record: s,
+                wind_m_s: wind_of(&paper_cal(i, q, g)?, method, s, rho)?,
+            });
+        }
+        let detail = match method {
+            ThrustMethod::KfRls => format!("{paper_label}, q = {q:.2e} N²/s, γ = {g}"),
+            _ => format!("{paper_label}, q = {q:.2e} N²/s"),
+        };
+        compared.push(score(method.name(), &detail, &entries)?);
+    }
+    Ok(compared)
+}
+
+/// The estimators side by side on the left-out records: kf-rls, akf, the best first
+/// stage, fused (method fused only) and ROSCO (where its estimate is beside the records).
+pub fn compare(c: &Compared<'_>, opts: &CalibrateOptions) -> Result<Comparison, CalibrateError> {
+    let (fitting, noisy) = (c.fitting, c.noisy);
+    let rho = fitting.air_density_kg_m3;
+    let structure = &c.structs[c.chosen_index];
+    let mut compared = paper_estimators(c, opts)?;
+    let two_stage = fitting.two_stage_method();
+    let mut entries = Vec::new();
+    for (cal, s) in c.fold_calibrations.iter().zip(noisy) {
+        entries.push(Entry {
+            record: s,
+            wind_m_s: wind_of(cal, two_stage, s, rho)?,
+        });
+    }
+    compared.push(score(
+        "best first stage",
+        &format!(
+            "{} {}, q = {:.2e} N²/s",
+            two_stage.name(),
+            structure.label(),
+            c.chosen.q_n2_per_s
+        ),
+        &entries,
+    )?);
+    if let Some(fc) = c.fused {
+        let mut entries = Vec::new();
+        for (cal, s) in c.fold_calibrations.iter().zip(noisy) {
+            let cal = fused::with_notch(&fused::with_noise(cal, &fc.noise)?, fc.wind_notch)?;
+            entries.push(Entry {
+                record: s,
+                wind_m_s: wind_of(&cal, ThrustMethod::Fused, s, rho)?,
+            });
+        }
+        compared.push(score(
+            "fused",
+            &format!(
+                "{}, {}, {}",
+                structure.label(),
+                fc.noise.label(),
+                fused::notch_label(&fc.wind_notch)
+            ),
+            &entries,
+        )?);
+    }
+    let mut entries = Vec::new();
+    for s in noisy {
+        if let Some(w) = rosco_wind(s)? {
+            entries.push(Entry {
+                record: s,
+                wind_m_s: w,
+            });
+        }
+    }
+    if !entries.is_empty() {
+        compared.push(score(
+            "ROSCO WE_Vw",
+            "ROSCO's extended Kalman filter (rosco.csv beside the record)",
+            &entries,
+        )?);
+    }
+    Ok(Comparison {
+        frequency_hz: frequencies(noisy[0].dt_s, noisy[0].len()),
+        estimators: compared,
+    })
 }
 
 /// Score one estimator over its entries.
@@ -145,7 +305,10 @@ pub fn rosco_wind(s: &Signals) -> Result<Option<Vec<f64>>, CalibrateError> {
         return Ok(None);
     }
     let rec = Record::read(&path)?;
-    let bad = |why: String| CalibrateError::Invalid(format!("{}: {why}", path.display()));
+    let bad = |why: String| CalibrateError::RoscoEstimate {
+        path: path.clone(),
+        why,
+    };
     let we = rec
         .channel("WE_Vw")
         .ok_or_else(|| bad("no WE_Vw column".into()))?;

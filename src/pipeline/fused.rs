@@ -2,7 +2,7 @@
 //! turbine, and its noise intensities chosen by the cross-record yardstick.
 //!
 //! Tuning (two records or more): every fold's tower model and inverter are the ones the
-//! leave-one-record-out validation ([`super::crossval`]) fitted on the *other* records for
+//! leave-one-record-out validation ([`super::folds`], [`super::left_out`]) fitted on the *other* records for
 //! the chosen structure; the fused filter with each candidate setting runs on the record
 //! left out. The setting with the lowest mean wind RMSE among those whose mean wind lag is
 //! within the lag limit is the best for the wind (the smallest lag if none is), as for
@@ -13,12 +13,10 @@
 //! record there is no other record: the tuning runs on the head of that record with its
 //! own model (in-sample; the log says so).
 
-use super::{evaluate, fast_score, run_estimator, CalibrateError, Evaluation, FastScore, Signals};
-use crate::aero::turbine::Turbine;
-use crate::aero::RotorTable;
-use crate::calibration::{
-    AeroTable, Calibration, DrivetrainInfo, FusedCalibration, ThrustMethod, ThrustOutput, WindNotch,
-};
+use super::error::CalibrateError;
+use super::estimate::{evaluate, mean_fast_score, mean_of, Evaluation};
+use super::Signals;
+use crate::calibration::{Calibration, FusedCalibration, ThrustMethod, ThrustOutput, WindNotch};
 use crate::estimator::Overrides;
 use serde::{Deserialize, Serialize};
 
@@ -214,49 +212,7 @@ pub struct FusedCross {
 impl FusedCross {
     /// Mean figures: `[thrust corr, wind RMSE, wind bias, wind corr, wind lag]`.
     pub fn mean(&self) -> [f64; 5] {
-        super::crossval::mean_of(&self.rows.iter().collect::<Vec<_>>())
-    }
-}
-
-/// The fused section for `turbine` with the BEM `table` (normalised with the tip radius,
-/// as [`super::rotor_table`] makes it) and untuned noise settings.
-pub fn section(turbine: &Turbine, table: &RotorTable, initial_wind_m_s: f64) -> FusedCalibration {
-    let d = &turbine.drivetrain;
-    FusedCalibration {
-        rotor_table: AeroTable {
-            tsr: table.tsr.clone(),
-            pitch_rad: table.pitch_rad.clone(),
-            ct: table.ct.clone(),
-            cq: table.cq.clone(),
-        },
-        drivetrain: DrivetrainInfo {
-            inertia_kg_m2: d.rotor_inertia_kg_m2
-                + d.gearbox_ratio.powi(2) * d.generator_inertia_hss_kg_m2,
-            gearbox_ratio: d.gearbox_ratio,
-            gearbox_efficiency: d.gearbox_efficiency,
-        },
-        wind_process_noise_m2_per_s3: 3.0,
-        thrust_bias_process_noise_n2_per_s: 1e10,
-        rotor_speed_process_noise_rad2_per_s3: 3e-4,
-        rotor_speed_noise_std_rad_s: 2e-3,
-        initial_wind_m_s: initial_wind_m_s.max(1.0),
-        initial_wind_std_m_s: 3.0,
-        initial_thrust_bias_std_n: 0.2 * turbine.tower.rotor_mass_kg.max(1.0) * 9.81,
-        wind_time_constant_s: None,
-        thrust_output: ThrustOutput::Filter,
-        wind_notch: None,
-    }
-}
-
-/// Refuse records without generator torque, naming the first.
-pub fn require_generator_torque(records: &[Signals]) -> Result<(), CalibrateError> {
-    match records.iter().find(|s| s.generator_torque_n_m.is_none()) {
-        Some(s) => Err(CalibrateError::Invalid(format!(
-            "{}: no generator torque channel (GenTq); the fused estimator needs it \
-             (or choose --thrust-estimator akf)",
-            s.path.display()
-        ))),
-        None => Ok(()),
+        mean_of(&self.rows.iter().collect::<Vec<_>>())
     }
 }
 
@@ -278,10 +234,7 @@ pub fn with_choice(
     out: ThrustOutput,
 ) -> Result<Calibration, CalibrateError> {
     let mut c = cal.clone();
-    let f = c
-        .fused
-        .as_ref()
-        .ok_or_else(|| CalibrateError::Invalid("fused section missing".into()))?;
+    let f = c.fused.as_ref().ok_or(CalibrateError::NoFusedSection)?;
     c.fused = Some(FusedCalibration {
         thrust_output: out,
         ..noise.apply(f)
@@ -299,7 +252,7 @@ pub fn with_notch(
     let mut c = cal.clone();
     c.fused
         .as_mut()
-        .ok_or_else(|| CalibrateError::Invalid("fused section missing".into()))?
+        .ok_or(CalibrateError::NoFusedSection)?
         .wind_notch = notch;
     c.validate()?;
     Ok(c)
@@ -360,9 +313,7 @@ pub fn choose_wind_notch(
         }
     }
     if out.is_empty() {
-        return Err(CalibrateError::Invalid(
-            "the chosen fused setting gave no finite wind estimate with any wind notch".into(),
-        ));
+        return Err(CalibrateError::NoWindNotch);
     }
     out.sort_by(|a, b| rank(&a.score, &b.score, lag_limit_s));
     Ok(out)
@@ -405,7 +356,7 @@ pub fn choose_thrust_output(
     Ok((out, rows, corr))
 }
 
-/// The mean [`FastScore`] of `noise` over the pairs `(calibration, record)` (each
+/// The mean [`super::estimate::FastScore`] of `noise` over the pairs `(calibration, record)` (each
 /// calibration fitted without its record); `None` if its estimate fails or is not
 /// finite on some record.
 fn score_one(
@@ -413,14 +364,12 @@ fn score_one(
     noise: &FusedNoise,
     rho: f64,
 ) -> Result<Option<FusedCandidate>, CalibrateError> {
-    let mut acc = FastScore::default();
-    for (cal, s) in pairs {
-        let c = with_noise(cal, noise)?;
-        match run_estimator(&c, &Overrides::default(), s, rho).and_then(|e| fast_score(&e, s)) {
-            Ok(f) if f.wind_rmse.is_finite() => acc.add(&f, pairs.len()),
-            _ => return Ok(None),
-        }
-    }
+    let runs = pairs
+        .iter()
+        .map(|(cal, s)| (with_noise(cal, noise).map(Some), *s));
+    let Some(acc) = mean_fast_score(runs, &Overrides::default(), rho)? else {
+        return Ok(None);
+    };
     Ok(Some(FusedCandidate {
         noise: *noise,
         thrust_corr: acc.thrust_corr,
@@ -499,10 +448,7 @@ pub fn score_grid(
     let mut out: Vec<FusedCandidate> = seen.into_iter().filter_map(|(_, c)| c).collect();
     out.sort_by(|a, b| rank(a, b, lag_limit_s));
     if out.is_empty() {
-        return Err(CalibrateError::Invalid(
-            "no fused setting in the tuning grid gave a finite wind estimate on every record"
-                .into(),
-        ));
+        return Err(CalibrateError::NoFusedSetting);
     }
     let chosen = out.remove(choose(&out, lag_limit_s));
     out.insert(0, chosen);

@@ -1,0 +1,78 @@
+//! The settings of a calibration.
+
+use crate::calibration::ThrustMethod;
+use crate::model::TowerSignal;
+use crate::sysid::N4sidOptions;
+use serde::{Deserialize, Serialize};
+
+/// What the inverter is trained on.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum InverterData {
+    /// The static BEM Ct table only.
+    Table,
+    /// The simulation records only (true thrust, ω, β, rotor-averaged wind).
+    Records,
+    /// Both: the table for coverage, the records where the turbine operates.
+    Both,
+}
+
+/// Settings of a calibration.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CalibrateOptions {
+    /// Start-up transient dropped from every record [s].
+    pub skip_start_s: f64,
+    /// Tail fraction of every record held out for validation [1].
+    pub validation_fraction: f64,
+    /// Identification settings (order, horizon, decimation).
+    pub sysid: N4sidOptions,
+    /// Default thrust estimator of the calibration.
+    pub method: ThrustMethod,
+    /// Thrust process noise [N²/s]; `None` tunes it on the identification data.
+    pub thrust_process_noise_n2_per_s: Option<f64>,
+    /// RLS forgetting factor [1]; `None` tunes it (kf-rls).
+    pub forgetting_factor: Option<f64>,
+    /// Noise of the deflection sensor the FMU will see [m] (standard deviation). Stored in
+    /// the calibration (the estimator adds it to the identified innovation covariance),
+    /// and added, seeded, to the deflection of the records the tuning and the validation
+    /// run on, so both see what the FMU will see. The identification uses the records as
+    /// given. Default 0: the records' own noise only.
+    pub deflection_noise_std_m: f64,
+    /// What the inverter learns from.
+    pub inverter_data: InverterData,
+    /// Hidden neurons of the inverter network.
+    pub hidden: usize,
+    /// Seed of the training.
+    pub seed: u64,
+    /// Below this rotor speed the wind estimate is held [rad/s]; `None`: 60 % of the
+    /// turbine's minimum rotor speed.
+    pub min_rotor_speed_rad_s: Option<f64>,
+    /// The tower signals the model uses as outputs; empty: chosen by cross-record
+    /// validation among those every record holds (deflection alone with one record).
+    pub measurements: Vec<TowerSignal>,
+    /// Largest mean wind lag [s] a candidate may have to be chosen by wind RMSE.
+    pub lag_limit_s: f64,
+}
+
+impl Default for CalibrateOptions {
+    fn default() -> Self {
+        CalibrateOptions {
+            skip_start_s: 60.0,
+            validation_fraction: 0.25,
+            sysid: N4sidOptions {
+                validation_fraction: 0.0,
+                ..N4sidOptions::default()
+            },
+            method: ThrustMethod::Akf,
+            thrust_process_noise_n2_per_s: None,
+            forgetting_factor: None,
+            deflection_noise_std_m: 0.0,
+            inverter_data: InverterData::Both,
+            hidden: 10,
+            seed: 1,
+            min_rotor_speed_rad_s: None,
+            measurements: Vec::new(),
+            lag_limit_s: 0.3,
+        }
+    }
+}
