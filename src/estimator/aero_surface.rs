@@ -495,6 +495,47 @@ mod tests {
     }
 
     #[test]
+    fn second_derivatives_are_continuous_across_cell_edges() {
+        // C²: on rough data (no smooth function behind it) the curvature of the surface
+        // along x, and the slope of ∂f/∂x along y, agree on both sides of each interior
+        // grid line. A C¹ Hermite patch with other node slopes would jump there.
+        let x = [0.0, 0.7, 1.5, 2.0, 3.1];
+        let y = [0.0, 0.4, 1.3, 2.0];
+        let rough = |a: f64, b: f64| ((7.3 * a + 3.1 * b).sin() * 2.0).round() + 0.3 * a * a;
+        let s = BicubicSurface::new(&x, &y, [&sample(&x, &y, rough)], ["t"]).unwrap();
+        let d = 1e-6;
+        let gx = |a: f64, b: f64| s.eval(a, b)[0].d_dx;
+        let gy = |a: f64, b: f64| s.eval(a, b)[0].d_dy;
+        let mut largest_curvature: f64 = 0.0;
+        for &xi in &x[1..x.len() - 1] {
+            for b in [0.2, 0.9, 1.7] {
+                let left = (gx(xi, b) - gx(xi - d, b)) / d;
+                let right = (gx(xi + d, b) - gx(xi, b)) / d;
+                assert!(
+                    (left - right).abs() < 1e-3 * (1.0 + left.abs()),
+                    "∂²f/∂x² at x = {xi}, y = {b}: {left} vs {right}"
+                );
+                largest_curvature = largest_curvature.max(left.abs());
+            }
+        }
+        for &yj in &y[1..y.len() - 1] {
+            for a in [0.3, 1.1, 2.5] {
+                let below = (gy(a, yj) - gy(a, yj - d)) / d;
+                let above = (gy(a, yj + d) - gy(a, yj)) / d;
+                assert!(
+                    (below - above).abs() < 1e-3 * (1.0 + below.abs()),
+                    "∂²f/∂y² at x = {a}, y = {yj}: {below} vs {above}"
+                );
+                let mixed_below = (gx(a, yj) - gx(a, yj - d)) / d;
+                let mixed_above = (gx(a, yj + d) - gx(a, yj)) / d;
+                assert!((mixed_below - mixed_above).abs() < 1e-3 * (1.0 + mixed_below.abs()));
+            }
+        }
+        // The data is rough enough that the curvature is far from zero.
+        assert!(largest_curvature > 0.5, "{largest_curvature}");
+    }
+
+    #[test]
     fn clamps_outside_and_says_so() {
         let x = grid(0.0, 1.0, 5);
         let y = grid(0.0, 1.0, 4);
