@@ -1,13 +1,15 @@
-//! Generates, from `modelDescription/variables.json` (the single source of truth):
-//! - `$OUT_DIR/variables.rs`: value references, the variable table and the GUID;
-//! - `$OUT_DIR/modelDescription.xml.in`: the model description, with `@stepSize@` and
-//!   `@start:NAME@` placeholders that `towerwse build-fmu` fills from the calibration;
-//!
-//! and, from `modelDescription/plant.json`, the plant FMU's table and model description
-//! (`build/plant.rs`).
+//! Generates, from each model's variable table (the single source of truth:
+//! `modelDescription/variables.json` for the estimator, `modelDescription/plant.json`
+//! for the plant), with one generator:
+//! - `$OUT_DIR/{prefix}variables.rs`: value references, the variable table, the GUID and
+//!   the accessors behind `fmu::variables::Accessors` (which field each value reference
+//!   reads and writes, the range a set value must be in);
+//! - `$OUT_DIR/{prefix}modelDescription.xml.in` and `{prefix}modelDescription3.xml.in`:
+//!   the FMI 2.0 and FMI 3.0 model descriptions, with `@stepSize@` and `@start:NAME@`
+//!   placeholders that `towerwse build-fmu` fills from the calibration where the table
+//!   says so (the plant's are complete);
+//! - `$OUT_DIR/snapshot_fields.rs`: the estimator's settable variables in a saved state.
 
-#[path = "build/plant.rs"]
-mod plant;
 #[path = "build/xml.rs"]
 mod xml;
 
@@ -25,10 +27,60 @@ struct Spec {
     model_name: String,
     model_identifier: String,
     description: String,
+    /// `DefaultExperiment/@stepSize` [s]; without it the placeholder `@stepSize@`.
+    step_size: Option<String>,
     variables: Vec<Var>,
+    #[serde(default)]
     enumerations: BTreeMap<String, Enumeration>,
     log_categories: Vec<Category>,
 }
+
+/// One model of the library and where its generated code binds.
+struct Model {
+    /// Its variable table.
+    json: &'static str,
+    /// The generated files' prefix.
+    prefix: &'static str,
+    /// Seeds of the GUID's hash, and a key mixed into it.
+    guid_seeds: (u64, u64),
+    guid_key: &'static str,
+    /// Seed of the layout hash of saved states.
+    layout_seed: u64,
+    /// The `View` field the outputs read.
+    outputs: &'static str,
+    /// The `View`/`Settable` field of the parameters (`Option` fields over the
+    /// calibration where a parameter names its `calibration` field).
+    parameters: &'static str,
+    /// Write `impl Default for Parameters` from the start values.
+    parameter_defaults: bool,
+    /// Write `snapshot_fields.rs`.
+    snapshot: bool,
+}
+
+const MODELS: [Model; 2] = [
+    Model {
+        json: "modelDescription/variables.json",
+        prefix: "",
+        guid_seeds: (1, 2),
+        guid_key: "",
+        layout_seed: 3,
+        outputs: "estimates",
+        parameters: "overrides",
+        parameter_defaults: false,
+        snapshot: true,
+    },
+    Model {
+        json: "modelDescription/plant.json",
+        prefix: "plant_",
+        guid_seeds: (11, 12),
+        guid_key: "plant",
+        layout_seed: 13,
+        outputs: "outputs",
+        parameters: "parameters",
+        parameter_defaults: true,
+        snapshot: false,
+    },
+];
 
 #[derive(Deserialize)]
 #[serde(rename_all = "camelCase", deny_unknown_fields)]
@@ -83,21 +135,65 @@ struct Var {
 }
 
 fn main() {
-    let src = PathBuf::from("modelDescription/variables.json");
-    println!("cargo:rerun-if-changed={}", src.display());
     println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-changed=build/xml.rs");
-    let text = std::fs::read_to_string(&src).expect("modelDescription/variables.json is readable");
-    let spec: Spec = serde_json::from_str(&text).expect("modelDescription/variables.json is valid");
+    let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
     let version = std::env::var("CARGO_PKG_VERSION").unwrap_or_default();
+    for m in &MODELS {
+        println!("cargo:rerun-if-changed={}", m.json);
+        let text = std::fs::read_to_string(m.json)
+            .unwrap_or_else(|e| panic!("{} is not readable: {e}", m.json));
+        let spec: Spec =
+            serde_json::from_str(&text).unwrap_or_else(|e| panic!("{} is not valid: {e}", m.json));
+        let guid = xml::guid(m.guid_seeds, &format!("{}{text}{version}", m.guid_key));
+        let layout = fnv(m.layout_seed, text.as_bytes());
+        let write = |name: &str, body: String| {
+            std::fs::write(out.join(format!("{}{name}", m.prefix)), body)
+                .expect("OUT_DIR is writable")
+        };
+        write("variables.rs", rust_table(&spec, m, &guid, layout));
+        write(
+            "modelDescription.xml.in",
+            fmi2_model_description(&spec, &guid, &version),
+        );
+        write(
+            "modelDescription3.xml.in",
+            fmi3_model_description(&spec, &guid, &version),
+        );
+        if m.snapshot {
+            write("snapshot_fields.rs", snapshot_code(&spec, m));
+        }
+    }
+}
 
-    let guid = xml::guid((1, 2), &format!("{text}{version}"));
+/// `DefaultExperiment/@stepSize`: the table's, or the placeholder.
+fn step_size(spec: &Spec) -> &str {
+    spec.step_size.as_deref().unwrap_or("@stepSize@")
+}
 
-    let layout = fnv(3, text.as_bytes());
-    let rs = rust_table(&spec, &guid, layout);
-    let snap = snapshot_code(&spec);
+/// A start value as the model description writes it (a placeholder where it comes
+/// from the calibration).
+fn start(v: &Var) -> Option<String> {
+    match v.start.as_deref() {
+        Some("from-calibration") => Some(format!("@start:{}@", v.name)),
+        Some(s) => Some(esc(s)),
+        None => None,
+    }
+}
 
-    // The model description.
+/// The `initial` attribute of a variable, and whether it is an output and an initial
+/// unknown.
+fn initial(v: &Var) -> (&'static str, bool, bool) {
+    match v.causality.as_str() {
+        "output" => (r#" initial="calculated""#, true, true),
+        "calculatedParameter" => (r#" initial="calculated""#, false, true),
+        "parameter" => (r#" initial="exact""#, false, false),
+        _ => ("", false, false),
+    }
+}
+
+/// The FMI 2.0 co-simulation model description.
+fn fmi2_model_description(spec: &Spec, guid: &str, version: &str) -> String {
     let mut x = String::new();
     xml::fmi2_header(
         &mut x,
@@ -105,33 +201,36 @@ fn main() {
             name: &spec.model_name,
             identifier: &spec.model_identifier,
             description: &spec.description,
-            guid: &guid,
-            version: &version,
+            guid,
+            version,
         },
     );
-    unit_definitions(&spec, &mut x);
-    writeln!(x, "  <TypeDefinitions>").unwrap();
-    for (name, e) in &spec.enumerations {
-        writeln!(x, r#"    <SimpleType name="{}">"#, esc(name)).unwrap();
-        writeln!(x, "      <Enumeration>").unwrap();
-        for it in &e.items {
-            writeln!(
-                x,
-                r#"        <Item name="{}" value="{}" description="{}"/>"#,
-                esc(&it.name),
-                it.value,
-                esc(&it.description)
-            )
-            .unwrap();
+    unit_definitions(spec, &mut x);
+    if !spec.enumerations.is_empty() {
+        writeln!(x, "  <TypeDefinitions>").unwrap();
+        for (name, e) in &spec.enumerations {
+            writeln!(x, r#"    <SimpleType name="{}">"#, esc(name)).unwrap();
+            writeln!(x, "      <Enumeration>").unwrap();
+            for it in &e.items {
+                writeln!(
+                    x,
+                    r#"        <Item name="{}" value="{}" description="{}"/>"#,
+                    esc(&it.name),
+                    it.value,
+                    esc(&it.description)
+                )
+                .unwrap();
+            }
+            writeln!(x, "      </Enumeration>").unwrap();
+            writeln!(x, "    </SimpleType>").unwrap();
         }
-        writeln!(x, "      </Enumeration>").unwrap();
-        writeln!(x, "    </SimpleType>").unwrap();
+        writeln!(x, "  </TypeDefinitions>").unwrap();
     }
-    writeln!(x, "  </TypeDefinitions>").unwrap();
-    log_categories(&spec, &mut x);
+    log_categories(spec, &mut x);
     writeln!(
         x,
-        r#"  <DefaultExperiment startTime="0" stepSize="@stepSize@"/>"#
+        r#"  <DefaultExperiment startTime="0" stepSize="{}"/>"#,
+        step_size(spec)
     )
     .unwrap();
     writeln!(x, "  <ModelVariables>").unwrap();
@@ -139,19 +238,13 @@ fn main() {
     let mut initial_unknowns = Vec::new();
     for (i, v) in spec.variables.iter().enumerate() {
         let index = i + 1;
-        let initial = match v.causality.as_str() {
-            "output" => {
-                outputs.push(index);
-                initial_unknowns.push(index);
-                r#" initial="calculated""#
-            }
-            "calculatedParameter" => {
-                initial_unknowns.push(index);
-                r#" initial="calculated""#
-            }
-            "parameter" => r#" initial="exact""#,
-            _ => "",
-        };
+        let (initial, output, unknown) = initial(v);
+        if output {
+            outputs.push(index);
+        }
+        if unknown {
+            initial_unknowns.push(index);
+        }
         let mut attrs = String::new();
         if let Some(t) = &v.declared_type {
             write!(attrs, r#" declaredType="{}""#, esc(t)).unwrap();
@@ -163,10 +256,8 @@ fn main() {
             v.min.as_deref(),
             v.max.as_deref(),
         );
-        match v.start.as_deref() {
-            Some("from-calibration") => write!(attrs, r#" start="@start:{}@""#, v.name).unwrap(),
-            Some(s) => write!(attrs, r#" start="{}""#, esc(s)).unwrap(),
-            None => {}
+        if let Some(s) = start(v) {
+            write!(attrs, r#" start="{s}""#).unwrap();
         }
         xml::scalar_variable(
             &mut x,
@@ -183,17 +274,7 @@ fn main() {
     writeln!(x, "  </ModelVariables>").unwrap();
     xml::model_structure(&mut x, &outputs, &initial_unknowns);
     writeln!(x, "</fmiModelDescription>").unwrap();
-
-    let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
-    std::fs::write(out.join("variables.rs"), rs).expect("OUT_DIR is writable");
-    std::fs::write(out.join("modelDescription.xml.in"), x).expect("OUT_DIR is writable");
-    std::fs::write(
-        out.join("modelDescription3.xml.in"),
-        fmi3_model_description(&spec, &guid, &version),
-    )
-    .expect("OUT_DIR is writable");
-    std::fs::write(out.join("snapshot_fields.rs"), snap).expect("OUT_DIR is writable");
-    plant::generate(&out);
+    x
 }
 
 /// `<UnitDefinitions>`: the known units the variables use (the same in FMI 2.0 and 3.0).
@@ -234,12 +315,15 @@ fn fmi3_model_description(spec: &Spec, guid: &str, version: &str) -> String {
     .unwrap();
     writeln!(
         x,
-        r#"  <CoSimulation modelIdentifier="{}" canHandleVariableCommunicationStepSize="true" fixedInternalStepSize="@stepSize@" maxOutputDerivativeOrder="0" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" hasEventMode="false" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" providesEvaluateDiscreteStates="false"/>"#,
-        spec.model_identifier
+        r#"  <CoSimulation modelIdentifier="{}" canHandleVariableCommunicationStepSize="true" fixedInternalStepSize="{step}" maxOutputDerivativeOrder="0" canBeInstantiatedOnlyOncePerProcess="false" canGetAndSetFMUState="true" canSerializeFMUState="true" providesDirectionalDerivatives="false" providesAdjointDerivatives="false" providesPerElementDependencies="false" hasEventMode="false" providesIntermediateUpdate="false" mightReturnEarlyFromDoStep="false" canReturnEarlyAfterIntermediateUpdate="false" providesEvaluateDiscreteStates="false"/>"#,
+        spec.model_identifier,
+        step = step_size(spec)
     )
     .unwrap();
     unit_definitions(spec, &mut x);
-    writeln!(x, "  <TypeDefinitions>").unwrap();
+    if !spec.enumerations.is_empty() {
+        writeln!(x, "  <TypeDefinitions>").unwrap();
+    }
     for (name, e) in &spec.enumerations {
         writeln!(x, r#"    <EnumerationType name="{}">"#, esc(name)).unwrap();
         for it in &e.items {
@@ -254,11 +338,14 @@ fn fmi3_model_description(spec: &Spec, guid: &str, version: &str) -> String {
         }
         writeln!(x, "    </EnumerationType>").unwrap();
     }
-    writeln!(x, "  </TypeDefinitions>").unwrap();
+    if !spec.enumerations.is_empty() {
+        writeln!(x, "  </TypeDefinitions>").unwrap();
+    }
     log_categories(spec, &mut x);
     writeln!(
         x,
-        r#"  <DefaultExperiment startTime="0" stepSize="@stepSize@"/>"#
+        r#"  <DefaultExperiment startTime="0" stepSize="{}"/>"#,
+        step_size(spec)
     )
     .unwrap();
     writeln!(x, "  <ModelVariables>").unwrap();
@@ -281,22 +368,18 @@ fn fmi3_model_description(spec: &Spec, guid: &str, version: &str) -> String {
     let mut outputs = Vec::new();
     let mut initial_unknowns = Vec::new();
     for v in &spec.variables {
-        let initial = match v.causality.as_str() {
-            "output" => {
-                outputs.push(v.vr);
-                initial_unknowns.push(v.vr);
-                r#" initial="calculated""#
-            }
-            "calculatedParameter" => {
-                initial_unknowns.push(v.vr);
-                r#" initial="calculated""#
-            }
-            "parameter" => r#" initial="exact""#,
-            _ => "",
-        };
+        let (initial, output, unknown) = initial(v);
+        if output {
+            outputs.push(v.vr);
+        }
+        if unknown {
+            initial_unknowns.push(v.vr);
+        }
         let element = match v.ty.as_str() {
             "Real" => "Float64",
-            "Integer" => "Int32",
+            // As the C API reads it (`fmi3GetInt64`, like the enumerations): every
+            // Integer of the tables fits.
+            "Integer" => "Int64",
             "Boolean" | "Enumeration" | "String" => v.ty.as_str(),
             other => panic!("variable {}: unsupported type {other}", v.name),
         };
@@ -323,12 +406,7 @@ fn fmi3_model_description(spec: &Spec, guid: &str, version: &str) -> String {
         if let Some(m) = &v.max {
             write!(attrs, r#" max="{m}""#).unwrap();
         }
-        let start = match v.start.as_deref() {
-            Some("from-calibration") => Some(format!("@start:{}@", v.name)),
-            Some(s) => Some(esc(s)),
-            None => None,
-        };
-        match (element, start) {
+        match (element, start(v)) {
             ("String", Some(s)) => {
                 writeln!(x, "    <String {attrs}>").unwrap();
                 writeln!(x, r#"      <Start value="{s}"/>"#).unwrap();
@@ -431,12 +509,10 @@ fn range(spec: &Spec, v: &Var) -> (String, String) {
         };
         return (text, format!("{m}::from_value(x).is_some()"));
     }
-    let num = |s: &str| -> f64 {
-        s.parse()
-            .unwrap_or_else(|_| panic!("variable {}: bound `{s}` is not a number", v.name))
-    };
     let lit = |s: &str| -> String {
-        let f = num(s);
+        let f: f64 = s
+            .parse()
+            .unwrap_or_else(|_| panic!("variable {}: bound `{s}` is not a number", v.name));
         if v.ty == "Real" {
             format!("{f:?}")
         } else {
@@ -447,89 +523,96 @@ fn range(spec: &Spec, v: &Var) -> (String, String) {
         .unit
         .as_deref()
         .filter(|u| *u != "1")
-        .map(|u| format!(" [{u}]"))
+        .map(|u| format!(" {u}"))
         .unwrap_or_default();
-    let finite = if v.ty == "Real" {
-        "x.is_finite()"
-    } else {
-        "true"
-    };
-    let (lo_op, hi_op) = (
-        if v.min_exclusive { ">" } else { ">=" },
-        if v.max_exclusive { "<" } else { "<=" },
-    );
-    match (&v.min, &v.max) {
-        (Some(lo), Some(hi)) => (
-            format!(
-                "must be in {}{lo}, {hi}{}{unit}",
-                if v.min_exclusive { "(" } else { "[" },
-                if v.max_exclusive { ")" } else { "]" }
-            ),
-            format!("{finite} && x {lo_op} {} && x {hi_op} {}", lit(lo), lit(hi)),
-        ),
-        (Some(lo), None) => (
-            format!("must be finite and {lo_op} {lo}{unit}"),
-            format!("{finite} && x {lo_op} {}", lit(lo)),
-        ),
-        (None, Some(hi)) => (
-            format!("must be finite and {hi_op} {hi}{unit}"),
-            format!("{finite} && x {hi_op} {}", lit(hi)),
-        ),
-        (None, None) => ("must be finite".into(), finite.into()),
+    let mut cond = Vec::new();
+    let mut words = Vec::new();
+    if v.ty == "Real" {
+        cond.push("x.is_finite()".to_string());
+        words.push("finite".to_string());
     }
+    if let Some(m) = &v.min {
+        let (op, word) = if v.min_exclusive {
+            (">", "more than")
+        } else {
+            (">=", "at least")
+        };
+        cond.push(format!("x {op} {}", lit(m)));
+        words.push(format!("{word} {m}{unit}"));
+    }
+    if let Some(m) = &v.max {
+        let (op, word) = if v.max_exclusive {
+            ("<", "less than")
+        } else {
+            ("<=", "at most")
+        };
+        cond.push(format!("x {op} {}", lit(m)));
+        words.push(format!("{word} {m}{unit}"));
+    }
+    let text = if words.is_empty() {
+        "any value".to_string()
+    } else {
+        format!("expected {}", words.join(", "))
+    };
+    let cond = if cond.is_empty() {
+        "true".to_string()
+    } else {
+        cond.join(" && ")
+    };
+    (text, cond)
 }
 
 /// The Rust expression that reads a variable from `v: &View`.
-fn getter(spec: &Spec, v: &Var) -> String {
-    let raw = match v.causality.as_str() {
-        "input" => format!("v.inputs.{}", field(v)),
-        "output" => format!("v.estimates.{}", field(v)),
-        "parameter" => format!(
-            "v.overrides.{}.unwrap_or(v.calibration.{})",
-            field(v),
-            calibration(v)
+fn getter(spec: &Spec, m: &Model, v: &Var) -> String {
+    let raw = match (v.causality.as_str(), &v.calibration) {
+        ("input", _) => format!("v.inputs.{}", field(v)),
+        ("output", _) => format!("v.{}.{}", m.outputs, field(v)),
+        ("parameter", Some(c)) => format!(
+            "v.{}.{}.unwrap_or(v.calibration.{c})",
+            m.parameters,
+            field(v)
         ),
-        "calculatedParameter" => format!("v.calibration.{}", calibration(v)),
-        other => panic!("variable {}: unsupported causality {other}", v.name),
+        ("parameter", None) => format!("v.{}.{}", m.parameters, field(v)),
+        ("calculatedParameter", _) => format!("v.calibration.{}", calibration(v)),
+        (other, _) => panic!("variable {}: unsupported causality {other}", v.name),
     };
     match enum_module(spec, v) {
-        Some(m) => format!("{m}::value({raw})"),
+        Some(e) => format!("{e}::value({raw})"),
         None => raw,
     }
 }
 
 /// The Rust statement that writes `x` into `s: &mut Settable`.
-fn setter(spec: &Spec, v: &Var) -> String {
-    let value = match enum_module(spec, v) {
-        Some(m) => format!("{m}::from_value(x)"),
-        None => "x".into(),
-    };
-    match (v.causality.as_str(), enum_module(spec, v)) {
-        ("input", None) => format!("s.inputs.{} = x", field(v)),
-        ("input", Some(_)) => format!("if let Some(e) = {value} {{ s.inputs.{} = e }}", field(v)),
-        ("parameter", None) => format!("s.overrides.{} = Some(x)", field(v)),
-        ("parameter", Some(_)) => format!(
-            "if let Some(e) = {value} {{ s.overrides.{} = Some(e) }}",
-            field(v)
-        ),
+fn setter(spec: &Spec, m: &Model, v: &Var) -> String {
+    let target = match v.causality.as_str() {
+        "input" => format!("s.inputs.{}", field(v)),
+        "parameter" => format!("s.{}.{}", m.parameters, field(v)),
         _ => unreachable!("only inputs and parameters are settable"),
+    };
+    // A parameter over the calibration is an override: `Some` once set.
+    let wrap = |x: &str| match (v.causality.as_str(), &v.calibration) {
+        ("parameter", Some(_)) => format!("Some({x})"),
+        _ => x.to_string(),
+    };
+    match enum_module(spec, v) {
+        Some(e) => format!(
+            "if let Some(e) = {e}::from_value(x) {{ {target} = {} }}",
+            wrap("e")
+        ),
+        None => format!("{target} = {}", wrap("x")),
     }
 }
 
 /// `$OUT_DIR/variables.rs`: value references, the table, the accessors.
-fn rust_table(spec: &Spec, guid: &str, layout: u64) -> String {
+fn rust_table(spec: &Spec, m: &Model, guid: &str, layout: u64) -> String {
     let mut rs = String::new();
     let w = &mut rs;
-    writeln!(
-        w,
-        "// Generated by build.rs from modelDescription/variables.json: do not edit."
-    )
-    .unwrap();
+    writeln!(w, "// Generated by build.rs from {}: do not edit.", m.json).unwrap();
     writeln!(w, "/// GUID of this build's model description.").unwrap();
     writeln!(w, "pub const GUID: &str = \"{guid}\";").unwrap();
     writeln!(
         w,
-        "/// Hash of `variables.json`: the layout of serialised states."
+        "/// Hash of the variable table: the layout of serialised states."
     )
     .unwrap();
     writeln!(w, "pub const LAYOUT: u64 = {layout:#x};").unwrap();
@@ -550,6 +633,20 @@ fn rust_table(spec: &Spec, guid: &str, layout: u64) -> String {
         spec.model_identifier
     )
     .unwrap();
+    writeln!(
+        w,
+        "/// The model's `modelName`.\npub const MODEL_NAME: &str = {:?};",
+        spec.model_name
+    )
+    .unwrap();
+    if let Some(h) = &spec.step_size {
+        let h: f64 = h.parse().expect("stepSize is a number");
+        writeln!(
+            w,
+            "/// `DefaultExperiment/@stepSize` [s].\npub const DEFAULT_STEP_SIZE_S: f64 = {h:?};"
+        )
+        .unwrap();
+    }
     writeln!(w, "/// Log categories, in the model description's order.").unwrap();
     let cats: Vec<String> = spec
         .log_categories
@@ -585,6 +682,11 @@ fn rust_table(spec: &Spec, guid: &str, layout: u64) -> String {
                 "the only String variable is `calibration` (it loads a file)"
             );
         }
+        assert!(
+            v.vr != TIME_VR,
+            "variable {}: value reference {TIME_VR} is the FMI 3.0 independent variable `time`",
+            v.name
+        );
     }
 
     writeln!(
@@ -634,72 +736,79 @@ fn rust_table(spec: &Spec, guid: &str, layout: u64) -> String {
     }
     writeln!(w, "        _ => None,").unwrap();
     writeln!(w, "    }}\n}}").unwrap();
+    writeln!(
+        w,
+        "/// Look a variable up by value reference and base type.\n#[inline]\npub fn by_vr(vr: u32, kind: Kind) -> Option<&'static Variable> {{\n    index(vr).map(|i| &VARIABLES[i]).filter(|v| v.kind == kind)\n}}"
+    )
+    .unwrap();
+    if m.parameter_defaults {
+        writeln!(w, "impl Default for Parameters {{\n    /// The start values of {}.\n    fn default() -> Self {{\n        Parameters {{", m.json).unwrap();
+        for v in spec.variables.iter().filter(|v| v.causality == "parameter") {
+            let s = v
+                .start
+                .as_deref()
+                .unwrap_or_else(|| panic!("parameter {} needs a start", v.name));
+            let x = if v.ty == "Real" {
+                format!("{:?}", s.parse::<f64>().expect("a number"))
+            } else {
+                format!("{}", s.parse::<i32>().expect("an integer"))
+            };
+            writeln!(w, "            {}: {x},", field(v)).unwrap();
+        }
+        writeln!(w, "        }}\n    }}\n}}").unwrap();
+    }
 
     // Accessors per value kind.
+    writeln!(
+        w,
+        "/// This model's accessors: which field each value reference reads and writes, and\n/// the range a set value must be in.\n#[derive(Debug, Clone, Copy)]\npub struct Table;"
+    )
+    .unwrap();
+    writeln!(w, "#[allow(clippy::match_single_binding, clippy::single_match, clippy::manual_range_contains)]\nimpl crate::fmu::variables::Accessors for Table {{").unwrap();
+    writeln!(
+        w,
+        "    type View<'a> = View<'a>;\n    type Settable<'a> = Settable<'a>;"
+    )
+    .unwrap();
     for (k, ty) in [("Real", "f64"), ("Integer", "i32"), ("Boolean", "bool")] {
         let lower = k.to_lowercase();
         let vars: Vec<&Var> = spec.variables.iter().filter(|v| kind(v) == k).collect();
         writeln!(
             w,
-            "/// Read a {k} variable; `None` if `vr` is no {k} variable."
+            "    #[inline]\n    fn get_{lower}(v: &View<'_>, vr: u32) -> Option<{ty}> {{\n        let _ = v;\n        match vr {{"
         )
         .unwrap();
-        writeln!(
-            w,
-            "#[allow(clippy::single_match)]\n#[inline]\nfn get_{lower}(v: &View<'_>, vr: u32) -> Option<{ty}> {{"
-        )
-        .unwrap();
-        if vars.is_empty() {
-            writeln!(w, "    let _ = (v, vr);\n    None\n}}").unwrap();
-        } else {
-            writeln!(w, "    Some(match vr {{").unwrap();
-            for v in &vars {
-                writeln!(w, "        {} => {},", v.vr, getter(spec, v)).unwrap();
-            }
-            writeln!(w, "        _ => return None,\n    }})\n}}").unwrap();
+        for v in &vars {
+            writeln!(w, "            {} => Some({}),", v.vr, getter(spec, m, v)).unwrap();
         }
+        writeln!(w, "            _ => None,\n        }}\n    }}").unwrap();
         let set: Vec<&&Var> = vars.iter().filter(|v| settable(v)).collect();
         writeln!(
             w,
-            "/// Check a value for a settable {k} variable: `Err` is the allowed range."
+            "    #[inline]\n    fn check_{lower}(vr: u32, x: {ty}) -> Result<(), &'static str> {{\n        let _ = x;\n        match vr {{"
         )
         .unwrap();
+        for v in &set {
+            let (text, cond) = range(spec, v);
+            writeln!(
+                w,
+                "            {} => {{ if {cond} {{ Ok(()) }} else {{ Err({text:?}) }} }}",
+                v.vr
+            )
+            .unwrap();
+        }
+        writeln!(w, "            _ => Ok(()),\n        }}\n    }}").unwrap();
         writeln!(
             w,
-            "#[allow(clippy::single_match)]\n#[inline]\nfn check_{lower}(vr: u32, x: {ty}) -> Result<(), &'static str> {{"
+            "    #[inline]\n    fn set_{lower}(s: &mut Settable<'_>, vr: u32, x: {ty}) {{\n        let _ = (&s, x);\n        match vr {{"
         )
         .unwrap();
-        if set.is_empty() {
-            writeln!(w, "    let _ = (vr, x);\n    Ok(())\n}}").unwrap();
-        } else {
-            writeln!(w, "    match vr {{").unwrap();
-            for v in &set {
-                let (text, cond) = range(spec, v);
-                writeln!(
-                    w,
-                    "        {} => {{ if {cond} {{ Ok(()) }} else {{ Err({text:?}) }} }}",
-                    v.vr
-                )
-                .unwrap();
-            }
-            writeln!(w, "        _ => Ok(()),\n    }}\n}}").unwrap();
+        for v in &set {
+            writeln!(w, "            {} => {},", v.vr, setter(spec, m, v)).unwrap();
         }
-        writeln!(w, "/// Write a checked value into a settable {k} variable.").unwrap();
-        writeln!(
-            w,
-            "#[allow(clippy::single_match)]\n#[inline]\nfn set_{lower}(s: &mut Settable<'_>, vr: u32, x: {ty}) {{"
-        )
-        .unwrap();
-        if set.is_empty() {
-            writeln!(w, "    let _ = (s, vr, x);\n}}").unwrap();
-        } else {
-            writeln!(w, "    match vr {{").unwrap();
-            for v in &set {
-                writeln!(w, "        {} => {},", v.vr, setter(spec, v)).unwrap();
-            }
-            writeln!(w, "        _ => {{}}\n    }}\n}}").unwrap();
-        }
+        writeln!(w, "            _ => {{}}\n        }}\n    }}").unwrap();
     }
+    writeln!(w, "}}").unwrap();
 
     // Enumerations.
     writeln!(
@@ -744,7 +853,7 @@ fn rust_table(spec: &Spec, guid: &str, layout: u64) -> String {
 }
 
 /// `$OUT_DIR/snapshot_fields.rs`: the settable variables in a serialised state.
-fn snapshot_code(spec: &Spec) -> String {
+fn snapshot_code(spec: &Spec, m: &Model) -> String {
     let mut enc = String::new();
     let mut dec = String::new();
     for v in spec
@@ -780,7 +889,7 @@ fn snapshot_code(spec: &Spec) -> String {
         }
     }
     format!(
-        "// Generated by build.rs from modelDescription/variables.json: do not edit.\n\
+        "// Generated by build.rs from {}: do not edit.\n\
          use crate::fmu::variables::enumerations;\n\
          /// Write the inputs and the parameters' overrides, in the table's order.\n\
          fn encode_settable(i: &Measurements, o: &Overrides, b: &mut Vec<u8>) {{\n{enc}}}\n\
@@ -788,6 +897,7 @@ fn snapshot_code(spec: &Spec) -> String {
          fn decode_settable(r: &mut Reader<'_>) -> Result<(Measurements, Overrides), SnapshotError> {{\n\
          \x20   let mut i = Measurements::default();\n\
          \x20   let mut o = Overrides::default();\n{dec}\
-         \x20   Ok((i, o))\n}}\n"
+         \x20   Ok((i, o))\n}}\n",
+        m.json
     )
 }

@@ -154,6 +154,20 @@ def plant_unzipped(plant_fmu, build_dir) -> Path:
     return helpers.extract_to(plant_fmu, build_dir / "plant-unzipped")
 
 
+@pytest.fixture(scope="session")
+def plant_fmu3(build_dir, fmu) -> Path:
+    """``towerwse build-fmu --plant --fmi-version 3 --turbine windpact-1.5mw``."""
+    out = build_dir / "TowerPlant-fmi3.fmu"
+    towerwse("build-fmu", "--plant", "--fmi-version", "3", "--turbine", "windpact-1.5mw",
+             "--out", out)
+    return out
+
+
+@pytest.fixture(scope="session")
+def plant_unzipped3(plant_fmu3, build_dir) -> Path:
+    return helpers.extract_to(plant_fmu3, build_dir / "plant-unzipped-fmi3")
+
+
 def closed_loop_ssp(build_dir: Path, turbine: str) -> Path:
     out = build_dir / f"closed-loop-{turbine}.ssp"
     args = ["build-ssp", "--turbine", turbine, "--out", out]

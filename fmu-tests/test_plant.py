@@ -1,6 +1,7 @@
 """The plant FMU (``towerwse build-fmu --plant``): the built-in simulator as an FMI 2.0
 co-simulation slave. Its model description, the state machine, state save and restore,
-and clear errors for bad parameters and bad resources; the host keeps running."""
+and clear errors for bad parameters and bad resources; the host keeps running. The same
+library as an FMI 3.0 slave (``--fmi-version 3``): the same trajectory, states, errors."""
 
 import json
 import shutil
@@ -194,3 +195,68 @@ def test_bad_turbine_resource_fails_instantiation_with_a_message(plant_fmu, tmp_
     assert msg.startswith("fmi2Instantiate:") and "turbine.json" in msg
     # The host survives and a good instance still runs.
     shutil.rmtree(d)
+
+
+# FMI 3.0: the same instance behind the FMI 3.0 C ABI.
+PARAMS = {**SHORT, "mean_wind_speed": 12.0}
+
+
+def run3(s, k0, k1, names=OUTPUTS):
+    vrs = [s.vr[n] for n in names]
+    out = np.empty((k1 - k0, len(vrs)))
+    for k in range(k0, k1):
+        assert s.step(k * H, H) == pytest.approx((k + 1) * H)
+        out[k - k0] = s.fmu.getFloat64(vrs)
+    return out
+
+
+def test_fmi3_model_description_is_the_fmi2_one(plant_fmu, plant_fmu3):
+    assert validate_fmu(str(plant_fmu3)) == []
+    md2, md3 = (read_model_description(str(f)) for f in (plant_fmu, plant_fmu3))
+    assert md3.fmiVersion == "3.0" and md3.guid == md2.guid
+    assert md3.coSimulation.fixedInternalStepSize == md2.defaultExperiment.stepSize == str(H)
+    v2 = {v.name: (v.valueReference, v.causality, v.unit) for v in md2.modelVariables}
+    v3 = {v.name: (v.valueReference, v.causality, v.unit) for v in md3.modelVariables}
+    assert v3.pop("time") == (0, "independent", "s")
+    assert v3 == v2
+    assert {v.name: v.type for v in md3.modelVariables}["seed"] == "Int64"
+    with zipfile.ZipFile(plant_fmu3) as z:
+        assert "binaries/x86_64-linux/TowerPlant.so" in z.namelist()
+
+
+def test_fmi3_runs_the_fmi2_trajectory_and_restores_states(plant_unzipped, plant_unzipped3):
+    with helpers.slave(plant_unzipped) as s2, helpers.slave3(plant_unzipped3) as s3:
+        start(s2, PARAMS, {"seed": 3})
+        s3.initialise({**PARAMS}, {"seed": 3})
+        assert s3.fmu.getInt64([s3.vr["seed"]]) == [3]
+        a2 = run(s2, 0, 240)
+        a3 = run3(s3, 0, 120)
+        state = s3.fmu.getFMUState()
+        blob = s3.fmu.serializeFMUState(state)
+        b3 = run3(s3, 120, 240)
+        assert s3.fmu.getFloat64([0]) == [pytest.approx(240 * H)]
+        s3.fmu.setFMUState(state)
+        c3 = run3(s3, 120, 240)
+        s3.fmu.setFMUState(s3.fmu.deserializeFMUState(blob))
+        d3 = run3(s3, 120, 240)
+        s3.fmu.freeFMUState(state)
+    # The same numbers through either C ABI, and a restored state replays exactly.
+    assert np.array_equal(a2, np.vstack([a3, b3]))
+    assert np.array_equal(b3, c3) and np.array_equal(b3, d3)
+    assert np.ptp(a2[:, 0]) > 0.0
+
+
+def test_fmi3_errors_name_the_fmi3_function(plant_unzipped3):
+    with helpers.slave3(plant_unzipped3) as s:
+        s.enter_initialisation()
+        helpers.expect_error(s.fmu.setFloat64, [s.vr["turbulence_intensity"]], [0.9])
+        (msg,) = s.log(ERROR)
+        assert msg.startswith("fmi3SetFloat64:") and "`turbulence_intensity` = 0.9" in msg
+        assert "at most 0.5" in msg
+        s.fmu.reset()
+        s.initialise(SHORT)
+        helpers.expect_error(s.fmu.doStep, 0.0, 0.01)
+        msg = s.log(ERROR)[-1]
+        assert msg.startswith("fmi3DoStep:") and "step_size = 0.0125" in msg
+        helpers.expect_error(s.fmu.setFloat64, [0], [1.0])
+        assert "value reference 0" in s.log(ERROR)[-1]

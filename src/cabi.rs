@@ -18,7 +18,6 @@
 use crate::fmu::component::{Component, ComponentState};
 use crate::fmu::core::{Logger, Status};
 use crate::fmu::fsm::State;
-use crate::fmu::plant::variables::PlantValue;
 use crate::fmu::variables::{Repr, Value};
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::panic::{catch_unwind, AssertUnwindSafe};
@@ -284,7 +283,7 @@ unsafe fn arrays_mut<'a, C>(
 /// # Safety
 /// `vr` holds `nvr` and `values` `n_values` elements when non-null (FMI contract).
 #[inline]
-pub(crate) unsafe fn get<T: Value + PlantValue, C: Repr<T>>(
+pub(crate) unsafe fn get<T: Value, C: Repr<T>>(
     c: *mut c_void,
     f: &str,
     vr: *const u32,
@@ -306,7 +305,7 @@ pub(crate) unsafe fn get<T: Value + PlantValue, C: Repr<T>>(
 /// # Safety
 /// `vr` holds `nvr` and `values` `n_values` elements when non-null (FMI contract).
 #[inline]
-pub(crate) unsafe fn set<T: Value + PlantValue, C: Repr<T>>(
+pub(crate) unsafe fn set<T: Value, C: Repr<T>>(
     c: *mut c_void,
     f: &str,
     vr: *const u32,

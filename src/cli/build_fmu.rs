@@ -22,11 +22,12 @@ pub struct Args {
     #[arg(long)]
     library: Option<PathBuf>,
     /// Package the plant FMU instead: the built-in simulator of `--turbine` (a built-in
-    /// name or a turbine file) under its own controller, in a turbulent wind (FMI 2.0).
+    /// name or a turbine file) under its own controller, in a turbulent wind (in the FMI
+    /// version of `--fmi-version`).
     #[arg(long, conflicts_with = "calibration")]
     plant: bool,
     /// FMI version of the FMU: 2 (FMI 2.0) or 3 (FMI 3.0); both are co-simulation FMUs
-    /// of the same estimator, with the same shared library.
+    /// of the same model (estimator or plant), with the same shared library.
     #[arg(long, default_value = "2", value_parser = parse_version)]
     fmi_version: FmiVersion,
 }
@@ -42,18 +43,16 @@ fn parse_version(s: &str) -> Result<FmiVersion, String> {
 /// Run `build-fmu`.
 pub fn run(a: Args) -> Result<(), super::CliError> {
     if a.plant {
-        if a.fmi_version != FmiVersion::Fmi2 {
-            return Err("--plant packages an FMI 2.0 FMU only (no --fmi-version 3)".into());
-        }
         let turbine = Turbine::load(&a.turbine)?;
         let lib = match a.library {
             Some(l) => l,
             None => fmu::find_plant_library()?,
         };
-        crate::package::plant::build_plant_fmu(&turbine, &lib, &a.out)?;
+        crate::package::plant::build_plant_fmu_version(&turbine, &lib, &a.out, a.fmi_version)?;
         println!(
-            "wrote {} (plant: turbine {}, step {} s)",
+            "wrote {} (plant, FMI {}: turbine {}, step {} s)",
             a.out.display(),
+            a.fmi_version.number(),
             turbine.name,
             crate::fmu::plant::variables::DEFAULT_STEP_SIZE_S
         );

@@ -12,7 +12,6 @@ use super::instance::{Instance, Logger, Status};
 use super::plant::instance::PlantInstance;
 #[cfg(feature = "plant")]
 use super::plant::snapshot::PlantSnapshot;
-use super::plant::variables::PlantValue;
 use super::snapshot::{encode, Snapshot};
 use super::variables::{Repr, Value};
 use std::ffi::CString;
@@ -145,16 +144,12 @@ impl Component {
     }
 
     /// `fmi2GetReal`, `fmi3GetFloat64`, ...: values of type `T` as the C type `C`.
-    pub fn get<T: Value + PlantValue, C: Repr<T>>(
-        &mut self,
-        vrs: &[u32],
-        values: &mut [C],
-    ) -> Status {
+    pub fn get<T: Value, C: Repr<T>>(&mut self, vrs: &[u32], values: &mut [C]) -> Status {
         each!(self, i => i.get_as::<T, C>(vrs, values))
     }
 
     /// `fmi2SetReal`, `fmi3SetFloat64`, ...: values of type `T` from the C type `C`.
-    pub fn set<T: Value + PlantValue, C: Repr<T>>(&mut self, vrs: &[u32], values: &[C]) -> Status {
+    pub fn set<T: Value, C: Repr<T>>(&mut self, vrs: &[u32], values: &[C]) -> Status {
         each!(self, i => i.set_as::<T, C>(vrs, values))
     }
 

@@ -13,7 +13,7 @@ use super::api::{Api, FMI2};
 use super::core::Core;
 use super::fsm::{self, State};
 use super::snapshot::Snapshot;
-use super::variables::{self, Causality, Kind, Repr, Settable, Value, View, CATEGORIES};
+use super::variables::{self, Causality, Kind, Repr, Settable, Table, Value, View, CATEGORIES};
 use crate::calibration::{Calibration, ThrustMethod};
 use crate::estimator::{Measurements, Overrides, WindSpeedEstimator};
 use crate::model::TowerSignal;
@@ -278,7 +278,10 @@ impl Instance {
         }
         let view = self.view();
         for (&r, out) in vrs.iter().zip(values.iter_mut()) {
-            let x = self.core.independent::<T>(r).or_else(|| T::get(&view, r));
+            let x = self
+                .core
+                .independent::<T>(r)
+                .or_else(|| T::get::<Table>(&view, r));
             match x {
                 Some(x) => *out = C::to_c(x),
                 None => return self.core.unknown_vr(f, T::KIND, r),
@@ -310,7 +313,7 @@ impl Instance {
         for (&r, &c) in vrs.iter().zip(values) {
             let settable = !(self.core.api().independent_time && r == variables::TIME_VR)
                 && variables::by_vr(r, T::KIND).is_some_and(|v| self.may_set(v))
-                && c.to_rust().is_some_and(|x| T::check(r, x).is_ok());
+                && c.to_rust().is_some_and(|x| T::check::<Table>(r, x).is_ok());
             if !settable {
                 return self.refuse_set::<T, C>(f, r, c);
             }
@@ -322,7 +325,7 @@ impl Instance {
         };
         for (&r, &c) in vrs.iter().zip(values) {
             if let Some(x) = c.to_rust() {
-                T::set(&mut s, r, x);
+                T::set::<Table>(&mut s, r, x);
             }
             if T::KIND == Kind::Real {
                 self.inputs_set |= input_bit(r);
@@ -358,7 +361,7 @@ impl Instance {
         let Some(x) = c.to_rust() else {
             return self.error(f, &format!("`{}` = {c}: {}", v.name, v.range));
         };
-        match T::check(r, x) {
+        match T::check::<Table>(r, x) {
             Err(range) => self.error(f, &format!("`{}` = {x}: {range}", v.name)),
             // Not reached: `set_as` refuses only what one of the checks above refuses.
             Ok(()) => self.error(f, &format!("`{}` = {x}: refused", v.name)),

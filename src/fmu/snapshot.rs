@@ -15,7 +15,7 @@ use crate::estimator::{Measurements, Overrides, WindSpeedEstimator};
 const MAGIC: &[u8; 4] = b"TWSE";
 const VERSION: u32 = 3;
 
-/// Why a serialised state cannot be read.
+/// Why a serialised state (of either model) cannot be read.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum SnapshotError {
     /// Too few bytes.
@@ -29,17 +29,24 @@ pub enum SnapshotError {
     /// Bytes left after the end.
     #[error("serialised state has {0} bytes left over")]
     Trailing(usize),
-    /// Not a towerwse state.
-    #[error("serialised state does not start with the towerwse magic `TWSE`")]
-    Magic,
+    /// Not a state of this model.
+    #[error("serialised state does not start with the towerwse magic `{}`", String::from_utf8_lossy(&.0[..]))]
+    Magic(&'static [u8; 4]),
     /// Another format version.
-    #[error("serialised state has format version {0}, this FMU reads {VERSION}")]
-    Version(u32),
+    #[error("serialised state has format version {found}, this FMU reads {expected}")]
+    Version {
+        /// The version found.
+        found: u32,
+        /// The version this FMU writes.
+        expected: u32,
+    },
     /// Written by an FMU with other variables.
-    #[error("serialised state was written by an FMU with other variables (layout {found:#x}, this FMU's {LAYOUT:#x})")]
+    #[error("serialised state was written by an FMU with other variables (layout {found:#x}, this FMU's {expected:#x})")]
     Layout {
         /// The layout hash found.
         found: u64,
+        /// This FMU's.
+        expected: u64,
     },
     /// An unknown state-machine state.
     #[error("serialised state has unknown FSM state {0}")]
@@ -52,12 +59,31 @@ pub enum SnapshotError {
         /// Value found.
         value: i32,
     },
+    /// A parameter out of its range.
+    #[error("serialised state has `{name}` = {value}: {range}")]
+    Range {
+        /// Parameter.
+        name: &'static str,
+        /// Value found.
+        value: f64,
+        /// Allowed range.
+        range: &'static str,
+    },
     /// The calibration name is not UTF-8.
     #[error("serialised calibration name is not UTF-8")]
     Utf8,
 }
 
-fn put_f64(b: &mut Vec<u8>, v: f64) {
+/// The header every saved state starts with: `magic`, the format `version`, the
+/// `layout` hash of the model's variable table, and the state-machine state.
+pub(crate) fn put_header(b: &mut Vec<u8>, magic: &[u8; 4], version: u32, layout: u64, s: State) {
+    b.extend_from_slice(magic);
+    b.extend_from_slice(&version.to_le_bytes());
+    b.extend_from_slice(&layout.to_le_bytes());
+    b.extend_from_slice(&(s as u32).to_le_bytes());
+}
+
+pub(crate) fn put_f64(b: &mut Vec<u8>, v: f64) {
     b.extend_from_slice(&v.to_le_bytes());
 }
 
@@ -109,10 +135,7 @@ pub struct RawSnapshot {
 /// Encode a snapshot.
 pub fn encode(s: &Snapshot) -> Vec<u8> {
     let mut b = Vec::with_capacity(256);
-    b.extend_from_slice(MAGIC);
-    b.extend_from_slice(&VERSION.to_le_bytes());
-    b.extend_from_slice(&LAYOUT.to_le_bytes());
-    b.extend_from_slice(&(s.state as u32).to_le_bytes());
+    put_header(&mut b, MAGIC, VERSION, LAYOUT, s.state);
     put_f64(&mut b, s.time);
     encode_settable(&s.inputs, &s.overrides, &mut b);
     b.extend_from_slice(&(s.calibration.len() as u32).to_le_bytes());
@@ -125,16 +148,47 @@ pub fn encode(s: &Snapshot) -> Vec<u8> {
     b
 }
 
-struct Reader<'a> {
+/// Reads a saved state's bytes in order; every read past the end is
+/// [`SnapshotError::Truncated`].
+pub(crate) struct Reader<'a> {
     b: &'a [u8],
     at: usize,
 }
 
-impl Reader<'_> {
-    fn take<const N: usize>(&mut self) -> Result<[u8; N], SnapshotError> {
+impl<'a> Reader<'a> {
+    /// Read `bytes`, checking the header [`put_header`] wrote; returns the state.
+    pub(crate) fn open(
+        bytes: &'a [u8],
+        magic: &'static [u8; 4],
+        version: u32,
+        layout: u64,
+    ) -> Result<(Reader<'a>, State), SnapshotError> {
+        let mut r = Reader { b: bytes, at: 0 };
+        if &r.take::<4>()? != magic {
+            return Err(SnapshotError::Magic(magic));
+        }
+        let found = r.u32()?;
+        if found != version {
+            return Err(SnapshotError::Version {
+                found,
+                expected: version,
+            });
+        }
+        let found = r.u64()?;
+        if found != layout {
+            return Err(SnapshotError::Layout {
+                found,
+                expected: layout,
+            });
+        }
+        let st = r.u32()?;
+        let state = State::from_u32(st).ok_or(SnapshotError::State(st))?;
+        Ok((r, state))
+    }
+    pub(crate) fn take<const N: usize>(&mut self) -> Result<[u8; N], SnapshotError> {
         Ok(self.slice(N)?.try_into().expect("N bytes"))
     }
-    fn slice(&mut self, n: usize) -> Result<&[u8], SnapshotError> {
+    pub(crate) fn slice(&mut self, n: usize) -> Result<&'a [u8], SnapshotError> {
         let end = self
             .at
             .checked_add(n)
@@ -147,16 +201,19 @@ impl Reader<'_> {
         self.at = end;
         Ok(s)
     }
-    fn u32(&mut self) -> Result<u32, SnapshotError> {
+    pub(crate) fn u32(&mut self) -> Result<u32, SnapshotError> {
         Ok(u32::from_le_bytes(self.take()?))
     }
-    fn u64(&mut self) -> Result<u64, SnapshotError> {
+    pub(crate) fn u64(&mut self) -> Result<u64, SnapshotError> {
         Ok(u64::from_le_bytes(self.take()?))
     }
-    fn f64(&mut self) -> Result<f64, SnapshotError> {
+    pub(crate) fn i32(&mut self) -> Result<i32, SnapshotError> {
+        Ok(i32::from_le_bytes(self.take()?))
+    }
+    pub(crate) fn f64(&mut self) -> Result<f64, SnapshotError> {
         Ok(f64::from_le_bytes(self.take()?))
     }
-    fn flag(&mut self) -> Result<bool, SnapshotError> {
+    pub(crate) fn flag(&mut self) -> Result<bool, SnapshotError> {
         Ok(self.take::<1>()?[0] != 0)
     }
     fn opt_f64(&mut self) -> Result<Option<f64>, SnapshotError> {
@@ -166,39 +223,39 @@ impl Reader<'_> {
     }
     fn opt_i32(&mut self) -> Result<Option<i32>, SnapshotError> {
         let set = self.flag()?;
-        let v = i32::from_le_bytes(self.take()?);
+        let v = self.i32()?;
         Ok(set.then_some(v))
+    }
+    /// `n` f64s (a count read before), refused as truncated before allocating if the
+    /// bytes cannot hold them.
+    pub(crate) fn f64s(&mut self, n: usize) -> Result<Vec<f64>, SnapshotError> {
+        if n > (self.b.len() - self.at) / 8 {
+            return Err(SnapshotError::Truncated {
+                len: self.b.len(),
+                at: self.b.len(),
+            });
+        }
+        (0..n).map(|_| self.f64()).collect()
+    }
+    /// Check that every byte was read.
+    pub(crate) fn finish(self) -> Result<(), SnapshotError> {
+        match self.b.len() - self.at {
+            0 => Ok(()),
+            n => Err(SnapshotError::Trailing(n)),
+        }
     }
 }
 
 /// Decode bytes from [`encode`]; `Err` says what is wrong.
 pub fn decode(bytes: &[u8]) -> Result<RawSnapshot, SnapshotError> {
-    let mut r = Reader { b: bytes, at: 0 };
-    if &r.take::<4>()? != MAGIC {
-        return Err(SnapshotError::Magic);
-    }
-    let version = r.u32()?;
-    if version != VERSION {
-        return Err(SnapshotError::Version(version));
-    }
-    let layout = r.u64()?;
-    if layout != LAYOUT {
-        return Err(SnapshotError::Layout { found: layout });
-    }
-    let state = r.u32()?;
-    let state = State::from_u32(state).ok_or(SnapshotError::State(state))?;
+    let (mut r, state) = Reader::open(bytes, MAGIC, VERSION, LAYOUT)?;
     let time = r.f64()?;
     let (inputs, overrides) = decode_settable(&mut r)?;
     let n = r.u32()? as usize;
     let calibration = String::from_utf8(r.slice(n)?.to_vec()).map_err(|_| SnapshotError::Utf8)?;
     let n = r.u32()? as usize;
-    let mut estimator_state = Vec::with_capacity(n.min(4096));
-    for _ in 0..n {
-        estimator_state.push(r.f64()?);
-    }
-    if r.at != bytes.len() {
-        return Err(SnapshotError::Trailing(bytes.len() - r.at));
-    }
+    let estimator_state = r.f64s(n)?;
+    r.finish()?;
     Ok(RawSnapshot {
         state,
         time,

@@ -91,12 +91,6 @@ pub const MODEL_DESCRIPTION_TEMPLATE: &str =
 pub const MODEL_DESCRIPTION_TEMPLATE_FMI3: &str =
     include_str!(concat!(env!("OUT_DIR"), "/modelDescription3.xml.in"));
 
-/// Look a variable up by value reference.
-#[inline]
-pub fn by_vr(vr: u32, kind: Kind) -> Option<&'static Variable> {
-    index(vr).map(|i| &VARIABLES[i]).filter(|v| v.kind == kind)
-}
-
 /// Look a variable up by name.
 pub fn by_name(name: &str) -> Option<&'static Variable> {
     VARIABLES.iter().find(|v| v.name == name)
@@ -178,76 +172,96 @@ impl Repr<bool> for bool {
     }
 }
 
-/// A scalar value type of the FMI (Real, Integer, Boolean), with its generated
-/// accessors. Strings are not a `Value`: the one String variable loads a file.
+/// A model's generated accessors (`build.rs` writes one [`Table`] a model): which field
+/// of its `View` each value reference reads, which field of its `Settable` it writes,
+/// and the range a set value must be in. The estimator's is [`Table`]; the plant's
+/// `fmu::plant::variables::Table`.
+pub trait Accessors {
+    /// What the variables read.
+    type View<'a>;
+    /// What the settable variables write.
+    type Settable<'a>;
+    /// Read a Real variable; `None` if `vr` is no Real variable.
+    fn get_real(v: &Self::View<'_>, vr: u32) -> Option<f64>;
+    /// Check a value for a settable Real variable: `Err` is the allowed range.
+    fn check_real(vr: u32, x: f64) -> Result<(), &'static str>;
+    /// Write a checked value into a settable Real variable.
+    fn set_real(s: &mut Self::Settable<'_>, vr: u32, x: f64);
+    /// Read an Integer (or enumeration) variable.
+    fn get_integer(v: &Self::View<'_>, vr: u32) -> Option<i32>;
+    /// Check a value for a settable Integer variable.
+    fn check_integer(vr: u32, x: i32) -> Result<(), &'static str>;
+    /// Write a checked value into a settable Integer variable.
+    fn set_integer(s: &mut Self::Settable<'_>, vr: u32, x: i32);
+    /// Read a Boolean variable.
+    fn get_boolean(v: &Self::View<'_>, vr: u32) -> Option<bool>;
+    /// Check a value for a settable Boolean variable.
+    fn check_boolean(vr: u32, x: bool) -> Result<(), &'static str>;
+    /// Write a checked value into a settable Boolean variable.
+    fn set_boolean(s: &mut Self::Settable<'_>, vr: u32, x: bool);
+}
+
+/// A scalar value type of the FMI (Real, Integer, Boolean): which of a model's
+/// [`Accessors`] serve it. Strings are not a `Value`: the one String variable loads a
+/// file.
 pub trait Value: Copy + std::fmt::Display {
     /// Its C type in the FMI 2.0 API.
     type C: Repr<Self>;
     /// The variables' base type.
     const KIND: Kind;
-    /// Read variable `vr`; `None` if it is no variable of this type.
-    fn get(v: &View<'_>, vr: u32) -> Option<Self>;
+    /// Read variable `vr` of the model of `A`; `None` if it is no variable of this type.
+    fn get<A: Accessors>(v: &A::View<'_>, vr: u32) -> Option<Self>;
     /// Check a value for settable variable `vr`; `Err` is the allowed range.
-    fn check(vr: u32, x: Self) -> Result<(), &'static str>;
+    fn check<A: Accessors>(vr: u32, x: Self) -> Result<(), &'static str>;
     /// Write a checked value into settable variable `vr`.
-    fn set(s: &mut Settable<'_>, vr: u32, x: Self);
+    fn set<A: Accessors>(s: &mut A::Settable<'_>, vr: u32, x: Self);
     /// The independent variable `time` [s] as this type, if it is of this type (Real).
     fn independent(_time_s: f64) -> Option<Self> {
         None
     }
 }
 
-impl Value for f64 {
-    type C = f64;
-    const KIND: Kind = Kind::Real;
-    #[inline]
-    fn get(v: &View<'_>, vr: u32) -> Option<f64> {
-        get_real(v, vr)
-    }
-    #[inline]
-    fn check(vr: u32, x: f64) -> Result<(), &'static str> {
-        check_real(vr, x)
-    }
-    #[inline]
-    fn set(s: &mut Settable<'_>, vr: u32, x: f64) {
-        set_real(s, vr, x)
-    }
+/// `impl Value` for one type: its C type, kind and accessors.
+macro_rules! value {
+    ($t:ty, $c:ty, $kind:ident, $get:ident, $check:ident, $set:ident $(, $indep:item)?) => {
+        impl Value for $t {
+            type C = $c;
+            const KIND: Kind = Kind::$kind;
+            #[inline]
+            fn get<A: Accessors>(v: &A::View<'_>, vr: u32) -> Option<$t> {
+                A::$get(v, vr)
+            }
+            #[inline]
+            fn check<A: Accessors>(vr: u32, x: $t) -> Result<(), &'static str> {
+                A::$check(vr, x)
+            }
+            #[inline]
+            fn set<A: Accessors>(s: &mut A::Settable<'_>, vr: u32, x: $t) {
+                A::$set(s, vr, x)
+            }
+            $($indep)?
+        }
+    };
+}
+
+value!(
+    f64,
+    f64,
+    Real,
+    get_real,
+    check_real,
+    set_real,
     #[inline]
     fn independent(time_s: f64) -> Option<f64> {
         Some(time_s)
     }
-}
-
-impl Value for i32 {
-    type C = c_int;
-    const KIND: Kind = Kind::Integer;
-    #[inline]
-    fn get(v: &View<'_>, vr: u32) -> Option<i32> {
-        get_integer(v, vr)
-    }
-    #[inline]
-    fn check(vr: u32, x: i32) -> Result<(), &'static str> {
-        check_integer(vr, x)
-    }
-    #[inline]
-    fn set(s: &mut Settable<'_>, vr: u32, x: i32) {
-        set_integer(s, vr, x)
-    }
-}
-
-impl Value for bool {
-    type C = c_int;
-    const KIND: Kind = Kind::Boolean;
-    #[inline]
-    fn get(v: &View<'_>, vr: u32) -> Option<bool> {
-        get_boolean(v, vr)
-    }
-    #[inline]
-    fn check(vr: u32, x: bool) -> Result<(), &'static str> {
-        check_boolean(vr, x)
-    }
-    #[inline]
-    fn set(s: &mut Settable<'_>, vr: u32, x: bool) {
-        set_boolean(s, vr, x)
-    }
-}
+);
+value!(i32, c_int, Integer, get_integer, check_integer, set_integer);
+value!(
+    bool,
+    c_int,
+    Boolean,
+    get_boolean,
+    check_boolean,
+    set_boolean
+);

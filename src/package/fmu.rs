@@ -15,7 +15,7 @@
 use crate::calibration::Calibration;
 use crate::fmu::admission::{self, AdmissionError};
 use crate::fmu::variables::{
-    Kind, Value, View, MODEL_DESCRIPTION_TEMPLATE, MODEL_DESCRIPTION_TEMPLATE_FMI3,
+    Accessors, Kind, Table, View, MODEL_DESCRIPTION_TEMPLATE, MODEL_DESCRIPTION_TEMPLATE_FMI3,
     MODEL_IDENTIFIER, VARIABLES,
 };
 use std::io::Write;
@@ -140,9 +140,9 @@ pub fn model_description(cal: &Calibration, version: FmiVersion) -> String {
         .replace("@stepSize@", &fmt(cal.tower_model.sample_time_s));
     for v in VARIABLES.iter().filter(|v| v.start_from_calibration) {
         let value = match v.kind {
-            Kind::Real => f64::get(&view, v.vr),
-            Kind::Integer => i32::get(&view, v.vr).map(f64::from),
-            Kind::Boolean => bool::get(&view, v.vr).map(|b| f64::from(u8::from(b))),
+            Kind::Real => Table::get_real(&view, v.vr),
+            Kind::Integer => Table::get_integer(&view, v.vr).map(f64::from),
+            Kind::Boolean => Table::get_boolean(&view, v.vr).map(|b| f64::from(u8::from(b))),
             Kind::String => None,
         };
         let value =

@@ -3,19 +3,22 @@
 //! ```text
 //! TowerPlant.fmu
 //! ├── modelDescription.xml              (generated from modelDescription/plant.json)
-//! ├── binaries/linux64/TowerPlant.so    (this crate's cdylib with the `plant` feature)
+//! ├── binaries/linux64/TowerPlant.so    (this crate's cdylib with the `plant` feature;
+//! │                                      binaries/x86_64-linux/ in FMI 3.0)
 //! ├── resources/turbine.json            (the turbine, checked)
 //! └── documentation/index.html
 //! ```
 
 use crate::aero::turbine::Turbine;
 use crate::fmu::plant::instance::TURBINE_FILE;
-use crate::fmu::plant::variables::{MODEL_DESCRIPTION, MODEL_IDENTIFIER, VARIABLES};
-use crate::package::fmu::{PackageError, LIBRARY_FILE, PLATFORM};
+use crate::fmu::plant::variables::{
+    MODEL_DESCRIPTION, MODEL_DESCRIPTION_FMI3, MODEL_IDENTIFIER, VARIABLES,
+};
+use crate::package::fmu::{FmiVersion, PackageError, LIBRARY_FILE};
 use std::io::Write;
 use std::path::Path;
 
-fn documentation(turbine: &Turbine) -> String {
+fn documentation(turbine: &Turbine, version: FmiVersion) -> String {
     let mut rows = String::new();
     for v in VARIABLES.iter() {
         rows.push_str(&format!(
@@ -26,22 +29,35 @@ fn documentation(turbine: &Turbine) -> String {
     format!(
         "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{MODEL_IDENTIFIER}</title></head><body>\n\
          <h1>{MODEL_IDENTIFIER}: the towerwse turbine simulator</h1>\n\
-         <p>Made by towerwse {ver}. Turbine <b>{name}</b> (rotor radius {r} m, hub height {h} m), \
+         <p>FMI {fmi} co-simulation. Made by towerwse {ver}. Turbine <b>{name}</b> (rotor radius {r} m, hub height {h} m), \
          under its built-in torque and pitch controller, in a turbulent field generated at \
-         fmi2ExitInitializationMode from the parameters. Each communication step must be an integer \
+         ExitInitializationMode from the parameters. Each communication step must be an integer \
          multiple of <code>step_size</code>. Outputs are named like the TowerWSE estimator's inputs.</p>\n\
          <table border=\"1\"><tr><th>variable</th><th>value reference</th><th>type</th><th>causality</th><th>range</th></tr>\n{rows}</table>\n\
          </body></html>\n",
         ver = env!("CARGO_PKG_VERSION"),
+        fmi = version.number(),
         name = turbine.name.replace('&', "&amp;").replace('<', "&lt;"),
         r = turbine.rotor.rotor_radius_m,
         h = turbine.rotor.hub_height_m,
     )
 }
 
-/// Write the plant FMU of `turbine` to `out`, with the shared library at `library` (built
-/// with the `plant` feature: see [`crate::package::fmu::find_plant_library`]).
+/// Write the FMI 2.0 plant FMU of `turbine` to `out`, with the shared library at
+/// `library` (built with the `plant` feature: see
+/// [`crate::package::fmu::find_plant_library`]).
 pub fn build_plant_fmu(turbine: &Turbine, library: &Path, out: &Path) -> Result<(), PackageError> {
+    build_plant_fmu_version(turbine, library, out, FmiVersion::Fmi2)
+}
+
+/// Write the plant FMU of `turbine` in FMI version `version` to `out` (the same library
+/// serves both versions).
+pub fn build_plant_fmu_version(
+    turbine: &Turbine,
+    library: &Path,
+    out: &Path,
+    version: FmiVersion,
+) -> Result<(), PackageError> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
         move |e: std::io::Error| PackageError::Io {
@@ -68,16 +84,21 @@ pub fn build_plant_fmu(turbine: &Turbine, library: &Path, out: &Path) -> Result<
     let opts = zip::write::SimpleFileOptions::default()
         .compression_method(zip::CompressionMethod::Deflated)
         .unix_permissions(0o644);
+    let description = match version {
+        FmiVersion::Fmi2 => MODEL_DESCRIPTION,
+        FmiVersion::Fmi3 => MODEL_DESCRIPTION_FMI3,
+    };
+    let platform = version.platform();
     let entries: [(String, Vec<u8>); 4] = [
         (
             "modelDescription.xml".into(),
-            MODEL_DESCRIPTION.as_bytes().to_vec(),
+            description.as_bytes().to_vec(),
         ),
-        (format!("binaries/{PLATFORM}/{MODEL_IDENTIFIER}.{ext}"), lib),
+        (format!("binaries/{platform}/{MODEL_IDENTIFIER}.{ext}"), lib),
         (format!("resources/{TURBINE_FILE}"), json.into_bytes()),
         (
             "documentation/index.html".into(),
-            documentation(turbine).into_bytes(),
+            documentation(turbine, version).into_bytes(),
         ),
     ];
     let zerr = |e: zip::result::ZipError| PackageError::Io {

@@ -13,7 +13,9 @@
 //! `h / step_size` simulator steps.
 
 use super::snapshot::{self, PlantSnapshot};
-use super::variables::{self, Causality, Kind, Outputs, Parameters, PlantValue, CATEGORIES};
+use super::variables::{
+    self, Causality, Kind, Outputs, Parameters, Settable, Table, View, CATEGORIES,
+};
 use crate::aero::turbine::Turbine;
 use crate::fmu::api::Api;
 use crate::fmu::core::Core;
@@ -114,7 +116,7 @@ impl PlantInstance {
             Err(message) => return Err((logger, PlantError::Turbine { path, message })),
         };
         Ok(PlantInstance {
-            core: Core::new(api, logger, logging_on, &CATEGORIES),
+            core: Core::new(api, logger, logging_on, CATEGORIES),
             turbine,
             parameters: Parameters::default(),
             closed_loop: None,
@@ -245,11 +247,7 @@ impl PlantInstance {
 
     /// `fmi2GetReal`, `fmi2GetInteger`, `fmi2GetBoolean`. Allocates nothing unless it
     /// fails.
-    pub fn get_as<T: Value + PlantValue, C: Repr<T>>(
-        &mut self,
-        vrs: &[u32],
-        values: &mut [C],
-    ) -> Status {
+    pub fn get_as<T: Value, C: Repr<T>>(&mut self, vrs: &[u32], values: &mut [C]) -> Status {
         let f = self.core.api().getter(T::KIND);
         if !self.core.allowed(f, fsm::GET) {
             return Status::Error;
@@ -259,11 +257,15 @@ impl PlantInstance {
                 return self.core.error(f, &e.to_string());
             }
         }
+        let view = View {
+            outputs: &self.outputs,
+            parameters: &self.parameters,
+        };
         for (&r, out) in vrs.iter().zip(values.iter_mut()) {
             let x = self
                 .core
                 .independent::<T>(r)
-                .or_else(|| T::plant_get(&self.outputs, &self.parameters, r));
+                .or_else(|| T::get::<Table>(&view, r));
             match x {
                 Some(x) => *out = C::to_c(x),
                 None => return self.core.unknown_vr(f, T::KIND, r),
@@ -274,11 +276,7 @@ impl PlantInstance {
 
     /// `fmi2SetReal`, `fmi2SetInteger`, `fmi2SetBoolean`: parameters only, before
     /// `fmi2ExitInitializationMode`; every value is checked before any is applied.
-    pub fn set_as<T: Value + PlantValue, C: Repr<T>>(
-        &mut self,
-        vrs: &[u32],
-        values: &[C],
-    ) -> Status {
+    pub fn set_as<T: Value, C: Repr<T>>(&mut self, vrs: &[u32], values: &[C]) -> Status {
         let f = self.core.api().setter(T::KIND);
         if !self.core.allowed(f, fsm::SET_OTHER) {
             return Status::Error;
@@ -305,13 +303,19 @@ impl PlantInstance {
                     .core
                     .error(f, &format!("`{}`: the value is not representable", v.name));
             };
-            if let Err(range) = T::plant_check(r, x) {
+            if let Err(range) = T::check::<Table>(r, x) {
                 return self.core.error(f, &format!("`{}` = {x}: {range}", v.name));
             }
         }
         for (&r, &c) in vrs.iter().zip(values) {
             if let Some(x) = c.to_rust() {
-                T::plant_set(&mut self.parameters, r, x);
+                T::set::<Table>(
+                    &mut Settable {
+                        parameters: &mut self.parameters,
+                    },
+                    r,
+                    x,
+                );
             }
         }
         self.preview_stale = !vrs.is_empty() || self.preview_stale;
