@@ -1,6 +1,5 @@
 //! `towerwse build-fmu`.
 
-use crate::aero::turbine::Turbine;
 use crate::calibration::Calibration;
 use crate::package::fmu::{self, FmiVersion};
 use std::path::PathBuf;
@@ -45,7 +44,7 @@ pub fn run(a: Args) -> Result<(), super::CliError> {
         if a.fmi_version != FmiVersion::Fmi2 {
             return Err("--plant packages an FMI 2.0 FMU only (no --fmi-version 3)".into());
         }
-        let turbine = Turbine::load(&a.turbine)?;
+        let turbine = super::load_turbine(&a.turbine)?;
         let lib = match a.library {
             Some(l) => l,
             None => fmu::find_plant_library()?,

@@ -1,6 +1,5 @@
 //! `towerwse build-ssp`.
 
-use crate::aero::turbine::Turbine;
 use crate::calibration::Calibration;
 use crate::package::fmu;
 use crate::package::plant::build_plant_fmu;
@@ -38,7 +37,7 @@ pub struct Args {
 
 /// Run `build-ssp`.
 pub fn run(a: Args) -> Result<(), super::CliError> {
-    let turbine = Turbine::load(&a.turbine)?;
+    let turbine = super::load_turbine(&a.turbine)?;
     let cal = match &a.calibration {
         Some(p) => Calibration::load(p)?,
         None => crate::defaults::calibration(&a.turbine)?,

@@ -155,7 +155,7 @@ pub fn step(msg: &str) {
 
 /// Run `calibrate`.
 pub fn run_calibrate(a: CalibrateArgs) -> Result<(), super::CliError> {
-    let turbine = Turbine::load(&a.turbine)?;
+    let turbine = super::load_turbine(&a.turbine)?;
     let records = a.data.read()?;
     let opts = CalibrateOptions {
         skip_start_s: a.data.skip_start,
@@ -487,7 +487,7 @@ impl BemSettings {
 
 /// Run `rotor-table`.
 pub fn run_rotor_table(a: RotorTableArgs) -> Result<(), super::CliError> {
-    let turbine = Turbine::load(&a.turbine)?;
+    let turbine = super::load_turbine(&a.turbine)?;
     step("computing the BEM rotor table");
     let table = pipeline::rotor_table_with(&turbine, a.settings.options(&turbine))?;
     if a.out.extension().is_some_and(|e| e == "csv") {

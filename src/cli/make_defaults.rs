@@ -14,7 +14,8 @@ pub struct Args {
     /// Folder of the calibration reports (`<turbine>/report.html`, figures); not shipped.
     #[arg(long, default_value = "make-defaults-report")]
     report_dir: PathBuf,
-    /// Only these turbines (default: every built-in one).
+    /// Only these turbines (default: every built-in one): built-in names, turbine JSON
+    /// files or OpenFAST decks (`.fst`, imported on the fly); writes `<turbine name>.json`.
     #[arg(long = "turbine", value_name = "NAME")]
     turbines: Vec<String>,
 }
@@ -28,11 +29,13 @@ pub fn run(a: Args) -> Result<(), super::CliError> {
     };
     std::fs::create_dir_all(&a.out)?;
     let start = std::time::Instant::now();
-    for name in &names {
-        if !TURBINES.contains(&name.as_str()) {
-            return Err(format!("--turbine {name}: not a built-in turbine ({TURBINES:?})").into());
-        }
-        let turbine = Turbine::builtin(name)?;
+    for arg in &names {
+        let turbine = if TURBINES.contains(&arg.as_str()) {
+            Turbine::builtin(arg)?
+        } else {
+            super::load_turbine(arg)?
+        };
+        let name = &turbine.name;
         let cases = recipe::cases(&turbine);
         let bar = indicatif::ProgressBar::new(cases.len() as u64 + 1);
         bar.set_style(

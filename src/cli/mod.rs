@@ -4,7 +4,9 @@ mod build_fmu;
 mod build_ssp;
 pub mod calibrate;
 mod demo;
+mod discon_update;
 mod evaluate;
+mod import_turbine;
 mod make_defaults;
 mod simulate;
 mod study;
@@ -31,6 +33,13 @@ enum Command {
     Calibrate(calibrate::CalibrateArgs),
     /// Identify the tower model alone.
     Identify(calibrate::IdentifyArgs),
+    /// Write a copy of a ROSCO DISCON.IN (any 2.x) that the installed ROSCO runs.
+    DisconUpdate(discon_update::Args),
+    /// One initialisation of a controller library (used by discon-update).
+    #[command(hide = true)]
+    DisconProbe(discon_update::ProbeArgs),
+    /// Import an OpenFAST deck (v3.x, v4, v5) into a turbine JSON.
+    ImportTurbine(import_turbine::Args),
     /// Write the BEM Cp, Ct, Cq surfaces (ROSCO text format or CSV).
     RotorTable(calibrate::RotorTableArgs),
     /// Simulate the turbine in a turbulent, uniform or TurbSim wind.
@@ -57,6 +66,9 @@ pub fn main() -> ExitCode {
         Command::MakeDefaults(a) => make_defaults::run(a),
         Command::Calibrate(a) => calibrate::run_calibrate(a),
         Command::Identify(a) => calibrate::run_identify(a),
+        Command::DisconUpdate(a) => discon_update::run(a),
+        Command::DisconProbe(a) => discon_update::run_probe(a),
+        Command::ImportTurbine(a) => import_turbine::run(a),
         Command::RotorTable(a) => calibrate::run_rotor_table(a),
         Command::Simulate(a) => simulate::run(a),
         Command::ValidateSim(a) => validate_sim::run(a),
@@ -76,6 +88,8 @@ pub fn main() -> ExitCode {
         }
     }
 }
+
+pub use import_turbine::load_turbine;
 
 /// Boxed error for the command line.
 pub type CliError = Box<dyn std::error::Error>;

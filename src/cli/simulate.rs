@@ -1,6 +1,5 @@
 //! `towerwse simulate`.
 
-use crate::aero::turbine::Turbine;
 use crate::sim::discon::{Discon, DisconParameters};
 use crate::sim::run::to_record;
 use crate::sim::{simulate, simulate_with, Actuators, SimOptions};
@@ -66,7 +65,7 @@ pub struct Args {
 
 /// Run `simulate`.
 pub fn run(a: Args) -> Result<(), super::CliError> {
-    let turbine = Turbine::load(&a.turbine)?;
+    let turbine = super::load_turbine(&a.turbine)?;
     let field;
     let full_field;
     let uniform;

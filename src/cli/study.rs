@@ -95,7 +95,7 @@ fn fmt(v: f64) -> String {
 
 /// Run `study`.
 pub fn run(a: Args) -> Result<(), super::CliError> {
-    let turbine = Turbine::load(&a.turbine)?;
+    let turbine = super::load_turbine(&a.turbine)?;
     let calibration = match &a.calibration {
         Some(p) => Calibration::load(p)?,
         None => crate::defaults::calibration(&a.turbine)?,

@@ -1,7 +1,6 @@
 //! `towerwse validate-sim`: the built-in simulator against OpenFAST runs on the same
 //! TurbSim wind; tables, time-series overlays, tower spectra and operating points.
 
-use crate::aero::turbine::Turbine;
 use crate::io::{FullField, Record};
 use crate::report::{
     line_plot, stacked_plots, Figure, PlotSpec, Report, Section, Series, SeriesStyle, Table,
@@ -68,7 +67,7 @@ pub fn run(a: Args) -> Result<(), super::CliError> {
         )
         .into());
     }
-    let turbine = Turbine::load(&a.turbine)?;
+    let turbine = super::load_turbine(&a.turbine)?;
     std::fs::create_dir_all(&a.out_dir)?;
     let mut opts = ValidateOptions::for_turbine(&turbine);
     opts.duration_s = a.duration;

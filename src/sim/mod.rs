@@ -12,6 +12,7 @@
 //! - [`cosim`]: the closed loop stepped from outside, one communication step at a time
 //!   (the plant FMU's numerics);
 //! - [`run`]: time integration into an OpenFAST-named [`crate::io::Record`];
+//! - [`discon_update`]: a ROSCO `DISCON.IN` of an older 2.x brought to the installed ROSCO.
 //! - [`validate`]: the simulator against an OpenFAST run on the same wind.
 //!
 //! With the `plant` feature alone (the plant FMU's library) only the numerics are
@@ -23,6 +24,8 @@ pub mod controller;
 pub mod cosim;
 #[cfg(feature = "offline")]
 pub mod discon;
+#[cfg(feature = "offline")]
+pub mod discon_update;
 pub mod plant;
 #[cfg(feature = "offline")]
 pub mod run;

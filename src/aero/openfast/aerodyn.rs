@@ -4,6 +4,7 @@ use std::f64::consts::PI;
 use std::path::Path;
 
 use super::text::{display_dir, join_display, DeckFile};
+use super::ImportWarning;
 use crate::aero::dynamic_inflow::DynamicInflow;
 use crate::aero::error::AeroError;
 use crate::aero::polar::Polar;
@@ -68,6 +69,53 @@ fn read_dynamic_inflow(
             Ok(None)
         }
         _ => Ok(None),
+    }
+}
+
+/// The wake model: BEM (with or without DBEMT) is what the simulator has; OLAF (free vortex
+/// wake) and no induction get a warning (the simulator runs its BEM), any other value an error.
+/// v4/v5 `Wake_Mod` {0 none, 1 BEMT, 3 OLAF}; v3 `WakeMod` {0, 1 BEMT, 2 DBEMT, 3 OLAF}.
+fn check_wake(ad: &DeckFile, warnings: &mut Vec<ImportWarning>) -> Result<(), AeroError> {
+    let (key, i, v) = ad.find_any(&["Wake_Mod", "WakeMod"])?;
+    let w = ad.i64(key)?;
+    let known: &[i64] = if key == "Wake_Mod" {
+        &[0, 1, 3]
+    } else {
+        &[0, 1, 2, 3]
+    };
+    if !known.contains(&w) {
+        return Err(ad.unsupported_at(
+            i,
+            key,
+            &v,
+            &format!("not a wake model of this OpenFAST generation ({known:?})"),
+        ));
+    }
+    let instead = match w {
+        3 => "the free vortex wake (OLAF) is not represented: the simulator and the rotor table use BEM",
+        0 => "the deck runs without induction; the simulator and the rotor table use BEM induction",
+        _ => return Ok(()),
+    };
+    warnings.push(ImportWarning::new(ad.at_display(i), key, &v, instead));
+    Ok(())
+}
+
+/// The unsteady airfoil model number: v4/v5 `UA_Mod`; v3 `AFAeroMod` (1 steady, 2
+/// Beddoes-Leishman) with `UAMod`.
+fn unsteady_switch(ad: &DeckFile) -> Result<usize, AeroError> {
+    if ad.find("UA_Mod").is_ok() {
+        return ad.usize("UA_Mod");
+    }
+    let (i, v) = ad.find("AFAeroMod")?;
+    match v.as_str() {
+        "1" => Ok(0),
+        "2" => ad.usize("UAMod"),
+        _ => Err(ad.unsupported_at(
+            i,
+            "AFAeroMod",
+            &v,
+            "AFAeroMod is 1 (steady) or 2 (Beddoes-Leishman unsteady)",
+        )),
     }
 }
 
@@ -175,6 +223,7 @@ pub fn read(
     ad_path: &Path,
     display: String,
     files: &mut Vec<String>,
+    warnings: &mut Vec<ImportWarning>,
 ) -> Result<AeroDynData, AeroError> {
     let ad = DeckFile::read(ad_path, display)?;
     files.push(ad.display.clone());
@@ -231,7 +280,8 @@ pub fn read(
         .collect::<Result<Vec<_>, _>>()?;
 
     let mut notes = Vec::new();
-    let ua_mod = ad.usize("UA_Mod").or_else(|_| ad.usize("UAMod"))?;
+    check_wake(&ad, warnings)?;
+    let ua_mod = unsteady_switch(&ad)?;
     let unsteady_aero = if ua_mod == 0 {
         None
     } else {

@@ -21,6 +21,7 @@
 
 pub mod aerodyn;
 pub mod elastodyn;
+pub mod fst;
 pub mod servodyn;
 pub mod shipped;
 pub mod text;
@@ -55,9 +56,97 @@ pub struct ImportOptions {
     pub unsteady_aero: bool,
 }
 
-/// Import the deck whose top file is `fst_path`.
+/// Something in the deck the towerwse turbine cannot represent, and what the import did
+/// instead. Written into the turbine's provenance notes, and printed by the command line.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ImportWarning {
+    /// File and line, `path:line`, the path relative to the `.fst` directory.
+    pub location: String,
+    /// The OpenFAST keyword.
+    pub field: String,
+    /// Its value in the deck.
+    pub value: String,
+    /// What is not represented and what is done instead.
+    pub instead: String,
+}
+
+impl ImportWarning {
+    /// A warning at `location` (`path:line`) on `field` = `value`.
+    pub fn new(location: String, field: &str, value: &str, instead: &str) -> ImportWarning {
+        ImportWarning {
+            location,
+            field: field.to_string(),
+            value: value.to_string(),
+            instead: instead.to_string(),
+        }
+    }
+}
+
+impl std::fmt::Display for ImportWarning {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "{}: `{}` = {}: {}",
+            self.location, self.field, self.value, self.instead
+        )
+    }
+}
+
+/// An imported turbine and the warnings of its import (also in its provenance notes).
+#[derive(Debug, Clone)]
+pub struct Imported {
+    /// The turbine (validated).
+    pub turbine: Turbine,
+    /// What the import could not represent.
+    pub warnings: Vec<ImportWarning>,
+}
+
+/// Cut-in wind speed assumed for a deck that does not say [m/s] (OpenFAST decks do not).
+pub const ASSUMED_CUT_IN_M_S: f64 = 3.0;
+/// Cut-out wind speed assumed for a deck that does not say [m/s].
+pub const ASSUMED_CUT_OUT_M_S: f64 = 25.0;
+
+impl ImportOptions {
+    /// Options for a user's deck `fst_path`: the name (default: the `.fst` file stem),
+    /// cut-in 3 m/s and cut-out 25 m/s (assumed, with a note saying so: a deck does not hold
+    /// them), the deck's path as source, and the quasi-steady polars (as the shipped
+    /// WindPACT; `UA_Mod` is kept as a note).
+    pub fn for_deck(fst_path: &Path, name: Option<&str>) -> ImportOptions {
+        let stem = fst_path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "imported".into());
+        ImportOptions {
+            name: name.map(str::to_string).unwrap_or(stem),
+            description: format!(
+                "imported from the OpenFAST deck {} by towerwse import-turbine",
+                fst_path.display()
+            ),
+            sources: vec![SourceRef {
+                repo: "(local deck)".into(),
+                commit: "(not recorded)".into(),
+                what: format!("OpenFAST deck {}", fst_path.display()),
+            }],
+            cut_in_wind_m_s: ASSUMED_CUT_IN_M_S,
+            cut_out_wind_m_s: ASSUMED_CUT_OUT_M_S,
+            notes: vec![format!(
+                "cut-in {ASSUMED_CUT_IN_M_S} m/s, cut-out {ASSUMED_CUT_OUT_M_S} m/s: assumed by \
+                 import-turbine (an OpenFAST deck does not hold them)"
+            )],
+            unsteady_aero: false,
+        }
+    }
+}
+
+/// Import the deck whose top file is `fst_path` (the warnings are in the provenance notes).
 pub fn import_openfast(fst_path: &Path, options: &ImportOptions) -> Result<Turbine, AeroError> {
+    import_deck(fst_path, options).map(|i| i.turbine)
+}
+
+/// Import the deck whose top file is `fst_path`, with the warnings of the import.
+pub fn import_deck(fst_path: &Path, options: &ImportOptions) -> Result<Imported, AeroError> {
     let mut files = Vec::new();
+    let mut warnings = Vec::new();
     let fst_name = fst_path
         .file_name()
         .map(|s| s.to_string_lossy().into_owned())
@@ -65,42 +154,36 @@ pub fn import_openfast(fst_path: &Path, options: &ImportOptions) -> Result<Turbi
     let fst = DeckFile::read(fst_path, fst_name)?;
     files.push(fst.display.clone());
     let dir = fst_path.parent().unwrap_or(Path::new("."));
+    let top = fst::read(&fst, &mut warnings)?;
+    let (ed_name, ad_name, sd_name) = (&top.elastodyn, &top.aerodyn, &top.servodyn);
 
-    let comp_aero = fst.i64("CompAero")?;
-    if comp_aero != 2 {
-        return Err(AeroError::Unsupported {
-            file: fst.path.clone(),
-            field: "CompAero".into(),
-            value: comp_aero.to_string(),
-            reason: "the importer reads AeroDyn 15 (CompAero = 2)".into(),
-        });
-    }
-    let comp_servo = fst.i64("CompServo")?;
-    if comp_servo != 1 {
-        return Err(AeroError::Unsupported {
-            file: fst.path.clone(),
-            field: "CompServo".into(),
-            value: comp_servo.to_string(),
-            reason: "the importer needs ServoDyn (CompServo = 1) for the controller".into(),
-        });
-    }
-    let gravity_m_s2 = fst.f64("Gravity")?;
-    let fst_air = fst.f64("AirDens").ok();
-    let ed_name = fst.string("EDFile")?;
-    let ad_name = fst.string("AeroFile")?;
-    let sd_name = fst.string("ServoFile")?;
-
-    let ed = elastodyn::read(&dir.join(&ed_name), join_display("", &ed_name), &mut files)?;
-    let ad = aerodyn::read(&dir.join(&ad_name), join_display("", &ad_name), &mut files)?;
+    let ed = elastodyn::read(
+        &dir.join(ed_name),
+        join_display("", ed_name),
+        top.beamdyn_blade.as_deref(),
+        &mut files,
+        &mut warnings,
+    )?;
+    let gravity_m_s2 = top
+        .gravity_m_s2
+        .or(ed.gravity_m_s2)
+        .ok_or_else(|| fst.missing("Gravity"))?;
+    let ad = aerodyn::read(
+        &dir.join(ad_name),
+        join_display("", ad_name),
+        &mut files,
+        &mut warnings,
+    )?;
     let sd = servodyn::read(
-        &dir.join(&sd_name),
-        join_display("", &sd_name),
+        &dir.join(sd_name),
+        join_display("", sd_name),
         dir,
         ed.gearbox_ratio,
         &mut files,
     )?;
 
-    let air_density_kg_m3 = fst_air
+    let air_density_kg_m3 = top
+        .air_density_kg_m3
         .or(ad.air_density_kg_m3)
         .ok_or_else(|| fst.missing("AirDens"))?;
     let blade = ad
@@ -128,6 +211,7 @@ pub fn import_openfast(fst_path: &Path, options: &ImportOptions) -> Result<Turbi
     notes.push(
         "rated_rotor_speed_rad_s = max_rotor_speed_rad_s = pitch-controller reference generator speed / GBRatio".into(),
     );
+    notes.extend(warnings.iter().map(|w| format!("import warning: {w}")));
     let turbine = Turbine {
         schema_version: SCHEMA_VERSION,
         name: options.name.clone(),
@@ -180,7 +264,7 @@ pub fn import_openfast(fst_path: &Path, options: &ImportOptions) -> Result<Turbi
         tower: ed.tower,
     };
     turbine.validate()?;
-    Ok(turbine)
+    Ok(Imported { turbine, warnings })
 }
 
 #[cfg(test)]

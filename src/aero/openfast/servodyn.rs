@@ -103,7 +103,7 @@ pub fn read(
                     max_generator_torque_n_m: d.discon_f64("VS_MaxTq")?,
                     max_torque_rate_n_m_s: (rate > 0.0).then_some(rate),
                     rated_generator_speed_rad_s: d.discon_f64("VS_RefSpd")?,
-                    constant_power_above_rated: d.discon_f64("VS_ConstPower")? == 1.0,
+                    constant_power_above_rated: rosco_constant_power(d, mode)?,
                     source: format!(
                         "{}: VS_Rgn2K, VS_RtTq, VS_MaxTq, VS_MaxRat, VS_RefSpd, VS_ConstPower",
                         d.display
@@ -148,6 +148,17 @@ pub fn read(
         fine_pitch_rad,
         notes,
     })
+}
+
+/// Constant power above rated: ROSCO 2.9 on say so in `VS_ConstPower` (1); before, the
+/// above-rated law was part of `VS_ControlMode` (ROSCO 2.0-2.8: 0 constant torque, 1
+/// constant power, 2 TSR tracking with constant torque, 3 TSR tracking with constant power).
+fn rosco_constant_power(d: &DeckFile, vs_mode: f64) -> Result<bool, AeroError> {
+    match d.discon_f64("VS_ConstPower") {
+        Ok(v) => Ok(v == 1.0),
+        Err(AeroError::MissingField { .. }) => Ok(vs_mode == 1.0 || vs_mode == 3.0),
+        Err(e) => Err(e),
+    }
 }
 
 /// ROSCO's collective pitch PI from `DISCON.IN`.

@@ -77,13 +77,70 @@ impl DeckFile {
         }
     }
 
-    /// Error for a bad value.
+    /// Error for a bad value (the file only: see [`DeckFile::bad_at`] for one with its line).
     pub fn bad(&self, field: &str, value: &str, reason: &str) -> AeroError {
         AeroError::BadValue {
             file: self.path.clone(),
             field: field.to_string(),
             value: value.to_string(),
             reason: reason.to_string(),
+        }
+    }
+
+    /// `path:line` (1-based) of line index `i`, as compilers print it.
+    pub fn at(&self, i: usize) -> PathBuf {
+        PathBuf::from(format!("{}:{}", self.path.display(), i + 1))
+    }
+
+    /// `display:line` (1-based) of line index `i`: where a warning points, in provenance.
+    pub fn at_display(&self, i: usize) -> String {
+        format!("{}:{}", self.display, i + 1)
+    }
+
+    /// Error for a bad value on line index `i`.
+    pub fn bad_at(&self, i: usize, field: &str, value: &str, reason: &str) -> AeroError {
+        AeroError::BadValue {
+            file: self.at(i),
+            field: field.to_string(),
+            value: value.to_string(),
+            reason: reason.to_string(),
+        }
+    }
+
+    /// Error for a switch value this importer does not support, on line index `i`.
+    pub fn unsupported_at(&self, i: usize, field: &str, value: &str, reason: &str) -> AeroError {
+        AeroError::Unsupported {
+            file: self.at(i),
+            field: field.to_string(),
+            value: value.to_string(),
+            reason: reason.to_string(),
+        }
+    }
+
+    /// The first of `keys` the file has (the same input under the names of different
+    /// OpenFAST generations, e.g. `BldFile(1)` (v4/v5) and `BldFile1` (v3)): its name,
+    /// line index and raw value. The error names the newest spelling (the first).
+    pub fn find_any<'k>(&self, keys: &[&'k str]) -> Result<(&'k str, usize, String), AeroError> {
+        keys.iter()
+            .find_map(|k| self.find(k).ok().map(|(i, v)| (*k, i, v)))
+            .ok_or_else(|| self.missing(&keys.join("` or `")))
+    }
+
+    /// Real value of the first of `keys` the file has (see [`DeckFile::find_any`]).
+    pub fn f64_any(&self, keys: &[&str]) -> Result<f64, AeroError> {
+        let (k, _, _) = self.find_any(keys)?;
+        self.f64(k)
+    }
+
+    /// Flag value (`True`/`False`, as Fortran reads it) of `key`; `None` when absent.
+    pub fn flag(&self, key: &str) -> Result<Option<bool>, AeroError> {
+        let Ok((i, v)) = self.find(key) else {
+            return Ok(None);
+        };
+        match v.to_ascii_lowercase().trim_matches('.') {
+            "true" | "t" => Ok(Some(true)),
+            "false" | "f" => Ok(Some(false)),
+            _ => Err(self.bad_at(i, key, &v, "not a flag (True or False)")),
         }
     }
 
@@ -106,31 +163,31 @@ impl DeckFile {
 
     /// Real value of `key`.
     pub fn f64(&self, key: &str) -> Result<f64, AeroError> {
-        let v = self.string(key)?;
-        parse_f64(&v).ok_or_else(|| self.bad(key, &v, "not a number"))
+        let (i, v) = self.find(key)?;
+        parse_f64(&v).ok_or_else(|| self.bad_at(i, key, &v, "not a number"))
     }
 
     /// Real value of `key`, or `default` when it reads `default` (any case).
     pub fn f64_or_default(&self, key: &str, default: f64) -> Result<f64, AeroError> {
-        let v = self.string(key)?;
+        let (i, v) = self.find(key)?;
         if v.eq_ignore_ascii_case("default") {
             return Ok(default);
         }
-        parse_f64(&v).ok_or_else(|| self.bad(key, &v, "not a number or \"default\""))
+        parse_f64(&v).ok_or_else(|| self.bad_at(i, key, &v, "not a number or \"default\""))
     }
 
     /// Non-negative integer value of `key`.
     pub fn usize(&self, key: &str) -> Result<usize, AeroError> {
-        let v = self.string(key)?;
+        let (i, v) = self.find(key)?;
         v.parse::<usize>()
-            .map_err(|_| self.bad(key, &v, "not a non-negative integer"))
+            .map_err(|_| self.bad_at(i, key, &v, "not a non-negative integer"))
     }
 
     /// Integer value of `key`.
     pub fn i64(&self, key: &str) -> Result<i64, AeroError> {
-        let v = self.string(key)?;
+        let (i, v) = self.find(key)?;
         v.parse::<i64>()
-            .map_err(|_| self.bad(key, &v, "not an integer"))
+            .map_err(|_| self.bad_at(i, key, &v, "not an integer"))
     }
 
     /// Numeric table of `rows` rows starting after line `after`, skipping `skip` header
@@ -148,7 +205,8 @@ impl DeckFile {
         let mut i = after + 1 + skip;
         while out.len() < rows {
             let line = self.lines.get(i).ok_or_else(|| {
-                self.bad(
+                self.bad_at(
+                    self.lines.len().saturating_sub(1),
                     field,
                     &format!("{} rows", out.len()),
                     &format!("file ends before the {rows} rows the table declares"),
@@ -163,7 +221,8 @@ impl DeckFile {
             match nums {
                 Some(v) if v.len() >= min_cols => out.push(v),
                 _ => {
-                    return Err(self.bad(
+                    return Err(self.bad_at(
+                        i - 1,
                         &format!("{field} row {}", out.len() + 1),
                         t,
                         &format!("expected at least {min_cols} numbers"),
@@ -182,26 +241,31 @@ impl DeckFile {
             .ok_or_else(|| self.missing(text))
     }
 
-    /// Values of a DISCON-style line `v1 v2 ... ! key`.
-    pub fn discon_values(&self, key: &str) -> Result<Vec<String>, AeroError> {
-        for l in &self.lines {
+    /// Line index and values of a DISCON-style line `v1 v2 ... ! key`.
+    pub fn discon_find(&self, key: &str) -> Result<(usize, Vec<String>), AeroError> {
+        for (i, l) in self.lines.iter().enumerate() {
             if let Some((vals, comment)) = l.split_once('!') {
                 if comment.split_whitespace().next() == Some(key) {
-                    return Ok(vals.split_whitespace().map(str::to_string).collect());
+                    return Ok((i, vals.split_whitespace().map(str::to_string).collect()));
                 }
             }
         }
         Err(self.missing(key))
     }
 
+    /// Values of a DISCON-style line `v1 v2 ... ! key`.
+    pub fn discon_values(&self, key: &str) -> Result<Vec<String>, AeroError> {
+        Ok(self.discon_find(key)?.1)
+    }
+
     /// Real vector of a DISCON-style line.
     pub fn discon_f64s(&self, key: &str) -> Result<Vec<f64>, AeroError> {
-        let vals = self.discon_values(key)?;
+        let (i, vals) = self.discon_find(key)?;
         if vals.is_empty() {
-            return Err(self.bad(key, "", "no value"));
+            return Err(self.bad_at(i, key, "", "no value"));
         }
         vals.iter()
-            .map(|v| parse_f64(v).ok_or_else(|| self.bad(key, v, "not a number")))
+            .map(|v| parse_f64(v).ok_or_else(|| self.bad_at(i, key, v, "not a number")))
             .collect()
     }
 
