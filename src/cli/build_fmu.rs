@@ -1,6 +1,5 @@
 //! `towerwse build-fmu`.
 
-use crate::aero::turbine::Turbine;
 use crate::calibration::Calibration;
 use crate::package::fmu::{self, FmiVersion};
 use std::path::PathBuf;
@@ -43,7 +42,7 @@ fn parse_version(s: &str) -> Result<FmiVersion, String> {
 /// Run `build-fmu`.
 pub fn run(a: Args) -> Result<(), super::CliError> {
     if a.plant {
-        let turbine = Turbine::load(&a.turbine)?;
+        let turbine = super::load_turbine(&a.turbine)?;
         let lib = match a.library {
             Some(l) => l,
             None => fmu::find_plant_library()?,
