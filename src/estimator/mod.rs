@@ -13,6 +13,7 @@
 //! the `valid` flag is false. Nothing is extrapolated silently.
 
 pub mod aero_surface;
+pub mod controller_signals;
 pub mod fused;
 pub mod notch;
 pub mod thrust;

@@ -134,6 +134,16 @@ impl Controller {
 }
 
 impl Controller {
+    /// Add `delta_rad` [rad] to the pitch the integral term demands (a feed-forward
+    /// integrated with the feedback; the anti-windup clamp of the next step holds for
+    /// the sum). Nothing happens while the integral gain is zero.
+    pub fn add_to_pitch_integral(&mut self, delta_rad: f64) {
+        let (_, ki, _) = self.pitch.gains_at(self.pitch_command_rad);
+        if ki.abs() > 0.0 && delta_rad.is_finite() {
+            self.integral_rad += delta_rad / ki;
+        }
+    }
+
     /// The actuators the built-in controller was tuned with: a first-order pitch lag of
     /// [`PITCH_ACTUATOR_TIME_CONSTANT_S`] (the controller limits the rate itself) and the
     /// torque applied as commanded.

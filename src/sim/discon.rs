@@ -233,6 +233,31 @@ pub struct DisconOutputs {
     pub contactor: f64,
 }
 
+/// A controller library held loaded, with the shared libraries it needs: copies of the
+/// file loaded beside it (one per worker, so that each has its own module variables)
+/// find those already loaded by their names, whatever the copy's folder.
+#[derive(Debug)]
+pub struct PinnedLibrary {
+    _library: libloading::Library,
+}
+
+impl PinnedLibrary {
+    /// Loads `library` and keeps it loaded while the value lives.
+    pub fn load(library: &Path) -> Result<PinnedLibrary, DisconError> {
+        if !library.is_file() {
+            return Err(DisconError::MissingLibrary(library.into()));
+        }
+        // A library's initialisers run on load: that is what loading a controller means.
+        #[allow(unsafe_code)]
+        let lib =
+            unsafe { libloading::Library::new(library) }.map_err(|source| DisconError::Load {
+                path: library.into(),
+                source,
+            })?;
+        Ok(PinnedLibrary { _library: lib })
+    }
+}
+
 /// A loaded controller library and its swap array.
 pub struct Discon {
     path: PathBuf,

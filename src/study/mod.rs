@@ -1,22 +1,26 @@
 //! Controller-design study: the towerwse estimate inside the controller's loop.
 //!
 //! Turbulent cases across the operating range (IEC Kaimal fields, several seeds), each
-//! simulated four ways ([`Variant`]):
+//! simulated in the ways of [`variant::Variant`]: ROSCO with its own EKF, ROSCO with the
+//! towerwse estimate on one path or another, the built-in controller, and the built-in
+//! controller with the estimate as a pitch feed-forward ([`feed`]).
 //!
-//! - (a) a DISCON library (ROSCO) with its own wind speed estimator (`WE_Mode = 2`, EKF);
-//! - (b) the same library fed the towerwse estimate as its hub wind (`WE_Mode = 0`);
-//! - (c) the built-in controller;
-//! - (d) the built-in controller with the estimate as a pitch feed-forward
-//!   ([`feed::Feed::PitchFeedForward`]).
-//!
-//! Metrics per run over the window after the start-up ([`RunMetrics`]): rotor speed
-//! standard deviation and largest overspeed, pitch travel, power mean and standard
+//! Metrics per run over the window after the start-up ([`metrics::RunMetrics`]): rotor
+//! speed standard deviation and largest overspeed, pitch travel, power mean and standard
 //! deviation, the tower-base fore-aft and blade-root out-of-plane damage-equivalent loads
 //! ([`rainflow`], 1 Hz equivalent, Wöhler m = 4 for the steel tower, m = 10 for the
 //! composite blade), and the estimate's RMS error against the rotor-averaged wind.
+//! [`campaign`] runs the cases on several cores or as shards of a batch job; [`outputs`]
+//! writes what a load study reads (OpenFAST `.out` series, `metrics.csv`); [`report`] the
+//! report.
 
+pub mod campaign;
 pub mod feed;
+pub mod metrics;
+pub mod outputs;
 pub mod rainflow;
+pub mod report;
+pub mod variant;
 
 use std::path::{Path, PathBuf};
 
@@ -32,7 +36,12 @@ use crate::sim::steady::operating_point;
 use crate::sim::{simulate_with, SimOptions};
 use crate::wind::turbulence::{GridSpec, TurbulenceConfig, TurbulenceLevel};
 use crate::wind::IecTurbulenceClass;
-use feed::{EstimateFeed, Feed, FeedForward};
+use std::collections::BTreeMap;
+
+use crate::estimator::controller_signals::{SignalError, SignalSettings};
+use feed::{EstimateFeed, Feed, FeedForward, FeedForwardForm, Signal};
+use metrics::{metrics, RunMetrics};
+use variant::{RoscoWind, Setup, Variant};
 
 /// Errors of the study.
 #[derive(Debug, thiserror::Error)]
@@ -75,6 +84,27 @@ pub enum StudyError {
         /// The field.
         field: &'static str,
     },
+    /// A field of the controller's input file is not a number.
+    #[error("{path}: `{field}` = {value:?} is not a number")]
+    BadField {
+        /// The file.
+        path: PathBuf,
+        /// The field.
+        field: &'static str,
+        /// Its text.
+        value: String,
+    },
+    /// The estimate's controller signals could not be set up.
+    #[error(transparent)]
+    Signals(#[from] SignalError),
+    /// Reading or writing a campaign file failed, or one is malformed.
+    #[error("{path}: {why}")]
+    Campaign {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong.
+        why: String,
+    },
     /// A setting is out of range.
     #[error("study setting `{name}` = {value}: {why}")]
     BadSetting {
@@ -87,39 +117,6 @@ pub enum StudyError {
     },
 }
 
-/// The four ways each case runs.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, PartialOrd, Ord)]
-pub enum Variant {
-    /// (a) The library with its own estimator (ROSCO `WE_Mode = 2`).
-    LibraryOwnEstimator,
-    /// (b) The library fed the towerwse estimate (ROSCO `WE_Mode = 0`).
-    LibraryTowerwseEstimate,
-    /// (c) The built-in controller.
-    Builtin,
-    /// (d) The built-in controller with the estimate as a pitch feed-forward.
-    BuiltinFeedForward,
-}
-
-impl Variant {
-    /// All four, in the report's order.
-    pub const ALL: [Variant; 4] = [
-        Variant::LibraryOwnEstimator,
-        Variant::LibraryTowerwseEstimate,
-        Variant::Builtin,
-        Variant::BuiltinFeedForward,
-    ];
-
-    /// A short label.
-    pub fn label(self) -> &'static str {
-        match self {
-            Variant::LibraryOwnEstimator => "(a) ROSCO, own EKF",
-            Variant::LibraryTowerwseEstimate => "(b) ROSCO, towerwse estimate",
-            Variant::Builtin => "(c) built-in",
-            Variant::BuiltinFeedForward => "(d) built-in + estimate feed-forward",
-        }
-    }
-}
-
 /// One turbulent case.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Case {
@@ -130,9 +127,13 @@ pub struct Case {
 }
 
 impl Case {
-    /// `U14_s2`.
+    /// `U14_s2` (`U12.5_s2` for a fractional wind).
     pub fn name(&self) -> String {
-        format!("U{:02.0}_s{}", self.wind_m_s, self.seed)
+        if self.wind_m_s.fract() == 0.0 {
+            format!("U{:02.0}_s{}", self.wind_m_s, self.seed)
+        } else {
+            format!("U{}_s{}", self.wind_m_s, self.seed)
+        }
     }
 }
 
@@ -151,30 +152,11 @@ pub struct StudySettings {
     pub class: IecTurbulenceClass,
     /// Grid points per side of the turbulent fields.
     pub grid: usize,
-    /// Gain of the pitch feed-forward of variant (d) [1].
+    /// Gain of the pitch feed-forward [1].
     pub feed_forward_gain: f64,
-}
-
-/// Metrics of one run over the window after the start-up.
-#[derive(Debug, Clone, Copy, PartialEq, Default)]
-pub struct RunMetrics {
-    /// Standard deviation of the rotor speed [rpm].
-    pub rotor_speed_std_rpm: f64,
-    /// Largest rotor speed over rated, relative [%] (negative if never reached).
-    pub max_overspeed_pct: f64,
-    /// Pitch travel, `Σ |Δβ|`, per second of window [deg/s].
-    pub pitch_travel_deg_s: f64,
-    /// Mean electrical power [kW].
-    pub power_mean_kw: f64,
-    /// Standard deviation of the electrical power [kW].
-    pub power_std_kw: f64,
-    /// Tower-base fore-aft DEL, m = 4, 1 Hz [kN m].
-    pub tower_del_knm: f64,
-    /// Blade-1 root out-of-plane DEL, m = 10, 1 Hz [kN m].
-    pub blade_del_knm: f64,
-    /// RMS error of the estimate fed to the controller against the rotor-averaged wind
-    /// (NaN when the run feeds none) [m/s].
-    pub estimate_rmse_m_s: f64,
+    /// Fast corner of the LiDAR-style feed-forward, the estimate's coherence bandwidth
+    /// [rad/s].
+    pub ff_corner_rad_s: f64,
 }
 
 /// One run.
@@ -188,81 +170,20 @@ pub struct Run {
     pub metrics: RunMetrics,
     /// The samples.
     pub samples: Vec<Sample>,
-    /// The estimate at every step, where one is fed [m/s].
+    /// The raw estimate at every step, where one is fed [m/s].
     pub estimates_m_s: Vec<f64>,
+    /// The signal fed at every step (empty where none is) [m/s].
+    pub fed_m_s: Vec<f64>,
 }
 
-fn std_dev(x: &[f64]) -> f64 {
-    let n = x.len().max(1) as f64;
-    let m = x.iter().sum::<f64>() / n;
-    (x.iter().map(|v| (v - m).powi(2)).sum::<f64>() / n).sqrt()
-}
-
-/// The metrics of `samples` after `skip_s` [s]; `rated_rotor_speed_rad_s` for the
-/// overspeed; `estimates` (one per sample, or empty) for the estimate's error.
-pub fn metrics(
-    samples: &[Sample],
-    estimates: &[f64],
-    skip_s: f64,
-    rated_rotor_speed_rad_s: f64,
-) -> RunMetrics {
-    let first = samples.partition_point(|s| s.time_s < skip_s);
-    let w = &samples[first..];
-    if w.len() < 2 {
-        return RunMetrics {
-            estimate_rmse_m_s: f64::NAN,
-            ..RunMetrics::default()
-        };
-    }
-    let span = w[w.len() - 1].time_s - w[0].time_s;
-    let rpm = 60.0 / (2.0 * std::f64::consts::PI);
-    let col = |f: &dyn Fn(&Sample) -> f64| w.iter().map(f).collect::<Vec<f64>>();
-    let speed = col(&|s| s.rotor_speed_rad_s);
-    let power = col(&|s| s.generator_power_w / 1e3);
-    let pitch_travel: f64 = w
-        .windows(2)
-        .map(|p| (p[1].pitch_rad - p[0].pitch_rad).abs())
-        .sum::<f64>()
-        .to_degrees();
-    let max_speed = speed.iter().cloned().fold(f64::NEG_INFINITY, f64::max);
-    let estimate_rmse_m_s = if estimates.len() == samples.len() {
-        let e = &estimates[first..];
-        let se: f64 = e
-            .iter()
-            .zip(w)
-            .map(|(v, s)| (v - s.rotor_avg_wind_m_s).powi(2))
-            .sum();
-        (se / e.len() as f64).sqrt()
-    } else {
-        f64::NAN
-    };
-    RunMetrics {
-        rotor_speed_std_rpm: std_dev(&speed) * rpm,
-        max_overspeed_pct: 100.0 * (max_speed / rated_rotor_speed_rad_s - 1.0),
-        pitch_travel_deg_s: pitch_travel / span.max(1e-9),
-        power_mean_kw: power.iter().sum::<f64>() / power.len() as f64,
-        power_std_kw: std_dev(&power),
-        tower_del_knm: rainflow::damage_equivalent_load(
-            &col(&|s| s.tower_base_moment_n_m / 1e3),
-            4.0,
-            span,
-        ),
-        blade_del_knm: rainflow::damage_equivalent_load(
-            &col(&|s| s.root_oop_moment_n_m / 1e3),
-            10.0,
-            span,
-        ),
-        estimate_rmse_m_s,
-    }
-}
-
-/// Writes a copy of the DISCON input `input` into `dir` as `name`, with `WE_Mode` set to
-/// `we_mode` and `PerfFileName` made absolute (ROSCO reads it relative to the input).
-pub fn discon_input_with_we_mode(
+/// Writes a copy of the DISCON input `input` into `dir` as `name`, with each `(field,
+/// value)` of `set` written in place of the field's value and `PerfFileName` made
+/// absolute (ROSCO reads it relative to the input). Every field of `set` must be there.
+pub fn discon_input_with(
     input: &Path,
     dir: &Path,
     name: &str,
-    we_mode: u32,
+    set: &[(&'static str, String)],
 ) -> Result<PathBuf, StudyError> {
     let io = |path: &Path| {
         let path = path.to_path_buf();
@@ -274,22 +195,15 @@ pub fn discon_input_with_we_mode(
         .map(Path::to_path_buf)
         .unwrap_or_else(|| PathBuf::from("."));
     let base = std::fs::canonicalize(&base).map_err(io(&base))?;
-    let (mut saw_we, mut saw_perf) = (false, false);
+    let mut saw = vec![false; set.len()];
+    let mut saw_perf = false;
     let mut out = String::with_capacity(text.len() + 256);
     for line in text.lines() {
-        let mut tokens = line.split_whitespace();
-        let value = tokens.next().unwrap_or("");
-        let key = tokens.next().unwrap_or("");
-        // "value ! Key - description": the key follows the bang.
-        let key = if key == "!" {
-            tokens.next().unwrap_or("")
-        } else {
-            key
-        };
-        if key == "WE_Mode" {
-            saw_we = true;
-            let rest = &line[line.find(value).unwrap_or(0) + value.len()..];
-            out.push_str(&format!("{we_mode}{rest}\n"));
+        let (value, key) = discon_line(line);
+        let rest = &line[line.find(value).unwrap_or(0) + value.len()..];
+        if let Some(k) = set.iter().position(|(f, _)| *f == key) {
+            saw[k] = true;
+            out.push_str(&format!("{}{rest}\n", set[k].1));
         } else if key == "PerfFileName" {
             saw_perf = true;
             let file = value.trim_matches('"');
@@ -298,20 +212,19 @@ pub fn discon_input_with_we_mode(
             } else {
                 base.join(file)
             };
-            let rest = &line[line.find(value).unwrap_or(0) + value.len()..];
             out.push_str(&format!("\"{}\"{rest}\n", abs.display()));
         } else {
             out.push_str(line);
             out.push('\n');
         }
     }
-    if !saw_we {
+    if let Some(k) = saw.iter().position(|s| !s) {
         return Err(StudyError::MissingField {
             path: input.into(),
-            field: "WE_Mode",
+            field: set[k].0,
         });
     }
-    if !saw_perf {
+    if !saw_perf && !set.iter().any(|(f, _)| *f == "PerfFileName") {
         return Err(StudyError::MissingField {
             path: input.into(),
             field: "PerfFileName",
@@ -320,6 +233,41 @@ pub fn discon_input_with_we_mode(
     let path = dir.join(name);
     std::fs::write(&path, out).map_err(io(&path))?;
     Ok(path)
+}
+
+/// "value ! Key - description" or "value Key": the value and the key.
+fn discon_line(line: &str) -> (&str, &str) {
+    let mut tokens = line.split_whitespace();
+    let value = tokens.next().unwrap_or("");
+    let key = tokens.next().unwrap_or("");
+    let key = if key == "!" {
+        tokens.next().unwrap_or("")
+    } else {
+        key
+    };
+    (value, key)
+}
+
+/// The numeric value of `field` in the DISCON input `input`.
+pub fn discon_value(input: &Path, field: &'static str) -> Result<f64, StudyError> {
+    let text = std::fs::read_to_string(input).map_err(|source| StudyError::Io {
+        path: input.into(),
+        source,
+    })?;
+    for line in text.lines() {
+        let (value, key) = discon_line(line);
+        if key == field {
+            return value.parse::<f64>().map_err(|_| StudyError::BadField {
+                path: input.into(),
+                field,
+                value: value.to_string(),
+            });
+        }
+    }
+    Err(StudyError::MissingField {
+        path: input.into(),
+        field,
+    })
 }
 
 /// The steady pitch curve of `turbine` from 3 to 25 m/s every 0.5 m/s.
@@ -335,18 +283,79 @@ pub fn steady_pitch_curve(turbine: &Turbine) -> Result<(Vec<f64>, Vec<f64>), Stu
     Ok((v, p))
 }
 
+/// The DISCON input files of `variants` for `workers` workers, written into
+/// `dir/worker<k>/` from `input`: per worker a copy of the performance table
+/// (`PerfFileName`) and per variant run on the library `DISCON_<variant>.IN` with its
+/// flags and `WE_Mode`, reading that copy. (A Fortran runtime refuses to open one file on
+/// two units at once, so two workers in one process must not share a file.)
+pub fn discon_inputs(
+    input: &Path,
+    dir: &Path,
+    variants: &[Variant],
+    workers: usize,
+) -> Result<BTreeMap<(Variant, usize), PathBuf>, StudyError> {
+    let io = |path: &Path| {
+        let path = path.to_path_buf();
+        move |source| StudyError::Io { path, source }
+    };
+    let text = std::fs::read_to_string(input).map_err(io(input))?;
+    let perf = text
+        .lines()
+        .map(discon_line)
+        .find(|(_, k)| *k == "PerfFileName")
+        .map(|(v, _)| v.trim_matches('"').to_string())
+        .ok_or(StudyError::MissingField {
+            path: input.into(),
+            field: "PerfFileName",
+        })?;
+    let base = input.parent().unwrap_or(Path::new("."));
+    let perf = if Path::new(&perf).is_absolute() {
+        PathBuf::from(perf)
+    } else {
+        base.join(perf)
+    };
+    let mut out = BTreeMap::new();
+    for w in 0..workers.max(1) {
+        let wdir = dir.join(format!("worker{w}"));
+        std::fs::create_dir_all(&wdir).map_err(io(&wdir))?;
+        let perf_copy = wdir.join(
+            perf.file_name()
+                .map(|n| n.to_string_lossy().into_owned())
+                .unwrap_or_else(|| "Cp_Ct_Cq.txt".into()),
+        );
+        std::fs::copy(&perf, &perf_copy).map_err(io(&perf))?;
+        for &v in variants {
+            if let Setup::Rosco { flags, wind } = v.setup() {
+                let we = if wind == RoscoWind::OwnEkf { "2" } else { "0" };
+                let mut set: Vec<(&'static str, String)> = vec![
+                    ("WE_Mode", we.to_string()),
+                    ("PerfFileName", format!("\"{}\"", perf_copy.display())),
+                ];
+                set.extend(flags.iter().map(|(f, x)| (*f, x.to_string())));
+                let name = format!("DISCON_{}.IN", v.name());
+                out.insert((v, w), discon_input_with(input, &wdir, &name, &set)?);
+            }
+        }
+    }
+    Ok(out)
+}
+
 /// Everything the runs share.
 pub struct Study<'a> {
     /// The turbine.
     pub turbine: &'a Turbine,
-    /// The controller library.
-    pub library: &'a Path,
-    /// Its input with `WE_Mode = 2`.
-    pub input_own: PathBuf,
-    /// Its input with `WE_Mode = 0`.
-    pub input_fed: PathBuf,
+    /// The controller library, one copy per worker (a DISCON library keeps its state in
+    /// its module variables: two instances in one process need two files, as FAST.Farm
+    /// does it).
+    pub libraries: Vec<PathBuf>,
+    /// The input file of each ROSCO variant for each worker.
+    pub inputs: BTreeMap<(Variant, usize), PathBuf>,
+    /// ROSCO's `WE_Mode = 0` hub-wind filter corner, `F_WECornerFreq / 10` [rad/s].
+    pub hub_filter_corner_rad_s: f64,
     /// The calibration of the estimator.
     pub calibration: &'a Calibration,
+    /// The signals a controller reads from the estimate.
+    pub signals: SignalSettings,
     /// Where the library writes its logs.
     pub log_dir: PathBuf,
     /// Settings.
@@ -356,6 +365,25 @@ pub struct Study<'a> {
 }
 
 impl Study<'_> {
+    /// `inner` fed the estimate as `how` says; `steps` of estimates reserved.
+    fn feed<C: crate::sim::control::TurbineControl + feed::PitchIntegral>(
+        &self,
+        inner: C,
+        how: Feed,
+        steps: usize,
+    ) -> Result<EstimateFeed<C>, StudyError> {
+        let estimator = WindSpeedEstimator::new(self.calibration, &Overrides::default())?;
+        Ok(EstimateFeed::new(
+            inner,
+            estimator,
+            &self.signals,
+            how,
+            self.calibration.tower_model.sample_time_s,
+            self.turbine.environment.air_density_kg_m3,
+            steps,
+        )?)
+    }
+
     /// The turbulent field of `case`.
     pub fn wind(&self, case: &Case) -> Result<crate::wind::WindField, StudyError> {
         let t = self.turbine;
@@ -372,12 +400,14 @@ impl Study<'_> {
         Ok(cfg.generate()?)
     }
 
-    /// Runs `case` the way `variant` says, in `wind`.
+    /// Runs `case` the way `variant` says, in `wind`, on worker `worker`'s copy of the
+    /// library.
     pub fn run(
         &self,
         case: &Case,
         variant: Variant,
         wind: &crate::wind::WindField,
+        worker: usize,
     ) -> Result<Run, StudyError> {
         let t = self.turbine;
         let s = &self.settings;
@@ -390,64 +420,84 @@ impl Study<'_> {
         let steps = (s.duration_s / s.dt_s).round() as usize + 1;
         let wrap = |e: SimError| StudyError::Sim {
             case: case.name(),
-            variant: variant.label(),
+            variant: variant.name(),
             source: Box::new(e),
         };
-        let estimator = || WindSpeedEstimator::new(self.calibration, &Overrides::default());
-        let ts = self.calibration.tower_model.sample_time_s;
-        let rho = t.environment.air_density_kg_m3;
-        let params = DisconParameters::for_turbine(t, s.dt_s);
-        let log = |tag: &str| self.log_dir.join(format!("{}_{tag}.SrvD", case.name()));
-        let (samples, estimates) = match variant {
-            Variant::LibraryOwnEstimator => {
-                let mut d = Discon::load(self.library, &self.input_own, &log("a"), params)?;
-                let x =
-                    simulate_with(t, wind, &opts, &mut d, &Actuators::direct()).map_err(wrap)?;
-                (x, Vec::new())
+        let feed = |inner, how| self.feed(inner, how, steps);
+        let (samples, estimates, fed) = match variant.setup() {
+            Setup::Rosco { wind: how, .. } => {
+                let input = self
+                    .inputs
+                    .get(&(variant, worker))
+                    .ok_or(StudyError::BadSetting {
+                        name: "variant input file",
+                        value: f64::NAN,
+                        why: "no DISCON input was written for this variant",
+                    })?;
+                let library = &self.libraries[worker % self.libraries.len()];
+                let log = self
+                    .log_dir
+                    .join(format!("{}_{}.SrvD", case.name(), variant.name()));
+                let params = DisconParameters::for_turbine(t, s.dt_s);
+                let d = Discon::load(library, input, &log, params)?;
+                let act = Actuators::direct();
+                let fed_as = match how {
+                    RoscoWind::OwnEkf | RoscoWind::HubAnemometer => None,
+                    RoscoWind::EstimateThroughWe0 => Some(Feed::HubWind(Signal::Raw)),
+                    RoscoWind::Estimate(signal) => Some(Feed::RoscoEstimate {
+                        signal,
+                        hub_filter_corner_rad_s: self.hub_filter_corner_rad_s,
+                    }),
+                };
+                match fed_as {
+                    None => {
+                        let mut d = d;
+                        let x = simulate_with(t, wind, &opts, &mut d, &act).map_err(wrap)?;
+                        (x, Vec::new(), Vec::new())
+                    }
+                    Some(how) => {
+                        let mut f = feed(d, how)?;
+                        let x = simulate_with(t, wind, &opts, &mut f, &act).map_err(wrap)?;
+                        (x, f.estimates_m_s, f.fed_m_s)
+                    }
+                }
             }
-            Variant::LibraryTowerwseEstimate => {
-                let d = Discon::load(self.library, &self.input_fed, &log("b"), params)?;
-                let mut f = EstimateFeed::new(d, estimator()?, Feed::HubWind, ts, rho, steps);
-                let x =
-                    simulate_with(t, wind, &opts, &mut f, &Actuators::direct()).map_err(wrap)?;
-                (x, f.estimates_m_s)
-            }
-            Variant::Builtin | Variant::BuiltinFeedForward => {
+            Setup::Builtin(ff) => {
                 let s0 = initial_state(t, &opts)?;
                 let n = t.drivetrain.gearbox_ratio;
                 let c = Controller::new(t, s0.rotor_speed_rad_s * n, s0.pitch_rad);
-                let act = Controller::actuators();
-                if variant == Variant::Builtin {
-                    let mut c = c;
-                    (
-                        simulate_with(t, wind, &opts, &mut c, &act).map_err(wrap)?,
-                        Vec::new(),
-                    )
-                } else {
-                    let ff = FeedForward {
-                        wind_m_s: self.pitch_curve.0.clone(),
-                        pitch_rad: self.pitch_curve.1.clone(),
-                        fast_corner_rad_s: 1.0,
-                        slow_corner_rad_s: 0.05,
-                        gain: s.feed_forward_gain,
-                    };
-                    let mut act = act;
-                    act.max_pitch_rate_rad_s = t
-                        .pitch_controller
-                        .max_pitch_rate_rad_s
-                        .unwrap_or(f64::INFINITY);
-                    act.min_pitch_rad = t.pitch_controller.min_pitch_rad;
-                    act.max_pitch_rad = t.pitch_controller.max_pitch_rad;
-                    let mut f = EstimateFeed::new(
-                        c,
-                        estimator()?,
-                        Feed::PitchFeedForward(ff),
-                        ts,
-                        rho,
-                        steps,
-                    );
-                    let x = simulate_with(t, wind, &opts, &mut f, &act).map_err(wrap)?;
-                    (x, f.estimates_m_s)
+                let mut act = Controller::actuators();
+                match ff {
+                    None => {
+                        let mut c = c;
+                        let x = simulate_with(t, wind, &opts, &mut c, &act).map_err(wrap)?;
+                        (x, Vec::new(), Vec::new())
+                    }
+                    Some(design) => {
+                        let ff = FeedForward {
+                            wind_m_s: self.pitch_curve.0.clone(),
+                            pitch_rad: self.pitch_curve.1.clone(),
+                            signal: design.signal,
+                            fast_corner_rad_s: design
+                                .fast_corner_rad_s
+                                .unwrap_or(s.ff_corner_rad_s),
+                            slow_corner_rad_s: 0.05,
+                            gain: s.feed_forward_gain,
+                            form: design.form,
+                        };
+                        if design.form == FeedForwardForm::Position {
+                            // The demand plus the feed-forward is limited by the actuator.
+                            act.max_pitch_rate_rad_s = t
+                                .pitch_controller
+                                .max_pitch_rate_rad_s
+                                .unwrap_or(f64::INFINITY);
+                            act.min_pitch_rad = t.pitch_controller.min_pitch_rad;
+                            act.max_pitch_rad = t.pitch_controller.max_pitch_rad;
+                        }
+                        let mut f = self.feed(c, Feed::PitchFeedForward(ff), steps)?;
+                        let x = simulate_with(t, wind, &opts, &mut f, &act).map_err(wrap)?;
+                        (x, f.estimates_m_s, f.fed_m_s)
+                    }
                 }
             }
         };
@@ -463,6 +513,7 @@ impl Study<'_> {
             metrics,
             samples,
             estimates_m_s: estimates,
+            fed_m_s: fed,
         })
     }
 }
@@ -482,7 +533,8 @@ mod tests {
             "2                   ! WE_Mode         - Wind speed estimator mode\n\"Cp.txt\"      ! PerfFileName      - File\n1 ! Other\n",
         )
         .unwrap();
-        let out = discon_input_with_we_mode(&input, tmp.path(), "WE0.IN", 0).unwrap();
+        let out =
+            discon_input_with(&input, tmp.path(), "WE0.IN", &[("WE_Mode", "0".into())]).unwrap();
         let text = std::fs::read_to_string(out).unwrap();
         let lines: Vec<&str> = text.lines().collect();
         assert!(
@@ -496,48 +548,13 @@ mod tests {
         );
         assert_eq!(lines[2], "1 ! Other");
         std::fs::write(&input, "1 ! Other\n").unwrap();
-        let e = discon_input_with_we_mode(&input, tmp.path(), "x.IN", 0).unwrap_err();
+        let e =
+            discon_input_with(&input, tmp.path(), "x.IN", &[("WE_Mode", "0".into())]).unwrap_err();
         assert!(e.to_string().contains("WE_Mode"), "{e}");
-    }
-
-    #[test]
-    fn metrics_of_a_known_run() {
-        // 100 s at 10 Hz: rotor speed 1 ± 0.1 rad/s sine, pitch ramping 0 → 0.1 rad,
-        // power constant, tower moment a 1 Hz sine of amplitude 1 MN m.
-        let samples: Vec<Sample> = (0..=1000)
-            .map(|k| {
-                let t = k as f64 * 0.1;
-                Sample {
-                    time_s: t,
-                    rotor_speed_rad_s: 1.0 + 0.1 * (0.5 * t).sin(),
-                    pitch_rad: 0.001 * t,
-                    generator_power_w: 2e6,
-                    tower_base_moment_n_m: 1e6 * (2.0 * std::f64::consts::PI * 0.25 * t).sin(),
-                    rotor_avg_wind_m_s: 10.0,
-                    ..Sample::default()
-                }
-            })
-            .collect();
-        let est = vec![10.5; samples.len()];
-        let m = metrics(&samples, &est, 0.0, 1.0);
-        let rpm = 60.0 / (2.0 * std::f64::consts::PI);
-        assert!(
-            (m.rotor_speed_std_rpm / (0.1 / 2f64.sqrt() * rpm) - 1.0).abs() < 0.05,
-            "{m:?}"
-        );
-        assert!((m.max_overspeed_pct - 10.0).abs() < 0.1, "{m:?}");
-        assert!(
-            (m.pitch_travel_deg_s - 0.001f64.to_degrees()).abs() < 1e-9,
-            "{m:?}"
-        );
-        assert!((m.power_mean_kw - 2000.0).abs() < 1e-9 && m.power_std_kw < 1e-9);
-        // 25 cycles of range 2000 kN m in 100 s: DEL = 2000 (25/100)^(1/4).
-        let expect = 2000.0 * 0.25f64.powf(0.25);
-        assert!(
-            (m.tower_del_knm / expect - 1.0).abs() < 0.02,
-            "{m:?} vs {expect}"
-        );
-        assert!((m.estimate_rmse_m_s - 0.5).abs() < 1e-12);
-        assert!(metrics(&samples, &[], 0.0, 1.0).estimate_rmse_m_s.is_nan());
+        std::fs::write(&input, "0.2094 ! F_WECornerFreq - x\nabc ! PS_Mode\n").unwrap();
+        assert_eq!(discon_value(&input, "F_WECornerFreq").unwrap(), 0.2094);
+        let e = discon_value(&input, "PS_Mode").unwrap_err().to_string();
+        assert!(e.contains("PS_Mode") && e.contains("abc"), "{e}");
+        assert!(discon_value(&input, "WE_Mode").is_err());
     }
 }
