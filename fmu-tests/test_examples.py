@@ -43,10 +43,12 @@ def test_run_fmu_estimates_the_openfast_wind_from_the_default_fmu(default_fmu, t
 def test_closed_loop_runs_the_ssp_in_libcosim(windpact_ssp, tmp_path):
     pytest.importorskip("libcosimpy")
     scores = tmp_path / "s.json"
-    out = example("closed_loop.py", windpact_ssp, "--duration", 120, "--json", scores)
+    out = example("closed_loop.py", windpact_ssp, "--duration", 180, "--json", scores)
     print(out)
     s = json.loads(scores.read_text())
     assert s["step_s"] == 0.0125
-    assert s["samples"] == 4800  # (120 - 60) s / 0.0125 s
-    # The loop's test bounds over 300 s (test_closed_loop.py): RMSE <= 0.5, corr >= 0.95.
-    assert s["rmse_m_s"] <= 0.5 and s["correlation"] >= 0.9
+    assert s["samples"] == 9600  # (180 - 60) s / 0.0125 s
+    # Measured: RMSE 0.311 m/s, corr. 0.968 (over 60-120 s alone the wind varies too
+    # little for a correlation to mean much: 0.848). test_closed_loop.py holds the 300 s
+    # run to RMSE <= 0.5 m/s and corr. >= 0.95.
+    assert s["rmse_m_s"] <= 0.45 and s["correlation"] >= 0.93

@@ -134,6 +134,7 @@ fn kind(v: &Value, fmi3: bool) -> String {
 fn range(sentence: &str) -> String {
     let r = sentence.strip_prefix("expected ").unwrap_or(sentence);
     let r = r.strip_prefix("must be ").unwrap_or(r);
+    let r = r.strip_prefix("in ").unwrap_or(r);
     if r.is_empty() {
         "–".into()
     } else {
@@ -288,7 +289,7 @@ mod tests {
     use super::*;
 
     #[test]
-    fn every_variable_of_both_sources_has_a_row_with_its_unit() {
+    fn every_variable_of_both_sources_has_a_row_and_its_range() {
         let est = generate("estimator-variables").unwrap();
         for v in est_vars::VARIABLES {
             let row = est
