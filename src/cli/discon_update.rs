@@ -104,7 +104,8 @@ pub fn run(a: Args) -> Result<(), super::CliError> {
         .to_string_lossy()
         .into_owned();
     // The copy, with PerfFileName absolute (ROSCO reads it relative to the input).
-    let out = crate::study::discon_input_with_we_mode(&a.input, &out_dir, &name, we)?;
+    let out =
+        crate::study::discon_input_with(&a.input, &out_dir, &name, &[("WE_Mode", we.to_string())])?;
     let mut filled = Vec::new();
     let mut last = None;
     for _ in 0..32 {
