@@ -187,7 +187,25 @@ pub struct FusedEstimate {
     pub innovation: f64,
     /// First tower output's prediction [m for deflection].
     pub predicted_output: f64,
+    /// Normalised innovation squared of each measurement, `ε_i² / S_ii` [1]: the first
+    /// tower output's, then the rotor speed's (NaN for a sample that is not finite, or
+    /// when the model has no tower output); whether the step used it or not.
+    pub nis: [f64; 2],
+    /// The measurements the step dropped because their NIS exceeded the gate (spikes).
+    pub rejected: MeasurementMask,
+    /// The thrust bias b, the tower's thrust less the rotor's `T(v, ω, β)` [N].
+    pub thrust_bias_n: f64,
 }
+
+/// Which measurements a step uses ([`FusedFilter::step_masked`]): bit i for tower output
+/// i, bit [`ROTOR_SPEED_BIT`] for the rotor speed.
+pub type MeasurementMask = u32;
+
+/// The rotor speed's bit in a [`MeasurementMask`].
+pub const ROTOR_SPEED_BIT: MeasurementMask = 1 << 31;
+
+/// Every measurement.
+pub const ALL_MEASUREMENTS: MeasurementMask = MeasurementMask::MAX;
 
 /// The fused extended Kalman filter. See the module documentation.
 #[derive(Debug, Clone, PartialEq)]
@@ -465,8 +483,16 @@ kernels!(
 
 /// A kernel, whatever its size.
 trait Filter: std::fmt::Debug {
-    fn step(&mut self, plant: &Plant, y: &[f64], inp: &FusedInputs) -> FusedEstimate;
+    fn step(
+        &mut self,
+        plant: &Plant,
+        y: &[f64],
+        inp: &FusedInputs,
+        mask: MeasurementMask,
+        gate_nis: f64,
+    ) -> FusedEstimate;
     fn reset(&mut self);
+    fn reset_thrust_bias(&mut self, plant: &Plant);
     fn state(&self, plant: &Plant) -> Vec<f64>;
     fn set_state(&mut self, plant: &Plant, s: &[f64]) -> bool;
     #[cfg(feature = "offline")]
@@ -655,7 +681,14 @@ impl<const NZ: usize, const M: usize> Ekf<NZ, M> {
 }
 
 impl<const NZ: usize, const M: usize> Filter for Ekf<NZ, M> {
-    fn step(&mut self, plant: &Plant, y: &[f64], inp: &FusedInputs) -> FusedEstimate {
+    fn step(
+        &mut self,
+        plant: &Plant,
+        y: &[f64],
+        inp: &FusedInputs,
+        mask: MeasurementMask,
+        gate_nis: f64,
+    ) -> FusedEstimate {
         let fresh = !self.started;
         if fresh {
             self.start(plant, inp);
@@ -697,6 +730,55 @@ impl<const NZ: usize, const M: usize> Filter for Ekf<NZ, M> {
                 s[i][j] = s[j][i];
             }
         }
+        // A measurement not used this step: its row of H and its innovation are zero, S
+        // keeps only R on its diagonal, and it contributes no gain (below).
+        let used: [bool; M] = std::array::from_fn(|i| {
+            if i == Self::OW {
+                mask & ROTOR_SPEED_BIT != 0
+            } else {
+                i >= plant.p || (i < 31 && mask & (1 << i) != 0)
+            }
+        });
+        // Each measurement's NIS, before any is dropped (NaN for a missing sample); one
+        // beyond the gate is a spike and not used.
+        let nis_of = |i: usize| {
+            let yi = if i == Self::OW {
+                inp.rotor_speed_rad_s
+            } else {
+                y.get(i).copied().unwrap_or(f64::NAN)
+            };
+            if yi.is_finite() {
+                eps[i] * eps[i] / s[i][i]
+            } else {
+                f64::NAN
+            }
+        };
+        let nis = [
+            if plant.p > 0 { nis_of(0) } else { f64::NAN },
+            nis_of(Self::OW),
+        ];
+        let mut rejected: MeasurementMask = 0;
+        let mut used = used;
+        if used[0] && plant.p > 0 && nis[0] > gate_nis {
+            used[0] = false;
+            rejected |= 1;
+        }
+        if used[Self::OW] && nis[1] > gate_nis {
+            used[Self::OW] = false;
+            rejected |= ROTOR_SPEED_BIT;
+        }
+        for i in 0..M {
+            if !used[i] {
+                eps[i] = 0.0;
+                for j in 0..M {
+                    if j != i {
+                        s[i][j] = 0.0;
+                        s[j][i] = 0.0;
+                    }
+                }
+                s[i][i] = self.r[i][i].max(f64::MIN_POSITIVE);
+            }
+        }
         let Some(s_inv) = cholesky_inverse(&s) else {
             self.started = false;
             return FusedEstimate::default();
@@ -715,6 +797,10 @@ impl<const NZ: usize, const M: usize> Filter for Ekf<NZ, M> {
             let fl = self.apply_f(&lin, plant.phi, &l[j]);
             for (k, f) in kp[j].iter_mut().zip(fl) {
                 *k += f;
+            }
+            if !used[j] {
+                l[j] = [0.0; NZ];
+                kp[j] = [0.0; NZ];
             }
         }
         // Filtered wind and bias, and their variances.
@@ -791,7 +877,20 @@ impl<const NZ: usize, const M: usize> Filter for Ekf<NZ, M> {
             inside: a.inside && !fresh,
             innovation: eps[0] * self.out_scale[0],
             predicted_output: lin.h[0] * self.out_scale[0] + self.out_offset[0],
+            nis,
+            rejected,
+            thrust_bias_n: b_f * sc,
         }
+    }
+
+    fn reset_thrust_bias(&mut self, plant: &Plant) {
+        let ib = Self::IB;
+        self.z[ib] = 0.0;
+        for j in 0..NZ {
+            self.p[j][ib] = 0.0;
+            self.p[ib][j] = 0.0;
+        }
+        self.p[ib][ib] = (plant.settings.initial_thrust_bias_std_n / plant.input_scale_n).powi(2);
     }
 
     fn reset(&mut self) {
@@ -1061,6 +1160,12 @@ impl FusedFilter {
         &self.plant.settings
     }
 
+    /// Forget the thrust bias (back to 0 with its initial variance): when the tower
+    /// signal it was learnt from is found faulty.
+    pub fn reset_thrust_bias(&mut self) {
+        self.kernel.get_mut().reset_thrust_bias(&self.plant);
+    }
+
     /// Forget everything: the next step starts the filter again.
     pub fn reset(&mut self) {
         self.kernel.get_mut().reset();
@@ -1099,7 +1204,25 @@ impl FusedFilter {
     /// Advance one sample with the tower signals `y` (physical units, one per model
     /// output) and the inputs. Allocates nothing.
     pub fn step(&mut self, y: &[f64], inp: &FusedInputs) -> FusedEstimate {
-        self.kernel.get_mut().step(&self.plant, y, inp)
+        self.step_masked(y, inp, ALL_MEASUREMENTS, f64::INFINITY)
+    }
+
+    /// [`FusedFilter::step`] with only the measurements in `mask`: the others (a dropped
+    /// or distrusted sensor) are not measured this step, the filter predicts across them
+    /// (their values in `y`, or the rotor speed's, may be anything, NaN included; the
+    /// rotor speed in `inp` must still be a finite value, the held one say). A
+    /// measurement whose normalised innovation squared exceeds `gate_nis` is dropped too
+    /// (a spike; `f64::INFINITY`: none is).
+    pub fn step_masked(
+        &mut self,
+        y: &[f64],
+        inp: &FusedInputs,
+        mask: MeasurementMask,
+        gate_nis: f64,
+    ) -> FusedEstimate {
+        self.kernel
+            .get_mut()
+            .step(&self.plant, y, inp, mask, gate_nis)
     }
 
     /// The dynamic state: `[started, z, P (row-major), v̄]`.

@@ -15,6 +15,7 @@
 pub mod aero_surface;
 pub mod controller_signals;
 pub mod fused;
+pub mod monitor;
 pub mod notch;
 pub mod thrust;
 
@@ -23,6 +24,10 @@ use crate::inverter::Inverter;
 use crate::model::TowerSignal;
 use std::f64::consts::PI;
 use thrust::{EstimatorError, EstimatorSettings, ThrustEstimate, ThrustEstimator};
+
+/// Highest wind speed an estimate may report while valid [m/s]: beyond every turbine's
+/// cut-out (25-30 m/s) with a margin for gusts.
+pub const MAX_WIND_M_S: f64 = 40.0;
 
 /// Measurements for one sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -95,6 +100,8 @@ pub struct Estimates {
     pub wind_speed_std_m_s: f64,
     /// Aerodynamic rotor torque at the estimated wind [N·m] (fused; 0 otherwise).
     pub aerodynamic_torque_n_m: f64,
+    /// The consistency monitor's bit set ([`monitor::status`]; 0: ok).
+    pub status: i32,
 }
 
 impl Estimates {
@@ -174,6 +181,11 @@ pub struct WindSpeedEstimator {
     /// The notch on the fused wind output at the blade-passing harmonics, if the
     /// calibration has one (`fused.wind_notch`).
     notch: Option<notch::HarmonicNotch>,
+    /// The consistency monitor.
+    monitor: monitor::Monitor,
+    /// The last usable rotor speed [rad/s], pitch [rad], generator torque [N·m] and air
+    /// density [kg/m³]: they stand in for a missing or implausible sample.
+    held_inputs: [f64; 4],
 }
 
 /// The estimator proper: two stages, or the fused filter.
@@ -309,7 +321,17 @@ impl WindSpeedEstimator {
         } else {
             Stage::TwoStage(Box::new(ThrustEstimator::new(&cal.tower_model, &settings)?))
         };
+        let shaft_gain = cal.fused.as_ref().map_or(1.0, |f| {
+            f.drivetrain.gearbox_ratio / f.drivetrain.gearbox_efficiency
+        });
+        let monitor = monitor::Monitor::new(monitor::MonitorSettings {
+            sample_time_s: cal.tower_model.sample_time_s,
+            rotor_radius_m: cal.turbine.rotor_radius_m,
+            shaft_gain,
+        });
         Ok(WindSpeedEstimator {
+            monitor,
+            held_inputs: [f64::NAN, 0.0, 0.0, 1.225],
             y: vec![0.0; signals.len()],
             signals,
             deflection_first,
@@ -332,31 +354,135 @@ impl WindSpeedEstimator {
         for (y, &s) in self.y.iter_mut().zip(&self.signals) {
             *y = m.tower_signal(s);
         }
-        let w = m.rotor_speed_rad_s;
+        let verdict = self.monitor.check_inputs(
+            &self.y,
+            &self.signals,
+            m.rotor_speed_rad_s,
+            m.blade_pitch_rad,
+            m.generator_torque_n_m,
+            m.air_density_kg_m3,
+        );
+        // Missing or implausible inputs: the last usable value stands in (and the
+        // estimate is not valid while the rotor's inputs are not usable).
+        let usable = [
+            verdict.rotor_speed_usable,
+            verdict.pitch_usable,
+            verdict.torque_usable,
+            verdict.density_usable,
+        ];
+        let given = [
+            m.rotor_speed_rad_s,
+            m.blade_pitch_rad,
+            m.generator_torque_n_m,
+            m.air_density_kg_m3,
+        ];
+        for ((h, &u), &g) in self.held_inputs.iter_mut().zip(&usable).zip(&given) {
+            if u {
+                *h = g;
+            }
+        }
+        let [w, pitch, torque, rho] = self.held_inputs;
+        let rotor_ok = usable.iter().all(|&u| u);
+        let tower_ok = verdict.tower_usable[..self.signals.len().min(4)]
+            .iter()
+            .all(|&u| u);
         let turning = w.is_finite() && w >= self.min_rotor_speed_rad_s && w > 0.0;
         let filter = match &mut self.stage {
             Stage::TwoStage(t) => t,
             Stage::Fused(f, beside) => {
                 let mut e = self.last;
-                let th = beside.as_mut().map(|t| t.step(&self.y));
+                let th = match beside.as_mut() {
+                    Some(t) if tower_ok => Some(t.step(&self.y)),
+                    Some(_) => Some(ThrustEstimate {
+                        thrust_n: self.last.thrust_n,
+                        thrust_std_n: self.last.thrust_std_n,
+                        ..ThrustEstimate::default()
+                    }),
+                    None => None,
+                };
                 if turning {
-                    let r = f.step(
+                    let mut mask: fused::MeasurementMask = 0;
+                    for (i, &u) in verdict.tower_usable.iter().enumerate() {
+                        // A tower signal found inconsistent stays out until its NIS
+                        // has been back inside its bound for the recovery time.
+                        if u && !(i == 0 && self.monitor.nis[0].inconsistent) {
+                            mask |= 1 << i;
+                        }
+                    }
+                    if verdict.rotor_speed_usable {
+                        mask |= fused::ROTOR_SPEED_BIT;
+                    }
+                    let r = f.step_masked(
                         &self.y,
                         &fused::FusedInputs {
                             rotor_speed_rad_s: w,
-                            blade_pitch_rad: m.blade_pitch_rad,
-                            generator_torque_n_m: m.generator_torque_n_m,
-                            air_density_kg_m3: m.air_density_kg_m3,
+                            blade_pitch_rad: pitch,
+                            generator_torque_n_m: torque,
+                            air_density_kg_m3: rho,
                         },
+                        mask,
+                        monitor::GATE_SIGMA * monitor::GATE_SIGMA,
                     );
-                    let r4 = self.half_pi_r4_m4 * m.air_density_kg_m3 * w * w;
+                    let mut nis = r.nis;
+                    if !verdict.rotor_speed_usable {
+                        nis[1] = f64::NAN;
+                    }
+                    if !verdict.tower_usable[0] {
+                        nis[0] = f64::NAN;
+                    }
+                    let tower_input = self.signals.first().map(|&s| monitor::Input::of_signal(s));
+                    if r.rejected & 1 != 0 {
+                        if let Some(i) = tower_input {
+                            self.monitor.flag_spike(i);
+                        }
+                    }
+                    if r.rejected & fused::ROTOR_SPEED_BIT != 0 {
+                        self.monitor.flag_spike(monitor::Input::RotorSpeed);
+                    }
+                    if !r.inside && r.wind_speed_m_s == 0.0 {
+                        // The filter (re)started.
+                        self.monitor.restart();
+                    }
+                    let tower_used = mask & 1 != 0 && r.rejected & 1 == 0;
+                    let was_distrusted = self.monitor.nis[0].inconsistent
+                        || self.last.status & monitor::status::STUCK != 0;
+                    let status = self.monitor.check_filter(
+                        nis,
+                        Some(&monitor::Balances {
+                            aerodynamic_torque_n_m: r.aerodynamic_torque_n_m,
+                            generator_torque_n_m: torque,
+                            thrust_bias_n: r.thrust_bias_n,
+                            tower_thrust_n: r.thrust_n,
+                            tower_used,
+                        }),
+                        tower_input,
+                    );
+                    if !was_distrusted
+                        && (self.monitor.nis[0].inconsistent
+                            || status & monitor::status::STUCK != 0)
+                    {
+                        // What the bias learnt from a faulty tower signal is forgotten.
+                        f.reset_thrust_bias();
+                    }
+                    if !tower_used && !self.signals.is_empty() {
+                        self.monitor.flag_degraded();
+                    }
+                    let r4 = self.half_pi_r4_m4 * rho * w * w;
                     e = Estimates {
                         thrust_n: r.thrust_n,
                         thrust_std_n: r.thrust_std_n,
                         wind_speed_m_s: r.wind_speed_m_s,
                         tip_speed_ratio: r.tip_speed_ratio,
                         normalised_thrust: r.thrust_n / r4,
-                        valid: r.inside && r.wind_speed_m_s.is_finite() && !self.inputs_missing,
+                        valid: r.inside
+                            && r.wind_speed_m_s.is_finite()
+                            && !self.inputs_missing
+                            && rotor_ok
+                            && status
+                                & (monitor::status::INCONSISTENT_ROTOR
+                                    | monitor::status::OUT_OF_RANGE)
+                                == 0,
+                        status,
                         deflection_innovation_m: if self.deflection_first {
                             r.innovation
                         } else {
@@ -378,6 +504,10 @@ impl WindSpeedEstimator {
                     if let Some(n) = &mut self.notch {
                         e.wind_speed_m_s = n.step(e.wind_speed_m_s, w);
                     }
+                    // Never a physically impossible estimate while valid.
+                    e.valid &= e.thrust_n >= 0.0
+                        && e.wind_speed_m_s > 0.0
+                        && e.wind_speed_m_s <= MAX_WIND_M_S;
                 } else {
                     // Held, as the two-stage estimator holds; the filter (and the notch)
                     // restart when the rotor turns again.
@@ -391,6 +521,8 @@ impl WindSpeedEstimator {
                     }
                     e.normalised_thrust = 0.0;
                     e.valid = false;
+                    self.monitor.restart();
+                    e.status = self.monitor.check_filter([f64::NAN; 2], None, None);
                 }
                 if e.hold_nonfinite(&self.last) {
                     self.held_nonfinite = self.held_nonfinite.saturating_add(1);
@@ -399,7 +531,16 @@ impl WindSpeedEstimator {
                 return e;
             }
         };
-        let th: ThrustEstimate = filter.step(&self.y);
+        let th: ThrustEstimate = if tower_ok {
+            filter.step(&self.y)
+        } else {
+            ThrustEstimate {
+                thrust_n: self.last.thrust_n,
+                thrust_std_n: self.last.thrust_std_n,
+                ..ThrustEstimate::default()
+            }
+        };
+        let status = self.monitor.check_filter([f64::NAN; 2], None, None);
         let r = self.rotor_radius_m;
         let deflection_first = self.deflection_first;
         let mut e = Estimates {
@@ -413,13 +554,21 @@ impl WindSpeedEstimator {
             },
             ..self.last
         };
+        e.status = status;
         if turning {
-            let ratio = th.thrust_n / (self.half_pi_r4_m4 * m.air_density_kg_m3 * w * w);
-            let inv = self.inverter.invert(ratio, m.blade_pitch_rad);
+            let ratio = th.thrust_n / (self.half_pi_r4_m4 * rho * w * w);
+            let inv = self.inverter.invert(ratio, pitch);
             e.normalised_thrust = ratio;
             e.tip_speed_ratio = inv.tip_speed_ratio;
             e.wind_speed_m_s = w * r / inv.tip_speed_ratio;
-            e.valid = inv.inside && e.wind_speed_m_s.is_finite() && !self.inputs_missing;
+            e.valid = inv.inside
+                && e.wind_speed_m_s.is_finite()
+                && !self.inputs_missing
+                && rotor_ok
+                && tower_ok
+                && e.thrust_n >= 0.0
+                && e.wind_speed_m_s > 0.0
+                && e.wind_speed_m_s <= MAX_WIND_M_S;
         } else {
             // Held: keep the last wind speed and tip-speed ratio.
             e.normalised_thrust = 0.0;
@@ -460,6 +609,14 @@ impl WindSpeedEstimator {
         }
         self.last = self.initial;
         self.held_nonfinite = 0;
+        self.monitor.reset();
+        self.held_inputs = [f64::NAN, 0.0, 0.0, 1.225];
+    }
+
+    /// The cause of the monitor's last change of status, once: a message for the log
+    /// (see [`monitor::Cause::message`]); `None` until the status changes again.
+    pub fn take_event(&mut self) -> Option<monitor::Cause> {
+        self.monitor.take_event()
     }
 
     /// The whole dynamic state as a flat vector.
@@ -489,17 +646,30 @@ impl WindSpeedEstimator {
             l.deflection_prediction_m,
             l.wind_speed_std_m_s,
             l.aerodynamic_torque_n_m,
+            f64::from(l.status),
         ]);
+        v.extend_from_slice(&self.held_inputs);
+        v.extend_from_slice(&self.monitor.state());
         v
     }
 
     /// Restore [`WindSpeedEstimator::state`]; `false` if the length is wrong.
     pub fn set_state(&mut self, s: &[f64]) -> bool {
-        const TAIL: usize = 10;
+        const TAIL: usize = 11 + 4 + monitor::Monitor::STATE_LEN;
         if s.len() < TAIL {
             return false;
         }
         let (head, tail) = s.split_at(s.len() - TAIL);
+        let (tail, rest) = tail.split_at(11);
+        let (held, mon) = rest.split_at(4);
+        let status = tail[10];
+        if !(status.is_finite() && status.fract() == 0.0 && status.abs() <= f64::from(i32::MAX)) {
+            return false;
+        }
+        let mut restored = self.monitor.clone();
+        if !restored.set_state(mon) {
+            return false;
+        }
         let ok = match &mut self.stage {
             Stage::TwoStage(t) => t.set_state(head),
             Stage::Fused(f, beside) => {
@@ -541,7 +711,10 @@ impl WindSpeedEstimator {
             deflection_prediction_m: tail[7],
             wind_speed_std_m_s: tail[8],
             aerodynamic_torque_n_m: tail[9],
+            status: status as i32,
         };
+        self.held_inputs.copy_from_slice(held);
+        self.monitor = restored;
         true
     }
 
