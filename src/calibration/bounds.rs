@@ -113,3 +113,59 @@ pub const WIND_TIME_CONSTANT_S: Bound = Bound {
     unit: "s",
     why: "a turbulence time scale (absent for a random walk)",
 };
+
+/// Drivetrain inertia on the low-speed shaft (rotor plus G² times the generator).
+pub const DRIVETRAIN_INERTIA_KG_M2: Bound = Bound {
+    min: 1.0,
+    max: 1e10,
+    unit: "kg·m²",
+    why: "a 1 kW rotor to beyond a 22 MW one (about 2e8 kg·m²)",
+};
+
+/// Gearbox ratio, generator speed over rotor speed.
+pub const GEARBOX_RATIO: Bound = Bound {
+    min: 1.0,
+    max: 1000.0,
+    unit: "1",
+    why: "direct drive (1) to a three-stage gearbox (about 100-150)",
+};
+
+/// Wind random-walk intensity of the fused filter.
+pub const WIND_PROCESS_NOISE_M2_PER_S3: Bound = Bound {
+    min: 1e-6,
+    max: 1e4,
+    unit: "m²/s³",
+    why: "wind changes of up to 100 m/s within a second",
+};
+
+/// Rotor-speed process noise intensity of the fused filter.
+pub const ROTOR_SPEED_PROCESS_NOISE_RAD2_PER_S3: Bound = Bound {
+    min: 0.0,
+    max: 100.0,
+    unit: "rad²/s³",
+    why: "rotor accelerations of up to 10 rad/s²",
+};
+
+/// Rotor-speed measurement noise standard deviation.
+pub const ROTOR_SPEED_NOISE_STD_RAD_S: Bound = Bound {
+    min: 1e-9,
+    max: 1.0,
+    unit: "rad/s",
+    why: "a rotor speed sensor (an encoder, about 1e-3 rad/s)",
+};
+
+/// Wind the fused filter starts from.
+pub const INITIAL_WIND_M_S: Bound = Bound {
+    min: 0.1,
+    max: 50.0,
+    unit: "m/s",
+    why: "a wind a turbine operates or survives in",
+};
+
+/// Standard deviation of the starting wind.
+pub const INITIAL_WIND_STD_M_S: Bound = Bound {
+    min: 1e-3,
+    max: 50.0,
+    unit: "m/s",
+    why: "an uncertainty within the range of winds",
+};

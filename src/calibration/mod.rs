@@ -480,6 +480,55 @@ fn validate_fused(f: &FusedCalibration, radius_m: f64) -> Result<(), Calibration
             },
         )?;
     }
+    for (field, v, b) in [
+        (
+            "fused.drivetrain.inertia_kg_m2",
+            f.drivetrain.inertia_kg_m2,
+            &bounds::DRIVETRAIN_INERTIA_KG_M2,
+        ),
+        (
+            "fused.drivetrain.gearbox_ratio",
+            f.drivetrain.gearbox_ratio,
+            &bounds::GEARBOX_RATIO,
+        ),
+        (
+            "fused.wind_process_noise_m2_per_s3",
+            f.wind_process_noise_m2_per_s3,
+            &bounds::WIND_PROCESS_NOISE_M2_PER_S3,
+        ),
+        (
+            "fused.thrust_bias_process_noise_n2_per_s",
+            f.thrust_bias_process_noise_n2_per_s,
+            &bounds::THRUST_PROCESS_NOISE_N2_PER_S,
+        ),
+        (
+            "fused.rotor_speed_process_noise_rad2_per_s3",
+            f.rotor_speed_process_noise_rad2_per_s3,
+            &bounds::ROTOR_SPEED_PROCESS_NOISE_RAD2_PER_S3,
+        ),
+        (
+            "fused.rotor_speed_noise_std_rad_s",
+            f.rotor_speed_noise_std_rad_s,
+            &bounds::ROTOR_SPEED_NOISE_STD_RAD_S,
+        ),
+        (
+            "fused.initial_wind_m_s",
+            f.initial_wind_m_s,
+            &bounds::INITIAL_WIND_M_S,
+        ),
+        (
+            "fused.initial_wind_std_m_s",
+            f.initial_wind_std_m_s,
+            &bounds::INITIAL_WIND_STD_M_S,
+        ),
+        (
+            "fused.initial_thrust_bias_std_n",
+            f.initial_thrust_bias_std_n,
+            &bounds::THRUST_N,
+        ),
+    ] {
+        plausible(field, v, b)?;
+    }
     Ok(())
 }
 
@@ -611,4 +660,40 @@ pub fn validate_model(m: &TowerModel) -> Result<(), CalibrationError> {
         ));
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod fused_bounds_tests {
+    use super::*;
+
+    /// The shipped 5 MW default with one fused field replaced.
+    fn with(field: &str, value: f64) -> Result<Calibration, CalibrationError> {
+        let mut v: serde_json::Value =
+            serde_json::from_str(include_str!("../../calibrations/nrel-5mw.json")).unwrap();
+        let mut node = &mut v["fused"];
+        for part in field.split('.') {
+            node = &mut node[part];
+        }
+        *node = serde_json::json!(value);
+        Calibration::from_json(&v.to_string())
+    }
+
+    #[test]
+    fn implausible_fused_fields_are_refused_with_their_bound() {
+        assert!(with("drivetrain.gearbox_ratio", 97.0).is_ok());
+        for (field, value) in [
+            ("drivetrain.gearbox_ratio", 1e308),
+            ("wind_process_noise_m2_per_s3", 1e308),
+            ("drivetrain.inertia_kg_m2", 1e30),
+            ("rotor_speed_noise_std_rad_s", 10.0),
+            ("initial_wind_m_s", 500.0),
+            ("thrust_bias_process_noise_n2_per_s", 1e300),
+        ] {
+            let e = with(field, value).expect_err(field).to_string();
+            assert!(
+                e.contains(&format!("fused.{field}")) && e.contains("plausible"),
+                "{field} = {value}: {e}"
+            );
+        }
+    }
 }
