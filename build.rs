@@ -192,6 +192,20 @@ fn initial(v: &Var) -> (&'static str, bool, bool) {
     }
 }
 
+/// An enumeration's `<Item>` elements (the same in FMI 2.0 and 3.0), indented.
+fn items(x: &mut String, e: &Enumeration, indent: &str) {
+    for it in &e.items {
+        writeln!(
+            x,
+            r#"{indent}<Item name="{}" value="{}" description="{}"/>"#,
+            esc(&it.name),
+            it.value,
+            esc(&it.description)
+        )
+        .unwrap();
+    }
+}
+
 /// The FMI 2.0 co-simulation model description.
 fn fmi2_model_description(spec: &Spec, guid: &str, version: &str) -> String {
     let mut x = String::new();
@@ -211,16 +225,7 @@ fn fmi2_model_description(spec: &Spec, guid: &str, version: &str) -> String {
         for (name, e) in &spec.enumerations {
             writeln!(x, r#"    <SimpleType name="{}">"#, esc(name)).unwrap();
             writeln!(x, "      <Enumeration>").unwrap();
-            for it in &e.items {
-                writeln!(
-                    x,
-                    r#"        <Item name="{}" value="{}" description="{}"/>"#,
-                    esc(&it.name),
-                    it.value,
-                    esc(&it.description)
-                )
-                .unwrap();
-            }
+            items(&mut x, e, "        ");
             writeln!(x, "      </Enumeration>").unwrap();
             writeln!(x, "    </SimpleType>").unwrap();
         }
@@ -326,16 +331,7 @@ fn fmi3_model_description(spec: &Spec, guid: &str, version: &str) -> String {
     }
     for (name, e) in &spec.enumerations {
         writeln!(x, r#"    <EnumerationType name="{}">"#, esc(name)).unwrap();
-        for it in &e.items {
-            writeln!(
-                x,
-                r#"      <Item name="{}" value="{}" description="{}"/>"#,
-                esc(&it.name),
-                it.value,
-                esc(&it.description)
-            )
-            .unwrap();
-        }
+        items(&mut x, e, "      ");
         writeln!(x, "    </EnumerationType>").unwrap();
     }
     if !spec.enumerations.is_empty() {

@@ -258,5 +258,7 @@ def test_fmi3_errors_name_the_fmi3_function(plant_unzipped3):
         helpers.expect_error(s.fmu.doStep, 0.0, 0.01)
         msg = s.log(ERROR)[-1]
         assert msg.startswith("fmi3DoStep:") and "step_size = 0.0125" in msg
+        s.fmu.reset()
+        s.initialise(SHORT)
         helpers.expect_error(s.fmu.setFloat64, [0], [1.0])
         assert "value reference 0" in s.log(ERROR)[-1]

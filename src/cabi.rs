@@ -220,21 +220,30 @@ pub(crate) unsafe fn set_debug_logging(
 
 /// Check `n_values` against `nvr` (every variable is a scalar; in FMI 2.0 they are
 /// one length).
+#[inline]
 fn scalars(inst: &mut Component, f: &str, nvr: usize, n_values: usize) -> bool {
     if nvr == n_values {
         return true;
     }
+    not_scalars(inst, f, nvr, n_values);
+    false
+}
+
+/// Log a length mismatch (the cold half of [`scalars`]).
+#[cold]
+#[inline(never)]
+fn not_scalars(inst: &mut Component, f: &str, nvr: usize, n_values: usize) {
     let m = format!(
         "nValues = {n_values} but nValueReferences = {nvr}: every variable of this FMU is a scalar"
     );
     inst.core().error(f, &m);
-    false
 }
 
 /// The value references and the values of a getter or setter, checked.
 ///
 /// # Safety
 /// `vr` holds `nvr` and `values` `n_values` elements when non-null.
+#[inline]
 unsafe fn arrays<'a, C>(
     inst: &mut Component,
     f: &str,
@@ -258,6 +267,7 @@ unsafe fn arrays<'a, C>(
 ///
 /// # Safety
 /// `vr` holds `nvr` and `values` `n_values` writable elements when non-null.
+#[inline]
 unsafe fn arrays_mut<'a, C>(
     inst: &mut Component,
     f: &str,

@@ -111,6 +111,7 @@ impl Component {
     }
 
     /// The machinery all models share: state, time, logging, errors.
+    #[inline]
     pub fn core(&mut self) -> &mut Core {
         each!(self, i => i.core())
     }
@@ -144,11 +145,13 @@ impl Component {
     }
 
     /// `fmi2GetReal`, `fmi3GetFloat64`, ...: values of type `T` as the C type `C`.
+    #[inline]
     pub fn get<T: Value, C: Repr<T>>(&mut self, vrs: &[u32], values: &mut [C]) -> Status {
         each!(self, i => i.get_as::<T, C>(vrs, values))
     }
 
     /// `fmi2SetReal`, `fmi3SetFloat64`, ...: values of type `T` from the C type `C`.
+    #[inline]
     pub fn set<T: Value, C: Repr<T>>(&mut self, vrs: &[u32], values: &[C]) -> Status {
         each!(self, i => i.set_as::<T, C>(vrs, values))
     }
@@ -171,6 +174,7 @@ impl Component {
     }
 
     /// `fmi*DoStep`.
+    #[inline]
     pub fn do_step(&mut self, t: f64, h: f64) -> Status {
         each!(self, i => i.do_step(t, h))
     }

@@ -70,6 +70,7 @@ impl Core {
     }
 
     /// The FMI version served.
+    #[inline]
     pub fn api(&self) -> &'static Api {
         self.api
     }
@@ -134,15 +135,28 @@ impl Core {
         self.error(function, &msg);
     }
 
-    /// The independent variable `time` [s] as `T` if `vr` is its value reference in
-    /// this FMI version (FMI 3.0's [`TIME_VR`]; FMI 2.0 has none).
+    /// The time [s] if this FMI version has the independent variable `time` (FMI 3.0,
+    /// value reference [`TIME_VR`]; FMI 2.0 has none): hoisted out of a getter's loop.
     #[inline]
-    pub fn independent<T: Value>(&self, vr: u32) -> Option<T> {
-        if self.api.independent_time && vr == TIME_VR {
-            T::independent(self.time)
-        } else {
-            None
+    pub fn independent_time(&self) -> Option<f64> {
+        self.api.independent_time.then_some(self.time)
+    }
+
+    /// Variable `vr` of type `T` if it is the independent variable `time` at `time` (from
+    /// [`Core::independent_time`]).
+    #[inline]
+    pub fn independent<T: Value>(time: Option<f64>, vr: u32) -> Option<T> {
+        match time {
+            Some(t) if vr == TIME_VR => T::independent(t),
+            _ => None,
         }
+    }
+
+    /// Check that the FMU-state function `f` (get, set, serialise, deserialise) may be
+    /// called now.
+    #[inline]
+    pub fn allowed_fmu_state(&mut self, f: &str) -> bool {
+        self.allowed(f, fsm::FMU_STATE)
     }
 
     /// Log "no such variable" and enter the error state.
@@ -237,6 +251,7 @@ impl Core {
     /// now, `h > 0`, `t` the current time, `h` an integer multiple `k` of `ts`. Returns
     /// `k`; `Err` after logging why not. `step_name` names `ts` in the message ("the
     /// model's sample time Ts"), `hint` is appended to it.
+    #[inline]
     pub fn steps(
         &mut self,
         t: f64,

@@ -143,6 +143,7 @@ impl Instance {
     }
 
     /// The machinery shared with the other models.
+    #[inline]
     pub fn core(&mut self) -> &mut Core {
         &mut self.core
     }
@@ -277,11 +278,9 @@ impl Instance {
             return Status::Error;
         }
         let view = self.view();
+        let time = self.core.independent_time();
         for (&r, out) in vrs.iter().zip(values.iter_mut()) {
-            let x = self
-                .core
-                .independent::<T>(r)
-                .or_else(|| T::get::<Table>(&view, r));
+            let x = Core::independent::<T>(time, r).or_else(|| T::get::<Table>(&view, r));
             match x {
                 Some(x) => *out = C::to_c(x),
                 None => return self.core.unknown_vr(f, T::KIND, r),
@@ -492,10 +491,8 @@ impl Instance {
 
     /// `fmi2GetFMUstate`.
     pub fn snapshot(&mut self) -> Result<Snapshot, Status> {
-        if !self
-            .core
-            .allowed(self.core.api().get_fmu_state, fsm::FMU_STATE)
-        {
+        let f = self.core.api().get_fmu_state;
+        if !self.core.allowed_fmu_state(f) {
             return Err(Status::Error);
         }
         Ok(Snapshot {
@@ -511,7 +508,7 @@ impl Instance {
     /// `fmi2SetFMUstate`.
     pub fn restore(&mut self, s: &Snapshot) -> Status {
         let f = self.core.api().set_fmu_state;
-        if !self.core.allowed(f, fsm::FMU_STATE) {
+        if !self.core.allowed_fmu_state(f) {
             return Status::Error;
         }
         if s.calibration.as_bytes() != self.calibration_name.as_bytes() {
@@ -538,7 +535,7 @@ impl Instance {
     /// `fmi2DeSerializeFMUstate`: rebuild a snapshot from bytes.
     pub fn deserialize(&mut self, bytes: &[u8]) -> Result<Snapshot, Status> {
         let f = self.core.api().deserialize_fmu_state;
-        if !self.core.allowed(f, fsm::FMU_STATE) {
+        if !self.core.allowed_fmu_state(f) {
             return Err(Status::Error);
         }
         let raw = match super::snapshot::decode(bytes) {

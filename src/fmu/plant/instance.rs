@@ -261,11 +261,9 @@ impl PlantInstance {
             outputs: &self.outputs,
             parameters: &self.parameters,
         };
+        let time = self.core.independent_time();
         for (&r, out) in vrs.iter().zip(values.iter_mut()) {
-            let x = self
-                .core
-                .independent::<T>(r)
-                .or_else(|| T::get::<Table>(&view, r));
+            let x = Core::independent::<T>(time, r).or_else(|| T::get::<Table>(&view, r));
             match x {
                 Some(x) => *out = C::to_c(x),
                 None => return self.core.unknown_vr(f, T::KIND, r),
@@ -379,10 +377,8 @@ impl PlantInstance {
 
     /// `fmi2GetFMUstate`.
     pub fn snapshot(&mut self) -> Result<PlantSnapshot, Status> {
-        if !self
-            .core
-            .allowed(self.core.api().get_fmu_state, fsm::FMU_STATE)
-        {
+        let f = self.core.api().get_fmu_state;
+        if !self.core.allowed_fmu_state(f) {
             return Err(Status::Error);
         }
         Ok(PlantSnapshot {
@@ -408,7 +404,7 @@ impl PlantInstance {
     /// those of the current field.
     pub fn restore(&mut self, s: &PlantSnapshot) -> Status {
         let f = self.core.api().set_fmu_state;
-        if !self.core.allowed(f, fsm::FMU_STATE) {
+        if !self.core.allowed_fmu_state(f) {
             return Status::Error;
         }
         self.parameters = s.parameters;
@@ -442,7 +438,7 @@ impl PlantInstance {
     /// `fmi2DeSerializeFMUstate`.
     pub fn deserialize(&mut self, bytes: &[u8]) -> Result<PlantSnapshot, Status> {
         let f = self.core.api().deserialize_fmu_state;
-        if !self.core.allowed(f, fsm::FMU_STATE) {
+        if !self.core.allowed_fmu_state(f) {
             return Err(Status::Error);
         }
         snapshot::decode(bytes).map_err(|e| self.core.error(f, &e.to_string()))
