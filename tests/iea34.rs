@@ -189,3 +189,115 @@ fn steady_points_against_ccblade() {
         );
     }
 }
+
+/// ROSCO's library, as tests/discon.rs finds it (`TOWERWSE_DISCON_LIB`, else the `.venv`
+/// of this checkout or of `../main`).
+fn rosco_lib() -> Option<PathBuf> {
+    if let Some(p) = std::env::var_os("TOWERWSE_DISCON_LIB") {
+        return Some(PathBuf::from(p));
+    }
+    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
+    [root.to_path_buf(), root.join("../main")]
+        .iter()
+        .find_map(|r| {
+            std::fs::read_dir(r.join(".venv/lib"))
+                .ok()?
+                .flatten()
+                .find_map(|e| {
+                    let p = e.path().join("site-packages/rosco/lib/libdiscon.so");
+                    p.is_file().then_some(p)
+                })
+        })
+}
+
+fn run_ok(cmd: &mut Command) -> (String, String) {
+    let out = cmd.output().unwrap();
+    let (so, se) = (
+        String::from_utf8_lossy(&out.stdout).into_owned(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    );
+    assert!(out.status.success(), "{cmd:?}\n{so}\n{se}");
+    (so, se)
+}
+
+/// `discon-update` brings the deck's ROSCO 2.7 DISCON.IN to the installed ROSCO (2.10.6
+/// requires F_VSRefSpdCornerFreq, derived from F_WECornerFreq), and a 30 s ROSCO run of
+/// the deck (imported on the fly) then runs, with ROSCO's own warnings passed through.
+#[test]
+fn discon_update_then_a_short_rosco_run() {
+    let (Some(fst), Some(lib)) = (deck(), rosco_lib()) else {
+        eprintln!("skipped: deck or ROSCO library absent");
+        return;
+    };
+    let dir = tempfile::tempdir().unwrap();
+    let updated = dir.path().join("DISCON_updated.IN");
+    let (so, _) = run_ok(
+        towerwse()
+            .arg("discon-update")
+            .arg(fst.with_file_name("IEA-3.4-130-RWT_DISCON.IN"))
+            .arg("--out")
+            .arg(&updated)
+            .arg("--controller")
+            .arg(&lib),
+    );
+    assert!(
+        so.contains("F_VSRefSpdCornerFreq = 0.20944") && so.contains("derived: F_WECornerFreq"),
+        "{so}"
+    );
+    assert!(so.contains("1 entries added"), "{so}");
+    let text = std::fs::read_to_string(&updated).unwrap();
+    let orig = std::fs::read_to_string(fst.with_file_name("IEA-3.4-130-RWT_DISCON.IN")).unwrap();
+    // Only that line added (and the table path made absolute).
+    assert_eq!(text.lines().count(), orig.lines().count() + 1);
+    let out = dir.path().join("r.csv");
+    let (so, se) = run_ok(
+        towerwse()
+            .args([
+                "simulate",
+                "--wind-speed",
+                "14",
+                "--duration",
+                "30",
+                "--turbine",
+            ])
+            .arg(&fst)
+            .arg("--controller")
+            .arg(&lib)
+            .arg("--controller-input")
+            .arg(&updated)
+            .arg("--out")
+            .arg(&out),
+    );
+    assert!(se.contains("importing the OpenFAST deck"), "{se}");
+    assert!(
+        so.contains("Running ROSCO-") && so.contains("ROSCO Warning"),
+        "{so}"
+    );
+    let rec = towerwse::io::Record::read(&out).expect("record");
+    let speed = &rec.channel("RotSpeed").expect("RotSpeed").values;
+    assert!(speed.iter().all(|v| v.is_finite()) && speed.len() > 2000);
+    // Without the update, ROSCO 2.10.6's own error reaches the user.
+    let st = towerwse()
+        .args([
+            "simulate",
+            "--wind-speed",
+            "14",
+            "--duration",
+            "1",
+            "--turbine",
+        ])
+        .arg(&fst)
+        .arg("--controller")
+        .arg(&lib)
+        .arg("--controller-input")
+        .arg(fst.with_file_name("IEA-3.4-130-RWT_DISCON.IN"))
+        .arg("--out")
+        .arg(dir.path().join("x.csv"))
+        .output()
+        .unwrap();
+    let se = String::from_utf8_lossy(&st.stderr);
+    assert!(
+        !st.status.success() && se.contains("F_VSRefSpdCornerFreq"),
+        "{se}"
+    );
+}

@@ -125,8 +125,14 @@ pub fn run(a: Args) -> Result<(), super::CliError> {
                 filled.push(f);
             }
             None => {
-                if let Some(fail) = p.failure.as_ref().filter(|_| !said.contains("initialised")) {
-                    return Err(format!("{display}: ROSCO still fails: {fail}").into());
+                if !said.contains("discon-probe: initialised") {
+                    let why = p.failure.clone().unwrap_or_else(|| {
+                        said.lines()
+                            .find(|l| l.starts_with("discon-probe:"))
+                            .unwrap_or("no answer")
+                            .to_string()
+                    });
+                    return Err(format!("{display}: ROSCO still fails: {why}").into());
                 }
                 last = Some(p);
                 break;
