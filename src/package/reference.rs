@@ -302,7 +302,11 @@ mod tests {
             .lines()
             .find(|l| l.starts_with("| `forgetting_factor` |"))
             .unwrap();
-        assert!(row.contains("| (0, 1] |"), "{row}");
+        // The range is the setter's own sentence (build.rs), without "must be".
+        let ff = est_vars::by_name("forgetting_factor").unwrap();
+        assert!(!ff.range.is_empty());
+        assert!(row.contains(&format!("| {} |", range(ff.range))), "{row}");
+        assert!(row.contains("at most 1"), "{row}");
         assert!(row.contains("windpact-1.5mw: "), "{row}");
         let plant = generate("plant-variables").unwrap();
         assert_eq!(
