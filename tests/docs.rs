@@ -212,11 +212,6 @@ fn links(text: &str) -> Vec<String> {
     out
 }
 
-/// Guides that other issues write (21: own turbine, 22: controller study): the README
-/// links them, and until they land a link to them may dangle. Once the file exists its
-/// links and anchors are checked like every other; remove an entry when its guide lands.
-const PENDING_GUIDES: [&str; 2] = ["docs/own-turbine.md", "docs/controller-study.md"];
-
 #[test]
 fn every_relative_link_resolves() {
     let mut broken = Vec::new();
@@ -237,10 +232,6 @@ fn every_relative_link_resolves() {
             } else {
                 file.parent().unwrap().join(path)
             };
-            let pending = PENDING_GUIDES.iter().any(|g| dest == root().join(g));
-            if !dest.exists() && pending && anchor.is_none() {
-                continue;
-            }
             if !dest.exists() {
                 broken.push(format!("{}: {target} (no file)", file.display()));
                 continue;
