@@ -444,37 +444,52 @@ impl Turbine {
         s
     }
 
-    /// Check internal consistency: table lengths, orderings, ranges, airfoil indices.
-    pub fn validate(&self) -> Result<(), AeroError> {
-        let bad = |field: &str, reason: String| AeroError::InvalidTurbine {
+    /// An invalid-turbine error for `field`.
+    fn bad(&self, field: &str, reason: String) -> AeroError {
+        AeroError::InvalidTurbine {
             turbine: self.name.clone(),
             field: field.to_string(),
             reason,
-        };
-        let positive = |field: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
-                Ok(())
-            } else {
-                Err(bad(field, format!("must be finite and > 0, is {v}")))
-            }
-        };
+        }
+    }
+
+    /// Refuse `v` of `field` unless it is finite and positive.
+    fn positive(&self, field: &str, v: f64) -> Result<(), AeroError> {
+        if v.is_finite() && v > 0.0 {
+            Ok(())
+        } else {
+            Err(self.bad(field, format!("must be finite and > 0, is {v}")))
+        }
+    }
+
+    /// Check internal consistency: table lengths, orderings, ranges, airfoil indices.
+    pub fn validate(&self) -> Result<(), AeroError> {
+        self.validate_rotor()?;
+        self.validate_aero_models()?;
+        self.validate_drivetrain_and_control()?;
+        self.validate_tower()?;
+        self.validate_blade_structure()
+    }
+
+    /// The rotor's size and blade stations.
+    fn validate_rotor(&self) -> Result<(), AeroError> {
         let r = &self.rotor;
         if r.number_of_blades == 0 {
-            return Err(bad("rotor.number_of_blades", "must be at least 1".into()));
+            return Err(self.bad("rotor.number_of_blades", "must be at least 1".into()));
         }
-        positive("rotor.rotor_radius_m", r.rotor_radius_m)?;
+        self.positive("rotor.rotor_radius_m", r.rotor_radius_m)?;
         if !(r.hub_radius_m >= 0.0 && r.hub_radius_m < r.rotor_radius_m) {
-            return Err(bad(
+            return Err(self.bad(
                 "rotor.hub_radius_m",
                 format!("must be in [0, rotor_radius_m), is {}", r.hub_radius_m),
             ));
         }
         if r.blade.len() < 2 {
-            return Err(bad("rotor.blade", "needs at least 2 stations".into()));
+            return Err(self.bad("rotor.blade", "needs at least 2 stations".into()));
         }
         for (i, s) in r.blade.iter().enumerate() {
             if i > 0 && s.radius_m <= r.blade[i - 1].radius_m {
-                return Err(bad(
+                return Err(self.bad(
                     &format!("rotor.blade[{i}].radius_m"),
                     format!(
                         "radii must increase ({} after {})",
@@ -484,20 +499,17 @@ impl Turbine {
                 ));
             }
             if s.radius_m < r.hub_radius_m - 1e-9 || s.radius_m > r.rotor_radius_m + 1e-9 {
-                return Err(bad(
+                return Err(self.bad(
                     &format!("rotor.blade[{i}].radius_m"),
                     format!("{} is outside [hub_radius_m, rotor_radius_m]", s.radius_m),
                 ));
             }
-            positive(&format!("rotor.blade[{i}].chord_m"), s.chord_m)?;
+            self.positive(&format!("rotor.blade[{i}].chord_m"), s.chord_m)?;
             if !s.twist_rad.is_finite() {
-                return Err(bad(
-                    &format!("rotor.blade[{i}].twist_rad"),
-                    "not finite".into(),
-                ));
+                return Err(self.bad(&format!("rotor.blade[{i}].twist_rad"), "not finite".into()));
             }
             if s.airfoil >= self.airfoils.len() {
-                return Err(bad(
+                return Err(self.bad(
                     &format!("rotor.blade[{i}].airfoil"),
                     format!(
                         "index {} but only {} airfoils",
@@ -507,14 +519,19 @@ impl Turbine {
                 ));
             }
         }
+        Ok(())
+    }
+
+    /// The airfoils and the unsteady-aerodynamics and dynamic-inflow models.
+    fn validate_aero_models(&self) -> Result<(), AeroError> {
         for (i, p) in self.airfoils.iter().enumerate() {
             p.validate().map_err(|reason| {
-                bad(&format!("airfoils[{i}] ({})", p.name), reason.to_string())
+                self.bad(&format!("airfoils[{i}] ({})", p.name), reason.to_string())
             })?;
         }
         if let Some(ua) = &self.unsteady_aero {
             if ua.ua_mod != 3 {
-                return Err(bad(
+                return Err(self.bad(
                     "unsteady_aero.ua_mod",
                     format!(
                         "only 3 (Beddoes-Leishman, Minnema/Pierce) is implemented, is {}",
@@ -522,14 +539,14 @@ impl Turbine {
                     ),
                 ));
             }
-            positive("unsteady_aero.speed_of_sound_m_s", ua.speed_of_sound_m_s)?;
+            self.positive("unsteady_aero.speed_of_sound_m_s", ua.speed_of_sound_m_s)?;
             if let Some((i, p)) = self
                 .airfoils
                 .iter()
                 .enumerate()
                 .find(|(_, p)| p.unsteady.is_none())
             {
-                return Err(bad(
+                return Err(self.bad(
                     &format!("airfoils[{i}] ({}).unsteady", p.name),
                     "missing: the unsteady airfoil model needs every airfoil's coefficients".into(),
                 ));
@@ -537,30 +554,35 @@ impl Turbine {
         }
         if let Some(di) = &self.dynamic_inflow {
             match di.dbemt_mod {
-                1 => positive("dynamic_inflow.tau1_const_s", di.tau1_const_s)?,
+                1 => self.positive("dynamic_inflow.tau1_const_s", di.tau1_const_s)?,
                 2 => {}
                 m => {
-                    return Err(bad(
+                    return Err(self.bad(
                         "dynamic_inflow.dbemt_mod",
                         format!("only 1 (constant tau1) and 2 (time-dependent tau1) are implemented, is {m}"),
                     ))
                 }
             }
         }
+        Ok(())
+    }
+
+    /// The drivetrain, the operating ratings and the pitch controller's schedule.
+    fn validate_drivetrain_and_control(&self) -> Result<(), AeroError> {
         let d = &self.drivetrain;
-        positive("drivetrain.gearbox_ratio", d.gearbox_ratio)?;
+        self.positive("drivetrain.gearbox_ratio", d.gearbox_ratio)?;
         for (f, v) in [
             ("drivetrain.gearbox_efficiency", d.gearbox_efficiency),
             ("drivetrain.generator_efficiency", d.generator_efficiency),
         ] {
             if !(v > 0.0 && v <= 1.0) {
-                return Err(bad(f, format!("must be in (0, 1], is {v}")));
+                return Err(self.bad(f, format!("must be in (0, 1], is {v}")));
             }
         }
-        positive("drivetrain.rotor_inertia_kg_m2", d.rotor_inertia_kg_m2)?;
+        self.positive("drivetrain.rotor_inertia_kg_m2", d.rotor_inertia_kg_m2)?;
         let o = &self.operation;
-        positive("operation.rated_power_w", o.rated_power_w)?;
-        positive(
+        self.positive("operation.rated_power_w", o.rated_power_w)?;
+        self.positive(
             "operation.rated_rotor_speed_rad_s",
             o.rated_rotor_speed_rad_s,
         )?;
@@ -571,7 +593,7 @@ impl Turbine {
             || pc.schedule_ki.len() != n
             || pc.schedule_kd_s2.len() != n
         {
-            return Err(bad(
+            return Err(self.bad(
                 "pitch_controller.schedule_*",
                 format!(
                     "schedule columns must be non-empty and of equal length (pitch {}, kp {}, ki {}, kd {})",
@@ -583,19 +605,24 @@ impl Turbine {
             ));
         }
         if pc.schedule_pitch_rad.windows(2).any(|w| w[1] <= w[0]) {
-            return Err(bad(
+            return Err(self.bad(
                 "pitch_controller.schedule_pitch_rad",
                 "must increase".into(),
             ));
         }
+        Ok(())
+    }
+
+    /// The tower's stations and first fore-aft mode.
+    fn validate_tower(&self) -> Result<(), AeroError> {
         let t = &self.tower;
-        positive(
+        self.positive(
             "tower.tower_height_m",
             t.tower_height_m - t.tower_base_height_m,
         )?;
         let m = t.station_height_fraction.len();
         if m < 2 || t.mass_density_kg_m.len() != m || t.fa_stiffness_n_m2.len() != m {
-            return Err(bad(
+            return Err(self.bad(
                 "tower.station_*",
                 format!(
                     "need >= 2 stations and equal column lengths (fraction {}, mass {}, EI {})",
@@ -608,100 +635,104 @@ impl Turbine {
         let f = &t.station_height_fraction;
         if f[0].abs() > 1e-9 || (f[m - 1] - 1.0).abs() > 1e-9 || f.windows(2).any(|w| w[1] <= w[0])
         {
-            return Err(bad(
+            return Err(self.bad(
                 "tower.station_height_fraction",
                 "must increase from 0 to 1".into(),
             ));
         }
         if t.elastodyn_nodes == 0 {
-            return Err(bad("tower.elastodyn_nodes", "must be at least 1".into()));
+            return Err(self.bad("tower.elastodyn_nodes", "must be at least 1".into()));
         }
         let sum: f64 = t.fa_mode1_coefficients.iter().sum();
         if (sum - 1.0).abs() > 1e-3 {
-            return Err(bad(
+            return Err(self.bad(
                 "tower.fa_mode1_coefficients",
                 format!("coefficients must sum to 1 (φ(1) = 1), sum is {sum}"),
             ));
         }
-        positive("tower.top_mass_kg", t.top_mass_kg)?;
-        if let Some(b) = &self.rotor.blade_structure {
-            let m = b.span_fraction.len();
-            if m < 2
-                || b.mass_density_kg_m.len() != m
-                || b.flap_stiffness_n_m2.len() != m
-                || b.structural_twist_rad.len() != m
-            {
-                return Err(bad(
-                    "rotor.blade_structure",
-                    format!(
-                        "need >= 2 stations and equal column lengths (fraction {}, mass {}, EI {}, twist {})",
-                        m,
-                        b.mass_density_kg_m.len(),
-                        b.flap_stiffness_n_m2.len(),
-                        b.structural_twist_rad.len()
-                    ),
+        self.positive("tower.top_mass_kg", t.top_mass_kg)?;
+        Ok(())
+    }
+
+    /// The blades' structure, if the turbine has one.
+    fn validate_blade_structure(&self) -> Result<(), AeroError> {
+        let Some(b) = &self.rotor.blade_structure else {
+            return Ok(());
+        };
+        let m = b.span_fraction.len();
+        if m < 2
+            || b.mass_density_kg_m.len() != m
+            || b.flap_stiffness_n_m2.len() != m
+            || b.structural_twist_rad.len() != m
+        {
+            return Err(self.bad(
+                "rotor.blade_structure",
+                format!(
+                    "need >= 2 stations and equal column lengths (fraction {}, mass {}, EI {}, twist {})",
+                    m,
+                    b.mass_density_kg_m.len(),
+                    b.flap_stiffness_n_m2.len(),
+                    b.structural_twist_rad.len()
+                ),
+            ));
+        }
+        let f = &b.span_fraction;
+        if f[0].abs() > 1e-9 || (f[m - 1] - 1.0).abs() > 1e-9 || f.windows(2).any(|w| w[1] <= w[0])
+        {
+            return Err(self.bad(
+                "rotor.blade_structure.span_fraction",
+                "must increase from 0 to 1".into(),
+            ));
+        }
+        for (field, col) in [
+            ("mass_density_kg_m", &b.mass_density_kg_m),
+            ("flap_stiffness_n_m2", &b.flap_stiffness_n_m2),
+        ] {
+            if let Some(v) = col.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
+                return Err(self.bad(
+                    &format!("rotor.blade_structure.{field}"),
+                    format!("must be finite and > 0, has {v}"),
                 ));
             }
-            let f = &b.span_fraction;
-            if f[0].abs() > 1e-9
-                || (f[m - 1] - 1.0).abs() > 1e-9
-                || f.windows(2).any(|w| w[1] <= w[0])
-            {
-                return Err(bad(
-                    "rotor.blade_structure.span_fraction",
-                    "must increase from 0 to 1".into(),
-                ));
-            }
-            for (field, col) in [
-                ("mass_density_kg_m", &b.mass_density_kg_m),
-                ("flap_stiffness_n_m2", &b.flap_stiffness_n_m2),
-            ] {
-                if let Some(v) = col.iter().find(|v| !(v.is_finite() && **v > 0.0)) {
-                    return Err(bad(
-                        &format!("rotor.blade_structure.{field}"),
-                        format!("must be finite and > 0, has {v}"),
-                    ));
-                }
-            }
-            if let Some(v) = b
-                .structural_twist_rad
-                .iter()
-                .find(|v| !v.is_finite() || v.abs() >= 1.6)
-            {
-                return Err(bad(
-                    "rotor.blade_structure.structural_twist_rad",
-                    format!("must be finite and within ±1.6 rad, has {v}"),
-                ));
-            }
-            let sum: f64 = b.flap_mode1_coefficients.iter().sum();
-            if (sum - 1.0).abs() > 1e-3 {
-                return Err(bad(
-                    "rotor.blade_structure.flap_mode1_coefficients",
-                    format!("coefficients must sum to 1 (φ(1) = 1), sum is {sum}"),
-                ));
-            }
-            positive(
-                "rotor.blade_structure.flap_stiffness_tuner",
-                b.flap_stiffness_tuner,
-            )?;
-            if !(b.flap_damping_ratio.is_finite() && (0.0..1.0).contains(&b.flap_damping_ratio)) {
-                return Err(bad(
-                    "rotor.blade_structure.flap_damping_ratio",
-                    format!("must be in [0, 1), is {}", b.flap_damping_ratio),
-                ));
-            }
-            if b.elastodyn_nodes == 0 {
-                return Err(bad(
-                    "rotor.blade_structure.elastodyn_nodes",
-                    "must be at least 1".into(),
-                ));
-            }
-            if !(b.tip_mass_kg.is_finite() && b.tip_mass_kg >= 0.0) {
-                return Err(bad(
-                    "rotor.blade_structure.tip_mass_kg",
-                    format!("must be finite and >= 0, is {}", b.tip_mass_kg),
-                ));
-            }
+        }
+        if let Some(v) = b
+            .structural_twist_rad
+            .iter()
+            .find(|v| !v.is_finite() || v.abs() >= 1.6)
+        {
+            return Err(self.bad(
+                "rotor.blade_structure.structural_twist_rad",
+                format!("must be finite and within ±1.6 rad, has {v}"),
+            ));
+        }
+        let sum: f64 = b.flap_mode1_coefficients.iter().sum();
+        if (sum - 1.0).abs() > 1e-3 {
+            return Err(self.bad(
+                "rotor.blade_structure.flap_mode1_coefficients",
+                format!("coefficients must sum to 1 (φ(1) = 1), sum is {sum}"),
+            ));
+        }
+        self.positive(
+            "rotor.blade_structure.flap_stiffness_tuner",
+            b.flap_stiffness_tuner,
+        )?;
+        if !(b.flap_damping_ratio.is_finite() && (0.0..1.0).contains(&b.flap_damping_ratio)) {
+            return Err(self.bad(
+                "rotor.blade_structure.flap_damping_ratio",
+                format!("must be in [0, 1), is {}", b.flap_damping_ratio),
+            ));
+        }
+        if b.elastodyn_nodes == 0 {
+            return Err(self.bad(
+                "rotor.blade_structure.elastodyn_nodes",
+                "must be at least 1".into(),
+            ));
+        }
+        if !(b.tip_mass_kg.is_finite() && b.tip_mass_kg >= 0.0) {
+            return Err(self.bad(
+                "rotor.blade_structure.tip_mass_kg",
+                format!("must be finite and >= 0, is {}", b.tip_mass_kg),
+            ));
         }
         Ok(())
     }

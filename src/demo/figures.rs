@@ -149,8 +149,23 @@ pub fn write_report(
 ) -> Result<(), super::DemoError> {
     let mut rep = Report {
         title: "towerwse demo: wind speed from tower deflection".into(),
-        sections: Vec::new(),
+        sections: vec![
+            calibration_section(cal),
+            thrust_section(results),
+            wind_means_section(results),
+            inverters_section(results),
+            wind_section(results),
+        ],
     };
+    rep.sections
+        .extend(results.iter().map(|r| case_section(r, dir)));
+    rep.write_markdown(&dir.join("report.md"))?;
+    rep.write_html(&dir.join("report.html"))?;
+    Ok(())
+}
+
+/// The shipped calibration the demo runs.
+fn calibration_section(cal: &Calibration) -> Section {
     let mut s = Section::new("Calibration");
     let modes = cal
         .tower_model
@@ -178,8 +193,11 @@ pub fn write_report(
         cal.thrust_estimator.thrust_process_noise_n2_per_s,
         cal.thrust_estimator.deflection_noise_std_m
     ));
-    rep.sections.push(s);
+    s
+}
 
+/// Table 2: the thrust errors per case.
+fn thrust_section(results: &[CaseResult]) -> Section {
     let mut s = Section::new("Table 2: mean absolute thrust error");
     s.tables.push(Table {
         headers: vec![
@@ -207,8 +225,11 @@ pub fn write_report(
             })
             .collect(),
     });
-    rep.sections.push(s);
+    s
+}
 
+/// Table 3: the mean winds per case.
+fn wind_means_section(results: &[CaseResult]) -> Section {
     let mut s = Section::new("Table 3: mean wind speeds");
     s.tables.push(Table {
         headers: vec![
@@ -231,8 +252,11 @@ pub fn write_report(
             })
             .collect(),
     });
-    rep.sections.push(s);
+    s
+}
 
+/// Table 4: the inverters on the true thrust, per case.
+fn inverters_section(results: &[CaseResult]) -> Section {
     let mut s = Section::new("Table 4: the second stage alone (true thrust, rotor speed, pitch)");
     s.paragraphs.push(
         "Errors against the hub-height wind, as in the paper, and against the rotor-averaged wind."
@@ -262,8 +286,11 @@ pub fn write_report(
         ],
         rows,
     });
-    rep.sections.push(s);
+    s
+}
 
+/// The wind estimate against the rotor-averaged wind, per case.
+fn wind_section(results: &[CaseResult]) -> Section {
     let mut s = Section::new("Wind estimate against the rotor-averaged wind");
     s.tables.push(Table {
         headers: vec![
@@ -289,35 +316,32 @@ pub fn write_report(
             })
             .collect(),
     });
-    rep.sections.push(s);
+    s
+}
 
-    for r in results {
-        let mut s = Section::new(r.title.clone());
-        let mut add = |file: String, caption: String| {
-            if dir.join("figures").join(&file).exists() {
-                s.figures.push(Figure {
-                    path: Path::new("figures").join(file),
-                    caption,
-                });
-            }
-        };
-        add(
-            format!("{}_time_series.png", r.name),
-            "Thrust and wind: estimates against the simulation (paper Figures 4, 7, 8).".into(),
-        );
-        add(
-            format!("{}_wind_zoom.png", r.name),
-            "The first 100 s of the wind.".into(),
-        );
-        add(format!("{}_correlation_map.png", r.name), "Correlation coefficient between the estimated wind and the wind at each point of the field; the circle is the rotor disc (paper Figure 9).".into());
-        add(
-            format!("{}_spectra.png", r.name),
-            "Spectra of the estimated, rotor-averaged and hub-height wind (paper Figure 10)."
-                .into(),
-        );
-        rep.sections.push(s);
-    }
-    rep.write_markdown(&dir.join("report.md"))?;
-    rep.write_html(&dir.join("report.html"))?;
-    Ok(())
+/// One case's figures (those written).
+fn case_section(r: &CaseResult, dir: &Path) -> Section {
+    let mut s = Section::new(r.title.clone());
+    let mut add = |file: String, caption: String| {
+        if dir.join("figures").join(&file).exists() {
+            s.figures.push(Figure {
+                path: Path::new("figures").join(file),
+                caption,
+            });
+        }
+    };
+    add(
+        format!("{}_time_series.png", r.name),
+        "Thrust and wind: estimates against the simulation (paper Figures 4, 7, 8).".into(),
+    );
+    add(
+        format!("{}_wind_zoom.png", r.name),
+        "The first 100 s of the wind.".into(),
+    );
+    add(format!("{}_correlation_map.png", r.name), "Correlation coefficient between the estimated wind and the wind at each point of the field; the circle is the rotor disc (paper Figure 9).".into());
+    add(
+        format!("{}_spectra.png", r.name),
+        "Spectra of the estimated, rotor-averaged and hub-height wind (paper Figure 10).".into(),
+    );
+    s
 }

@@ -1,12 +1,14 @@
 //! The calibration report: figures (singular values, frequency response, inverter
 //! error, validation time series) and `report.md` / `report.html` with the numbers.
 
-use super::Outcome;
+use super::error::CalibrateError;
+use super::estimate::run_estimator;
+use super::outcome::Outcome;
 use crate::inverter::Inverter;
 use crate::model::TowerModel;
 use crate::report::{heatmap, HeatmapSpec};
 use crate::report::{line_plot, stacked_plots, PlotSpec, Series, SeriesStyle};
-use crate::report::{Figure, Report, Section, Table};
+use crate::report::{Figure, Report, ReportError, Section, Table};
 use nalgebra::{Complex, DMatrix};
 use std::path::Path;
 
@@ -28,13 +30,87 @@ pub fn frequency_response(m: &TowerModel, f: f64) -> f64 {
     h.norm() * m.output_scale[0] / m.input_scale_n
 }
 
-/// Write the figures and the report into `dir`.
-pub fn write(o: &Outcome, dir: &Path) -> Result<(), Box<dyn std::error::Error>> {
-    std::fs::create_dir_all(dir)?;
-    let mut figures = Vec::new();
-    let id = &o.identification.report;
+/// Why the calibration report could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum CalibrationReportError {
+    /// The report folder could not be made.
+    #[error("{}: {source}", path.display())]
+    Folder {
+        /// The folder.
+        path: std::path::PathBuf,
+        /// The underlying I/O error.
+        source: std::io::Error,
+    },
+    /// A figure or the report file.
+    #[error(transparent)]
+    Write(#[from] ReportError),
+    /// The spectra of the frequency-response figure.
+    #[error("frequency response: {0}")]
+    Spectrum(#[from] crate::signal::SignalError),
+    /// Running the estimator for the validation figure.
+    #[error("validation figure: {0}")]
+    Estimate(#[from] CalibrateError),
+}
 
-    // Singular values.
+/// The figures written: (file name, caption).
+type Figures = Vec<(&'static str, &'static str)>;
+
+/// Write the figures and the report into `dir`.
+pub fn write(o: &Outcome, dir: &Path) -> Result<(), CalibrationReportError> {
+    std::fs::create_dir_all(dir).map_err(|source| CalibrationReportError::Folder {
+        path: dir.to_path_buf(),
+        source,
+    })?;
+    let mut figures = Figures::new();
+    singular_values_figure(o, dir, &mut figures)?;
+    if let Some(s) = o.validation_signals.first() {
+        frequency_response_figure(o, s, dir, &mut figures)?;
+        validation_figure(o, s, dir, &mut figures)?;
+    }
+    inverter_error_figure(o, dir, &mut figures)?;
+
+    let mut rep = Report {
+        title: format!("Calibration of {}", o.calibration.turbine.name),
+        sections: vec![tower_model_section(o), inputs_section(o)],
+    };
+    if let Some(c) = &o.cross_record {
+        rep.sections.push(cross_record_section(c));
+        if let Some(f) = &c.fused {
+            rep.sections.push(fused_section(f, &c.structure.label()));
+        }
+        if let Some(cmp) = &c.comparison {
+            rep.sections.push(comparison_section(cmp));
+            coherence_figure(cmp, dir, &mut figures)?;
+        }
+    } else {
+        rep.sections.extend(held_out_tail_sections(o));
+    }
+    if !o.unseen.is_empty() {
+        let mut s = Section::new("The complete estimator on records not used for calibration");
+        s.tables.push(evaluation_table(&o.unseen));
+        rep.sections.push(s);
+    }
+    rep.sections.push(inverters_section(o));
+    let mut s = Section::new("Figures");
+    for (f, c) in figures {
+        s.figures.push(Figure {
+            path: f.into(),
+            caption: c.into(),
+        });
+    }
+    rep.sections.push(s);
+    rep.write_markdown(&dir.join("report.md"))?;
+    rep.write_html(&dir.join("report.html"))?;
+    Ok(())
+}
+
+/// The singular values of the identification, the chosen order marked.
+fn singular_values_figure(
+    o: &Outcome,
+    dir: &Path,
+    figures: &mut Figures,
+) -> Result<(), CalibrationReportError> {
+    let id = &o.identification.report;
     let sv = &id.singular_values;
     let k: Vec<f64> = (1..=sv.len().min(40)).map(|i| i as f64).collect();
     let mut spec = PlotSpec::new(
@@ -57,119 +133,182 @@ pub fn write(o: &Outcome, dir: &Path) -> Result<(), Box<dyn std::error::Error>> 
         "singular_values.png",
         "Singular values; the order is chosen at the largest gap.",
     ));
+    Ok(())
+}
 
-    // Frequency response against the empirical one (H1 = |Puy| / Puu) on the validation data.
+/// The model's frequency response against the empirical one (H1 = |Puy| / Puu) on the
+/// validation record `s`.
+fn frequency_response_figure(
+    o: &Outcome,
+    s: &super::Signals,
+    dir: &Path,
+    figures: &mut Figures,
+) -> Result<(), CalibrationReportError> {
     let m = &o.calibration.tower_model;
-    if let Some(s) = o.validation_signals.first() {
-        let seg = 8192.min(s.len() / 4).max(256);
-        let (f, puu) = crate::signal::welch_psd(&s.thrust_n, s.dt_s, seg)?;
-        let (_, puy) = crate::signal::welch_csd(&s.thrust_n, &s.deflection_m, s.dt_s, seg)?;
-        let (fe, he): (Vec<f64>, Vec<f64>) = f
-            .iter()
-            .zip(puu.iter().zip(&puy))
-            .skip(1)
-            .filter(|(&fr, _)| fr <= 5.0)
-            .map(|(&fr, (&p, c))| (fr, c.norm() / p))
-            .filter(|(_, h)| h.is_finite() && *h > 0.0)
-            .unzip();
-        let hm: Vec<f64> = fe.iter().map(|&fr| frequency_response(m, fr)).collect();
-        let mut spec = PlotSpec::new(
-            "Thrust to tower-top deflection",
-            "Frequency [Hz]",
-            "|H| [m/N]",
-        );
-        spec.log_x = true;
-        spec.log_y = true;
-        line_plot(
-            &dir.join("frequency_response.png"),
-            &spec,
-            &[
-                Series::new("empirical (Welch, validation data)", fe.clone(), he).with_colour(0),
-                Series::new("identified model", fe, hm).with_colour(1),
-            ],
-        )?;
-        figures.push(("frequency_response.png", "Frequency response of the identified model against the empirical estimate H1 = |Puy|/Puu."));
+    let seg = 8192.min(s.len() / 4).max(256);
+    let (f, puu) = crate::signal::welch_psd(&s.thrust_n, s.dt_s, seg)?;
+    let (_, puy) = crate::signal::welch_csd(&s.thrust_n, &s.deflection_m, s.dt_s, seg)?;
+    let (fe, he): (Vec<f64>, Vec<f64>) = f
+        .iter()
+        .zip(puu.iter().zip(&puy))
+        .skip(1)
+        .filter(|(&fr, _)| fr <= 5.0)
+        .map(|(&fr, (&p, c))| (fr, c.norm() / p))
+        .filter(|(_, h)| h.is_finite() && *h > 0.0)
+        .unzip();
+    let hm: Vec<f64> = fe.iter().map(|&fr| frequency_response(m, fr)).collect();
+    let mut spec = PlotSpec::new(
+        "Thrust to tower-top deflection",
+        "Frequency [Hz]",
+        "|H| [m/N]",
+    );
+    spec.log_x = true;
+    spec.log_y = true;
+    line_plot(
+        &dir.join("frequency_response.png"),
+        &spec,
+        &[
+            Series::new("empirical (Welch, validation data)", fe.clone(), he).with_colour(0),
+            Series::new("identified model", fe, hm).with_colour(1),
+        ],
+    )?;
+    figures.push((
+        "frequency_response.png",
+        "Frequency response of the identified model against the empirical estimate H1 = |Puy|/Puu.",
+    ));
+    Ok(())
+}
 
-        // Validation time series.
-        let e = super::run_estimator(&o.calibration, &Default::default(), s, 1.225)?;
-        let t: Vec<f64> = (0..s.len())
-            .map(|k| s.t0_s + k as f64 * s.dt_s)
-            .step_by(4)
-            .collect();
-        let th = |v: &[f64]| v.iter().step_by(4).map(|x| x / 1e3).collect::<Vec<_>>();
-        let w = |v: &[f64]| v.iter().step_by(4).copied().collect::<Vec<_>>();
-        stacked_plots(
-            &dir.join("validation.png"),
-            &format!(
-                "Validation on {}",
-                s.path
-                    .file_name()
-                    .map(|f| f.to_string_lossy().into_owned())
-                    .unwrap_or_default()
+/// The complete estimator's thrust and wind on the validation record `s`.
+fn validation_figure(
+    o: &Outcome,
+    s: &super::Signals,
+    dir: &Path,
+    figures: &mut Figures,
+) -> Result<(), CalibrationReportError> {
+    let e = run_estimator(&o.calibration, &Default::default(), s, 1.225)?;
+    let t: Vec<f64> = (0..s.len())
+        .map(|k| s.t0_s + k as f64 * s.dt_s)
+        .step_by(4)
+        .collect();
+    let th = |v: &[f64]| v.iter().step_by(4).map(|x| x / 1e3).collect::<Vec<_>>();
+    let w = |v: &[f64]| v.iter().step_by(4).copied().collect::<Vec<_>>();
+    stacked_plots(
+        &dir.join("validation.png"),
+        &format!(
+            "Validation on {}",
+            s.path
+                .file_name()
+                .map(|f| f.to_string_lossy().into_owned())
+                .unwrap_or_default()
+        ),
+        &[
+            (
+                PlotSpec::new("Thrust", "Time [s]", "Thrust [kN]"),
+                vec![
+                    Series::new("true", t.clone(), th(&s.thrust_n)).with_colour(0),
+                    Series::new("estimated", t.clone(), th(&e.thrust_n)).with_colour(1),
+                ],
             ),
-            &[
-                (
-                    PlotSpec::new("Thrust", "Time [s]", "Thrust [kN]"),
-                    vec![
-                        Series::new("true", t.clone(), th(&s.thrust_n)).with_colour(0),
-                        Series::new("estimated", t.clone(), th(&e.thrust_n)).with_colour(1),
-                    ],
-                ),
-                (
-                    PlotSpec::new("Wind", "Time [s]", "Wind speed [m/s]"),
-                    vec![
-                        Series::new("rotor-averaged", t.clone(), w(&s.wind_m_s)).with_colour(0),
-                        Series::new("estimated", t, w(&e.wind_m_s)).with_colour(1),
-                    ],
-                ),
-            ],
-        )?;
-        figures.push(("validation.png", "The complete estimator on held-out data."));
-    }
+            (
+                PlotSpec::new("Wind", "Time [s]", "Wind speed [m/s]"),
+                vec![
+                    Series::new("rotor-averaged", t.clone(), w(&s.wind_m_s)).with_colour(0),
+                    Series::new("estimated", t, w(&e.wind_m_s)).with_colour(1),
+                ],
+            ),
+        ],
+    )?;
+    figures.push(("validation.png", "The complete estimator on held-out data."));
+    Ok(())
+}
 
-    // Inverter error over its domain: MLP against the exact table inversion.
-    if let Inverter::Mlp { network, domain } = &o.calibration.inverter {
-        let tsr: Vec<f64> = (0..=52).map(|i| 2.0 + 0.25 * i as f64).collect();
-        let pitch: Vec<f64> = o.rotor_table.pitch_rad.iter().copied().step_by(2).collect();
-        let z: Vec<Vec<f64>> = pitch
-            .iter()
-            .map(|&b| {
-                tsr.iter()
-                    .map(|&l| {
-                        let ct = o.rotor_table.ct_at(l, b);
-                        let ratio = ct / (l * l);
-                        let c = domain.clamp(ratio, b);
-                        if !c.inside || !ratio.is_finite() {
-                            return f64::NAN;
-                        }
-                        network.eval(ratio, b) - l
-                    })
-                    .collect()
-            })
-            .collect();
-        let pitch_deg: Vec<f64> = pitch.iter().map(|p| p.to_degrees()).collect();
-        let spec = HeatmapSpec {
-            title: "Inverter error over its domain: λ(MLP) − λ(BEM)".into(),
-            x_label: "Tip-speed ratio λ [-]".into(),
-            y_label: "Pitch [deg]".into(),
-            colorbar_label: "Δλ [-]".into(),
-            ..HeatmapSpec::default()
-        };
-        heatmap(
-            &dir.join("inverter_error.png"),
-            &spec,
-            &tsr,
-            &pitch_deg,
-            &z,
-            &[],
-        )?;
-        figures.push(("inverter_error.png", "Error of the network against the exact inversion of the BEM table (grey: outside the domain)."));
-    }
-
-    let mut rep = Report {
-        title: format!("Calibration of {}", o.calibration.turbine.name),
-        sections: Vec::new(),
+/// The inverter's error over its domain: the MLP against the exact table inversion.
+fn inverter_error_figure(
+    o: &Outcome,
+    dir: &Path,
+    figures: &mut Figures,
+) -> Result<(), CalibrationReportError> {
+    let Inverter::Mlp { network, domain } = &o.calibration.inverter else {
+        return Ok(());
     };
+    let tsr: Vec<f64> = (0..=52).map(|i| 2.0 + 0.25 * i as f64).collect();
+    let pitch: Vec<f64> = o.rotor_table.pitch_rad.iter().copied().step_by(2).collect();
+    let z: Vec<Vec<f64>> = pitch
+        .iter()
+        .map(|&b| {
+            tsr.iter()
+                .map(|&l| {
+                    let ct = o.rotor_table.ct_at(l, b);
+                    let ratio = ct / (l * l);
+                    let c = domain.clamp(ratio, b);
+                    if !c.inside || !ratio.is_finite() {
+                        return f64::NAN;
+                    }
+                    network.eval(ratio, b) - l
+                })
+                .collect()
+        })
+        .collect();
+    let pitch_deg: Vec<f64> = pitch.iter().map(|p| p.to_degrees()).collect();
+    let spec = HeatmapSpec {
+        title: "Inverter error over its domain: λ(MLP) − λ(BEM)".into(),
+        x_label: "Tip-speed ratio λ [-]".into(),
+        y_label: "Pitch [deg]".into(),
+        colorbar_label: "Δλ [-]".into(),
+        ..HeatmapSpec::default()
+    };
+    heatmap(
+        &dir.join("inverter_error.png"),
+        &spec,
+        &tsr,
+        &pitch_deg,
+        &z,
+        &[],
+    )?;
+    figures.push(("inverter_error.png", "Error of the network against the exact inversion of the BEM table (grey: outside the domain)."));
+    Ok(())
+}
+
+/// Each estimator's coherence with the rotor-averaged wind, cross-record.
+fn coherence_figure(
+    cmp: &super::estimator_comparison::Comparison,
+    dir: &Path,
+    figures: &mut Figures,
+) -> Result<(), CalibrationReportError> {
+    let series: Vec<Series> = cmp
+        .estimators
+        .iter()
+        .enumerate()
+        .map(|(i, e)| {
+            let (f, y): (Vec<f64>, Vec<f64>) = cmp
+                .frequency_hz
+                .iter()
+                .zip(&e.coherence)
+                .skip(1)
+                .filter(|(&f, _)| f <= 2.0)
+                .map(|(&f, &y)| (f, y))
+                .unzip();
+            Series::new(e.name.clone(), f, y).with_colour(i + 1)
+        })
+        .collect();
+    let mut spec = PlotSpec::new(
+        "Coherence with RtVAvgxh (cross-record)",
+        "Frequency [Hz]",
+        "Coherence [-]",
+    );
+    spec.log_x = true;
+    line_plot(&dir.join("coherence.png"), &spec, &series)?;
+    figures.push((
+        "coherence.png",
+        "Coherence |Pxy|/sqrt(Pxx Pyy) of each estimate with the rotor-averaged wind RtVAvgxh against frequency (Welch, 51 s Hann segments, mean over the left-out records), each record estimated by calibrations fitted on the others: where each estimator loses the wind.",
+    ));
+    Ok(())
+}
+
+/// The identified tower model and its modes.
+fn tower_model_section(o: &Outcome) -> Section {
+    let id = &o.identification.report;
     let mut s = Section::new("Tower model");
     s.paragraphs.push(id.to_string());
     s.tables.push(Table {
@@ -185,63 +324,27 @@ pub fn write(o: &Outcome, dir: &Path) -> Result<(), Box<dyn std::error::Error>> 
             })
             .collect(),
     });
-    rep.sections.push(s);
-    rep.sections.push(inputs_section(o));
-    if let Some(c) = &o.cross_record {
-        rep.sections.push(cross_record_section(c));
-        if let Some(f) = &c.fused {
-            rep.sections.push(fused_section(f, &c.structure.label()));
-        }
-        if let Some(cmp) = &c.comparison {
-            rep.sections.push(comparison_section(cmp));
-            let series: Vec<Series> = cmp
-                .estimators
-                .iter()
-                .enumerate()
-                .map(|(i, e)| {
-                    let (f, y): (Vec<f64>, Vec<f64>) = cmp
-                        .frequency_hz
-                        .iter()
-                        .zip(&e.coherence)
-                        .skip(1)
-                        .filter(|(&f, _)| f <= 2.0)
-                        .map(|(&f, &y)| (f, y))
-                        .unzip();
-                    Series::new(e.name.clone(), f, y).with_colour(i + 1)
-                })
-                .collect();
-            let mut spec = PlotSpec::new(
-                "Coherence with RtVAvgxh (cross-record)",
-                "Frequency [Hz]",
-                "Coherence [-]",
-            );
-            spec.log_x = true;
-            line_plot(&dir.join("coherence.png"), &spec, &series)?;
-            figures.push((
-                "coherence.png",
-                "Coherence |Pxy|/sqrt(Pxx Pyy) of each estimate with the rotor-averaged wind RtVAvgxh against frequency (Welch, 51 s Hann segments, mean over the left-out records), each record estimated by calibrations fitted on the others: where each estimator loses the wind.",
-            ));
-        }
-    } else {
-        let mut s = Section::new("Thrust estimator tuning (identification data)");
-        s.tables.push(Table {
-            headers: vec!["setting".into(), "thrust RMSE [kN]".into()],
-            rows: o
-                .tuning
-                .iter()
-                .map(|(k, v)| vec![k.clone(), format!("{:.2}", v / 1e3)])
-                .collect(),
-        });
-        rep.sections.push(s);
-        let mut s = Section::new("Validation: the complete estimator on held-out data");
-        s.tables.push(evaluation_table(&o.validation));
-        rep.sections.push(s);
-    }
-    if !o.unseen.is_empty() {
-        let mut s = Section::new("The complete estimator on records not used for calibration");
-        s.tables.push(evaluation_table(&o.unseen));
-        rep.sections.push(s);
-    }
+    s
+}
+
+/// One record: the tuning on its head and the validation on its tail.
+fn held_out_tail_sections(o: &Outcome) -> [Section; 2] {
+    let mut tuning = Section::new("Thrust estimator tuning (identification data)");
+    tuning.tables.push(Table {
+        headers: vec!["setting".into(), "thrust RMSE [kN]".into()],
+        rows: o
+            .tuning
+            .iter()
+            .map(|(k, v)| vec![k.clone(), format!("{:.2}", v / 1e3)])
+            .collect(),
+    });
+    let mut validation = Section::new("Validation: the complete estimator on held-out data");
+    validation.tables.push(evaluation_table(&o.validation));
+    [tuning, validation]
+}
+
+/// The inverters fed the true thrust on the validation records (the paper's Table 4).
+fn inverters_section(o: &Outcome) -> Section {
     let mut s = Section::new("Inverters fed the true thrust (validation data)");
     s.tables.push(Table {
         headers: vec![
@@ -263,18 +366,7 @@ pub fn write(o: &Outcome, dir: &Path) -> Result<(), Box<dyn std::error::Error>> 
             })
             .collect(),
     });
-    rep.sections.push(s);
-    let mut s = Section::new("Figures");
-    for (f, c) in figures {
-        s.figures.push(Figure {
-            path: f.into(),
-            caption: c.into(),
-        });
-    }
-    rep.sections.push(s);
-    rep.write_markdown(&dir.join("report.md"))?;
-    rep.write_html(&dir.join("report.html"))?;
-    Ok(())
+    s
 }
 
 /// One row per evaluated record: thrust and wind errors.

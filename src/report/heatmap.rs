@@ -178,15 +178,32 @@ const BAR_W: u32 = 24;
 const BAR_GAP: u32 = 26;
 const MARGIN_RIGHT: u32 = 16;
 
-impl Painter for HeatPainter<'_> {
-    fn paint<DB: DrawingBackend>(
-        &self,
-        root: &DrawingArea<DB, Shift>,
-        _bitmap: bool,
-    ) -> Result<(), String> {
-        let s = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+/// Where the parts of a heat map go [px], and its axes.
+struct Layout {
+    /// Height of the title band.
+    top: u32,
+    /// Height of the x axis' labels.
+    bottom: u32,
+    /// Width of the y axis' labels.
+    left: u32,
+    /// Width of the colour bar's labels.
+    bar_label_w: u32,
+    /// The map's size.
+    plot_w: u32,
+    plot_h: u32,
+    /// Padding that keeps an equal aspect ratio.
+    pad_x: u32,
+    pad_y: u32,
+    /// The axes: x, y and the colour bar's.
+    xa: Axis,
+    ya: Axis,
+    za: Axis,
+}
+
+impl HeatPainter<'_> {
+    /// The layout on a canvas of `width` × `height` [px].
+    fn layout(&self, width: u32, height: u32) -> Layout {
         let spec = self.spec;
-        let (width, height) = root.dim_in_pixel();
         let (x_lo, x_hi) = (self.x_edges[0], self.x_edges[self.x_edges.len() - 1]);
         let (y_lo, y_hi) = (self.y_edges[0], self.y_edges[self.y_edges.len() - 1]);
         let top = if spec.title.is_empty() {
@@ -231,33 +248,55 @@ impl Painter for HeatPainter<'_> {
                 plot_w = want_w.clamp(40, plot_w);
             }
         }
-        let ya = Axis::new(y_lo, y_hi, false, 0.0, ticks_for(plot_h));
-        let za = Axis::new(
-            self.z_range.0,
-            self.z_range.1,
-            false,
-            0.0,
-            ticks_for(plot_h),
-        );
-        let xa = fit_x_axis(x_lo, x_hi, false, 0.0, plot_w);
-        let y0 = top + pad_y;
-        let main = root
-            .clone()
-            .shrink((pad_x, y0), (MARGIN_LEFT + left + plot_w, plot_h + bottom));
-        let bar = root.clone().shrink(
-            (pad_x + MARGIN_LEFT + left + plot_w + BAR_GAP, y0),
-            (BAR_W + bar_label_w, plot_h + bottom),
-        );
+        Layout {
+            top,
+            bottom,
+            left,
+            bar_label_w,
+            plot_w,
+            plot_h,
+            pad_x,
+            pad_y,
+            xa: fit_x_axis(x_lo, x_hi, false, 0.0, plot_w),
+            ya: Axis::new(y_lo, y_hi, false, 0.0, ticks_for(plot_h)),
+            za: Axis::new(
+                self.z_range.0,
+                self.z_range.1,
+                false,
+                0.0,
+                ticks_for(plot_h),
+            ),
+        }
+    }
 
-        // The map.
-        let mut chart = ChartBuilder::on(&main)
+    /// The colour of the value `v` (grey if it is not finite).
+    fn colour(&self, v: f64) -> RGBColor {
+        let (z_lo, z_hi) = self.z_range;
+        if v.is_finite() {
+            self.spec.colormap.at((v - z_lo) / (z_hi - z_lo))
+        } else {
+            MISSING
+        }
+    }
+
+    /// The map: its cells, the circles over them and the axes, on `main`.
+    fn draw_map<DB: DrawingBackend>(
+        &self,
+        main: &DrawingArea<DB, Shift>,
+        l: &Layout,
+    ) -> Result<(), String> {
+        let s = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let spec = self.spec;
+        let (x_lo, x_hi) = (self.x_edges[0], self.x_edges[self.x_edges.len() - 1]);
+        let (y_lo, y_hi) = (self.y_edges[0], self.y_edges[self.y_edges.len() - 1]);
+        let mut chart = ChartBuilder::on(main)
             .margin_left(MARGIN_LEFT)
-            .set_label_area_size(LabelAreaPosition::Left, left)
-            .set_label_area_size(LabelAreaPosition::Bottom, bottom)
-            .build_cartesian_2d(xa.clone(), ya.clone())
+            .set_label_area_size(LabelAreaPosition::Left, l.left)
+            .set_label_area_size(LabelAreaPosition::Bottom, l.bottom)
+            .build_cartesian_2d(l.xa.clone(), l.ya.clone())
             .map_err(s)?;
-        let x_fmt = |v: &f64| xa.label(*v);
-        let y_fmt = |v: &f64| ya.label(*v);
+        let x_fmt = |v: &f64| l.xa.label(*v);
+        let y_fmt = |v: &f64| l.ya.label(*v);
         chart
             .configure_mesh()
             .disable_mesh()
@@ -270,14 +309,6 @@ impl Painter for HeatPainter<'_> {
             .set_all_tick_mark_size(5)
             .draw()
             .map_err(s)?;
-        let (z_lo, z_hi) = self.z_range;
-        let colour = |v: f64| {
-            if v.is_finite() {
-                spec.colormap.at((v - z_lo) / (z_hi - z_lo))
-            } else {
-                MISSING
-            }
-        };
         let cells = self.z.iter().enumerate().flat_map(|(j, row)| {
             row.iter().enumerate().map(move |(i, &v)| {
                 Rectangle::new(
@@ -285,7 +316,7 @@ impl Painter for HeatPainter<'_> {
                         (self.x_edges[i], self.y_edges[j]),
                         (self.x_edges[i + 1], self.y_edges[j + 1]),
                     ],
-                    colour(v).filled(),
+                    self.colour(v).filled(),
                 )
             })
         });
@@ -307,30 +338,39 @@ impl Painter for HeatPainter<'_> {
             BLACK.stroke_width(1),
         ))
         .map_err(s)?;
+        Ok(())
+    }
 
-        // The colour bar: a column of thin bands, labelled on the right.
-        let mut cb = ChartBuilder::on(&bar)
-            .set_label_area_size(LabelAreaPosition::Right, bar_label_w)
-            .set_label_area_size(LabelAreaPosition::Bottom, bottom)
+    /// The colour bar on `bar`: a column of thin bands, labelled on the right.
+    fn draw_colour_bar<DB: DrawingBackend>(
+        &self,
+        bar: &DrawingArea<DB, Shift>,
+        l: &Layout,
+    ) -> Result<(), String> {
+        let s = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        let za = &l.za;
+        let mut cb = ChartBuilder::on(bar)
+            .set_label_area_size(LabelAreaPosition::Right, l.bar_label_w)
+            .set_label_area_size(LabelAreaPosition::Bottom, l.bottom)
             .build_cartesian_2d(0.0..1.0, za.clone())
             .map_err(s)?;
         let z_fmt = |v: &f64| za.label(*v);
         cb.configure_mesh()
             .disable_mesh()
             .disable_x_axis()
-            .y_desc(spec.colorbar_label.as_str())
+            .y_desc(self.spec.colorbar_label.as_str())
             .y_label_formatter(&z_fmt)
             .label_style((FAMILY, TICK_SIZE))
             .axis_desc_style((FAMILY, DESC_SIZE))
             .set_all_tick_mark_size(5)
             .draw()
             .map_err(s)?;
-        let bands = plot_h.max(2) as usize;
+        let bands = l.plot_h.max(2) as usize;
         let step = (za.hi - za.lo) / bands as f64;
         cb.draw_series((0..bands).map(|k| {
             let a = za.lo + step * k as f64;
             let mid = a + 0.5 * step;
-            Rectangle::new([(0.0, a), (1.0, a + step)], colour(mid).filled())
+            Rectangle::new([(0.0, a), (1.0, a + step)], self.colour(mid).filled())
         }))
         .map_err(s)?;
         let bar_plot = cb.plotting_area().strip_coord_spec();
@@ -341,11 +381,33 @@ impl Painter for HeatPainter<'_> {
                 BLACK.stroke_width(1),
             ))
             .map_err(s)?;
+        Ok(())
+    }
+}
 
-        let cx = (pad_x + MARGIN_LEFT + left + plot_w / 2) as i32;
+impl Painter for HeatPainter<'_> {
+    fn paint<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        _bitmap: bool,
+    ) -> Result<(), String> {
+        let (width, height) = root.dim_in_pixel();
+        let l = self.layout(width, height);
+        let y0 = l.top + l.pad_y;
+        let main = root.clone().shrink(
+            (l.pad_x, y0),
+            (MARGIN_LEFT + l.left + l.plot_w, l.plot_h + l.bottom),
+        );
+        let bar = root.clone().shrink(
+            (l.pad_x + MARGIN_LEFT + l.left + l.plot_w + BAR_GAP, y0),
+            (BAR_W + l.bar_label_w, l.plot_h + l.bottom),
+        );
+        self.draw_map(&main, &l)?;
+        self.draw_colour_bar(&bar, &l)?;
+        let cx = (l.pad_x + MARGIN_LEFT + l.left + l.plot_w / 2) as i32;
         centred_text(
             root,
-            &spec.title,
+            &self.spec.title,
             TITLE_SIZE,
             true,
             (cx, TITLE_BAND as i32 / 2 + 4),

@@ -13,7 +13,8 @@
 //!   (the plant FMU's numerics);
 //! - [`run`]: time integration into an OpenFAST-named [`crate::io::Record`];
 //! - [`discon_update`]: a ROSCO `DISCON.IN` of an older 2.x brought to the installed ROSCO.
-//! - [`validate`]: the simulator against an OpenFAST run on the same wind.
+//! - [`validate`]: the simulator against an OpenFAST run on the same wind;
+//!   [`validate_report`]: its tables, figures and report.
 //!
 //! With the `plant` feature alone (the plant FMU's library) only the numerics are
 //! compiled; `discon`, `run` and `validate` need `offline`.
@@ -33,6 +34,8 @@ pub mod steady;
 pub mod tower_forcing;
 #[cfg(feature = "offline")]
 pub mod validate;
+#[cfg(feature = "offline")]
+pub mod validate_report;
 
 pub use control::{Actuators, Commands, Measurements, SimError, TurbineControl};
 #[cfg(feature = "offline")]
