@@ -469,7 +469,7 @@ trait Filter: std::fmt::Debug {
     fn reset(&mut self);
     fn state(&self, plant: &Plant) -> Vec<f64>;
     fn set_state(&mut self, plant: &Plant, s: &[f64]) -> bool;
-    #[cfg(feature = "offline")]
+    #[cfg(test)]
     fn linearise_dense(
         &self,
         plant: &Plant,
@@ -828,7 +828,7 @@ impl<const NZ: usize, const M: usize> Filter for Ekf<NZ, M> {
         true
     }
 
-    #[cfg(feature = "offline")]
+    #[cfg(test)]
     fn linearise_dense(
         &self,
         plant: &Plant,
@@ -1066,9 +1066,8 @@ impl FusedFilter {
         self.kernel.get_mut().reset();
     }
 
-    /// State transition `f(z)` into `out` and its Jacobian `F` into `jac` (for tests and
-    /// offline tools; not in the FMU's library).
-    #[cfg(feature = "offline")]
+    /// State transition `f(z)` into `out` and its Jacobian `F` into `jac` (tests only).
+    #[cfg(test)]
     pub fn transition(
         &self,
         z: &DVector<f64>,
@@ -1082,8 +1081,8 @@ impl FusedFilter {
     }
 
     /// Measurement prediction `h(z)` (scaled tower outputs, then ω) into `out` and its
-    /// Jacobian `H` into `jac` (for tests and offline tools; not in the FMU's library).
-    #[cfg(feature = "offline")]
+    /// Jacobian `H` into `jac` (tests only).
+    #[cfg(test)]
     pub fn measurement(
         &self,
         z: &DVector<f64>,

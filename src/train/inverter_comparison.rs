@@ -13,7 +13,7 @@
 use std::fmt;
 
 use super::dataset::{dataset_from_records, RecordFilter, RecordStats, Records};
-use super::{RbfNetwork, Svr, TrainError};
+use super::{RbfNetwork, TrainError};
 use crate::inverter::{Inversion, Inverter, Mlp, TableInverter};
 
 /// Anything that maps `(r, β)` to a tip-speed ratio.
@@ -49,15 +49,6 @@ impl TsrModel for Mlp {
 }
 
 impl TsrModel for RbfNetwork {
-    fn estimate(&self, ratio: f64, pitch_rad: f64) -> Inversion {
-        Inversion {
-            tip_speed_ratio: self.eval(ratio, pitch_rad),
-            inside: true,
-        }
-    }
-}
-
-impl TsrModel for Svr {
     fn estimate(&self, ratio: f64, pitch_rad: f64) -> Inversion {
         Inversion {
             tip_speed_ratio: self.eval(ratio, pitch_rad),
@@ -177,8 +168,7 @@ mod tests {
     use super::*;
     use crate::train::fixtures::{operating_curve, operating_region, rosco_nrel5mw, RADIUS_M, RHO};
     use crate::train::{
-        dataset_from_table, train_mlp, train_rbf, train_svr, DatasetOptions, RbfOptions,
-        SvrOptions, TrainOptions,
+        dataset_from_table, train_mlp, train_rbf, DatasetOptions, RbfOptions, TrainOptions,
     };
 
     /// Records made from the ROSCO table itself around the operating curve, so exact table
@@ -238,16 +228,6 @@ mod tests {
         )
         .unwrap();
         let (rbf, _) = train_rbf(&ds, &RbfOptions::default()).unwrap();
-        let (svr, _) = train_svr(
-            &ds,
-            &SvrOptions {
-                max_samples: 400,
-                c: 10.0,
-                tolerance: 3e-3,
-                ..Default::default()
-            },
-        )
-        .unwrap();
         let mlp_inv = Inverter::Mlp {
             network: mlp,
             domain,
@@ -255,12 +235,7 @@ mod tests {
         let cmp = compare(
             &rec,
             &RecordFilter::default(),
-            &[
-                ("MLP", &mlp_inv),
-                ("RBF", &rbf),
-                ("SVR", &svr),
-                ("table (exact)", &exact),
-            ],
+            &[("MLP", &mlp_inv), ("RBF", &rbf), ("table (exact)", &exact)],
         )
         .unwrap();
         eprintln!("{cmp}");
@@ -272,10 +247,8 @@ mod tests {
         let m = row("MLP");
         assert!(m.mse_m2_s2 < 2e-3 && m.mae_m_s < 0.03, "{m:?}");
         assert!(m.outside == 0, "{m:?}");
-        for name in ["RBF", "SVR"] {
-            let r = row(name);
-            assert!(r.invalid == 0 && r.mse_m2_s2 < 5e-3, "{r:?}");
-        }
+        let r = row("RBF");
+        assert!(r.invalid == 0 && r.mse_m2_s2 < 5e-3, "{r:?}");
         let text = cmp.to_string();
         assert!(text.contains("table (exact)") && text.contains("MSE [m²/s²]"));
     }

@@ -5,7 +5,6 @@
 //!   cover) or from simulation records `(T, ω, β, v)`, and weighted combinations of both;
 //! - [`levenberg_marquardt`]: the paper's MLP trained like MATLAB's `trainlm`;
 //! - [`rbf`]: a Gaussian radial basis function network (k-means centres, ridge output layer);
-//! - [`svr`]: an ε-support vector regressor (Gaussian kernel, SMO solver);
 //! - [`compare`](mod@compare): wind-speed MSE / MAE of several inverters on records (the paper's Table 4).
 //!
 //! Every learned model maps the same scaled inputs: each input and the output are mapped
@@ -21,7 +20,6 @@ pub mod rbf;
 pub mod report;
 pub mod scaling;
 pub mod split;
-pub mod svr;
 
 pub use dataset::{
     dataset_from_records, dataset_from_table, domain_of_samples, Dataset, DatasetOptions,
@@ -36,4 +34,3 @@ pub use rbf::{train_rbf, RbfNetwork, RbfOptions};
 pub use report::{FitReport, SetErrors};
 pub use scaling::Scaling;
 pub use split::Split;
-pub use svr::{train_svr, Svr, SvrOptions};

@@ -17,7 +17,7 @@ pub struct SetErrors {
     pub mae_wind_m_s: Option<f64>,
 }
 
-/// Errors of a model fitted without iterations (RBF, SVR).
+/// Errors of a model fitted without iterations (RBF).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FitReport {
     /// On the training samples.
