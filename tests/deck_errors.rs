@@ -156,7 +156,8 @@ fn truncated_files_name_file_and_line() {
 
 /// Every file of the deck cut at a quarter, half and three quarters of its lines: never a
 /// panic, and an error naming that file unless the cut kept all the importer reads (only
-/// possible for `DISCON.IN`, whose tail holds entries the importer does not use).
+/// possible for `DISCON.IN` and the `.fst`, whose tails hold entries the importer does not
+/// use: output, linearisation and visualisation settings).
 #[test]
 fn no_truncation_panics_the_importer() {
     let Some((d, fst)) = deck_copy() else { return };

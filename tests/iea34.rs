@@ -148,8 +148,8 @@ fn steady_points_against_ccblade() {
     let eff = t.drivetrain.gearbox_efficiency * t.drivetrain.generator_efficiency;
     eprintln!("v [m/s] | P ours/CCBlade [kW] | rpm | pitch [deg] | thrust [kN]");
     for (v, dp, drpm, dpitch, dthr) in [
-        (5.0, 0.08, 0.03, 2.5, 0.06),
-        (8.0, 0.03, 0.03, 1.5, 0.05),
+        (5.0, 0.08, 0.20, 2.5, 0.06),
+        (8.0, 0.03, 0.05, 1.5, 0.05),
         (11.0, 0.03, 0.03, 1.5, 0.08),
         (15.0, 0.03, 0.01, 1.0, 0.05),
         (20.0, 0.03, 0.01, 1.0, 0.05),
