@@ -31,7 +31,7 @@ pub struct Args {
     #[command(subcommand)]
     command: Option<StudyCommand>,
     #[command(flatten)]
-    setup: Option<Box<Setup>>,
+    setup: Option<Setup>,
     /// Worker threads (default: all cores). Results do not depend on it.
     #[arg(long)]
     jobs: Option<usize>,
@@ -226,7 +226,7 @@ pub fn run(a: Args) -> Res<()> {
             let setup = a
                 .setup
                 .ok_or("study: --controller and --controller-input are required")?;
-            let setup = (*setup).checked()?;
+            let setup = setup.checked()?;
             write_plan(&setup)?;
             // A whole run replaces earlier shards.
             let shards = setup.out_dir.join("shards");

@@ -325,22 +325,7 @@ pub fn build_fmu_version(
     version: FmiVersion,
 ) -> Result<(), PackageError> {
     let cal = &admission::admit(cal)?;
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |e: std::io::Error| PackageError::Io {
-            path: path.clone(),
-            message: e.to_string(),
-        }
-    };
-    let lib = std::fs::read(library).map_err(io(library))?;
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(io(dir))?;
-    }
-    let file = std::fs::File::create(out).map_err(io(out))?;
-    let mut zip = zip::ZipWriter::new(file);
-    let opts = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Deflated)
-        .unix_permissions(0o644);
+    let lib = std::fs::read(library).map_err(io_error(library))?;
     let entries: [(String, Vec<u8>); 4] = [
         (
             "modelDescription.xml".into(),
@@ -363,13 +348,36 @@ pub fn build_fmu_version(
             documentation(cal, version).into_bytes(),
         ),
     ];
+    write_zip(out, entries)
+}
+
+/// The error of an I/O call on `path`.
+pub(crate) fn io_error(path: &Path) -> impl Fn(std::io::Error) -> PackageError {
+    let path = path.to_path_buf();
+    move |e| PackageError::Io {
+        path: path.clone(),
+        message: e.to_string(),
+    }
+}
+
+/// Writes the zip `out` (its folder made if missing) from `entries`: each a path inside
+/// the archive and its bytes, deflated, mode 0644.
+pub(crate) fn write_zip(out: &Path, entries: [(String, Vec<u8>); 4]) -> Result<(), PackageError> {
+    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
+        std::fs::create_dir_all(dir).map_err(io_error(dir))?;
+    }
+    let file = std::fs::File::create(out).map_err(io_error(out))?;
+    let mut zip = zip::ZipWriter::new(file);
+    let opts = zip::write::SimpleFileOptions::default()
+        .compression_method(zip::CompressionMethod::Deflated)
+        .unix_permissions(0o644);
     let zerr = |e: zip::result::ZipError| PackageError::Io {
         path: out.to_path_buf(),
         message: e.to_string(),
     };
     for (name, bytes) in entries {
         zip.start_file(name, opts).map_err(zerr)?;
-        zip.write_all(&bytes).map_err(io(out))?;
+        zip.write_all(&bytes).map_err(io_error(out))?;
     }
     zip.finish().map_err(zerr)?;
     Ok(())

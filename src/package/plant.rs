@@ -14,8 +14,7 @@ use crate::fmu::plant::instance::TURBINE_FILE;
 use crate::fmu::plant::variables::{
     MODEL_DESCRIPTION, MODEL_DESCRIPTION_FMI3, MODEL_IDENTIFIER, VARIABLES,
 };
-use crate::package::fmu::{FmiVersion, PackageError, LIBRARY_FILE};
-use std::io::Write;
+use crate::package::fmu::{io_error, write_zip, FmiVersion, PackageError, LIBRARY_FILE};
 use std::path::Path;
 
 fn documentation(turbine: &Turbine, version: FmiVersion) -> String {
@@ -58,32 +57,17 @@ pub fn build_plant_fmu_version(
     out: &Path,
     version: FmiVersion,
 ) -> Result<(), PackageError> {
-    let io = |path: &Path| {
-        let path = path.to_path_buf();
-        move |e: std::io::Error| PackageError::Io {
-            path: path.clone(),
-            message: e.to_string(),
-        }
-    };
     // The FMU reads the turbine back as it is written here: check it the same way.
     let json = turbine.to_json_string();
     Turbine::from_json_str(&json, &turbine.name).map_err(|e| PackageError::Io {
         path: Path::new(TURBINE_FILE).to_path_buf(),
         message: e.to_string(),
     })?;
-    let lib = std::fs::read(library).map_err(io(library))?;
-    if let Some(dir) = out.parent().filter(|d| !d.as_os_str().is_empty()) {
-        std::fs::create_dir_all(dir).map_err(io(dir))?;
-    }
+    let lib = std::fs::read(library).map_err(io_error(library))?;
     let ext = Path::new(LIBRARY_FILE)
         .extension()
         .and_then(|e| e.to_str())
         .unwrap_or("so");
-    let file = std::fs::File::create(out).map_err(io(out))?;
-    let mut zip = zip::ZipWriter::new(file);
-    let opts = zip::write::SimpleFileOptions::default()
-        .compression_method(zip::CompressionMethod::Deflated)
-        .unix_permissions(0o644);
     let description = match version {
         FmiVersion::Fmi2 => MODEL_DESCRIPTION,
         FmiVersion::Fmi3 => MODEL_DESCRIPTION_FMI3,
@@ -101,14 +85,5 @@ pub fn build_plant_fmu_version(
             documentation(turbine, version).into_bytes(),
         ),
     ];
-    let zerr = |e: zip::result::ZipError| PackageError::Io {
-        path: out.to_path_buf(),
-        message: e.to_string(),
-    };
-    for (name, bytes) in entries {
-        zip.start_file(name, opts).map_err(zerr)?;
-        zip.write_all(&bytes).map_err(io(out))?;
-    }
-    zip.finish().map_err(zerr)?;
-    Ok(())
+    write_zip(out, entries)
 }
