@@ -116,3 +116,41 @@ def _run_scaled(s, case, sign):
         s.fmu.doStep(k * s.ts, s.ts)
         rows.append(s.get(*OUTPUTS))
     return np.array(rows)
+
+
+def _run_with_dropout(s, case, start, stop, dropout):
+    """Like ``Slave.run``, with the deflection NaN on samples ``dropout`` (a range);
+    rows of OUTPUTS plus `status` and `valid`."""
+    vrs = [s.vr[n] for n in OUTPUTS]
+    out = np.empty((stop - start, len(vrs) + 2))
+    for k in range(start, stop):
+        d = np.nan if k in dropout else case["deflection"][k]
+        s.set_inputs(d, case["rotor_speed"][k], case["pitch"][k])
+        s.fmu.doStep(k * s.ts, s.ts)
+        out[k - start, :-2] = s.get_real_vr(vrs)
+        out[k - start, -2] = s.get_integer_vr([s.vr["status"]])[0]
+        out[k - start, -1] = s.valid()
+    return out
+
+
+def test_state_saved_during_a_dropout_restores_the_same_run(unzipped, case):
+    dropout = range(450, 560)  # NaN deflection across the save point (sample 500)
+    with helpers.slave(unzipped) as s:
+        s.initialise()
+        _run_with_dropout(s, case, 0, 500, dropout)
+        state = s.fmu.getFMUstate()
+        blob = s.fmu.serializeFMUstate(state)
+        first = _run_with_dropout(s, case, 500, 900, dropout)
+        s.fmu.setFMUstate(state)
+        again = _run_with_dropout(s, case, 500, 900, dropout)
+        s.fmu.freeFMUstate(state)
+    with helpers.slave(unzipped) as s2:
+        s2.initialise()
+        restored = s2.fmu.deSerializeFMUstate(blob)
+        s2.fmu.setFMUstate(restored)
+        serialised = _run_with_dropout(s2, case, 500, 900, dropout)
+        s2.fmu.freeFMUstate(restored)
+    assert np.array_equal(first, again) and np.array_equal(first, serialised)
+    status = first[:, -2].astype(int)
+    assert (status[:60] & 64 != 0).all()  # the dropout was active after the restore
+    assert (status[100:] & 64 == 0).all() and first[-1, -1] == 1  # and is over

@@ -309,10 +309,19 @@ impl Instance {
         }
         // Every value is checked before any is applied; the reason for a refusal is
         // worked out (and logged) only when there is one.
+        // A non-finite value of an input is "no measurement this step" (a dropped
+        // sample): accepted with a warning, and the estimator predicts across it.
+        let mut dropped = false;
         for (&r, &c) in vrs.iter().zip(values) {
+            let var = variables::by_vr(r, T::KIND);
+            let input = var.is_some_and(|v| v.causality == Causality::Input);
             let settable = !(self.core.api().independent_time && r == variables::TIME_VR)
-                && variables::by_vr(r, T::KIND).is_some_and(|v| self.may_set(v))
-                && c.to_rust().is_some_and(|x| T::check::<Table>(r, x).is_ok());
+                && var.is_some_and(|v| self.may_set(v))
+                && c.to_rust().is_some_and(|x| {
+                    let no_sample = input && x.missing();
+                    dropped |= no_sample;
+                    no_sample || T::check::<Table>(r, x).is_ok()
+                });
             if !settable {
                 return self.refuse_set::<T, C>(f, r, c);
             }
@@ -337,7 +346,32 @@ impl Instance {
                 "`thrust_estimator` = 3 (fused): the loaded calibration has no `fused` section (calibrate with --thrust-estimator fused)",
             );
         }
+        if dropped {
+            return self.warn_dropped::<T, C>(f, vrs, values);
+        }
         Status::Ok
+    }
+
+    /// Log which inputs of a `fmi*Set<Type>` call carried no measurement (a non-finite
+    /// value) and return [`Status::Warning`] (the cold half of [`Instance::set_as`]).
+    #[cold]
+    #[inline(never)]
+    fn warn_dropped<T: Value, C: Repr<T>>(&self, f: &str, vrs: &[u32], values: &[C]) -> Status {
+        let names: Vec<String> = vrs
+            .iter()
+            .zip(values)
+            .filter(|(_, c)| c.to_rust().is_some_and(|x| x.missing()))
+            .filter_map(|(&r, c)| {
+                variables::by_vr(r, T::KIND).map(|v| format!("`{}` = {c}", v.name))
+            })
+            .collect();
+        let m = format!(
+            "{f}: {} at t = {} s: no measurement this step (sensor dropout); the estimator predicts across it and flags `status`",
+            names.join(", "),
+            self.core.time
+        );
+        self.log(Status::Warning, "logStatusWarning", &m);
+        Status::Warning
     }
 
     /// Log why `fmi*Set<Type>` refuses value `c` for value reference `r`, and enter the
@@ -471,8 +505,13 @@ impl Instance {
             self.log(Status::Warning, "logStatusWarning", &m);
         }
         self.estimator.set_inputs_missing(missing != 0);
-        for _ in 0..k {
+        let mut status = Status::Ok;
+        for i in 0..k {
             self.estimator.step(&self.inputs);
+            if let Some(cause) = self.estimator.take_event() {
+                status = Status::Warning;
+                self.log_event(f, t + i as f64 * ts, cause);
+            }
         }
         self.core.time = t + h;
         if !self.nonfinite_logged && self.estimator.held_nonfinite() > 0 {
@@ -485,8 +524,22 @@ impl Instance {
                 self.inputs.air_density_kg_m3
             );
             self.log(Status::Warning, "logStatusWarning", &m);
+            status = Status::Warning;
         }
-        Status::Ok
+        status
+    }
+
+    /// Log a change of the consistency monitor's status: the input and its likely cause
+    /// (the cold half of [`Instance::do_step`]).
+    #[cold]
+    #[inline(never)]
+    fn log_event(&self, f: &str, t: f64, cause: crate::estimator::monitor::Cause) {
+        let m = format!(
+            "{f}: at t = {t} s: {} (status = {})",
+            cause.message(),
+            self.estimator.last().status
+        );
+        self.log(Status::Warning, "logStatusWarning", &m);
     }
 
     /// `fmi2GetFMUstate`.

@@ -219,11 +219,16 @@ pub trait Value: Copy + std::fmt::Display {
     fn independent(_time_s: f64) -> Option<Self> {
         None
     }
+    /// True if the value is "no measurement" for an input: a non-finite Real (NaN, a
+    /// dropped sample, or an infinity). Other types always carry a value.
+    fn missing(self) -> bool {
+        false
+    }
 }
 
 /// `impl Value` for one type: its C type, kind and accessors.
 macro_rules! value {
-    ($t:ty, $c:ty, $kind:ident, $get:ident, $check:ident, $set:ident $(, $indep:item)?) => {
+    ($t:ty, $c:ty, $kind:ident, $get:ident, $check:ident, $set:ident $(, $extra:item)*) => {
         impl Value for $t {
             type C = $c;
             const KIND: Kind = Kind::$kind;
@@ -239,7 +244,7 @@ macro_rules! value {
             fn set<A: Accessors>(s: &mut A::Settable<'_>, vr: u32, x: $t) {
                 A::$set(s, vr, x)
             }
-            $($indep)?
+            $($extra)*
         }
     };
 }
@@ -254,6 +259,10 @@ value!(
     #[inline]
     fn independent(time_s: f64) -> Option<f64> {
         Some(time_s)
+    },
+    #[inline]
+    fn missing(self) -> bool {
+        !self.is_finite()
     }
 );
 value!(i32, c_int, Integer, get_integer, check_integer, set_integer);

@@ -126,6 +126,7 @@ fn kind(v: &Value, fmi3: bool) -> String {
     match (s(v, "type"), fmi3) {
         ("Enumeration", _) => format!("Enumeration `{}`", s(v, "declaredType")),
         ("Real", true) => "Real (FMI 3.0: Float64)".into(),
+        ("Integer", true) => "Integer (FMI 3.0: Int64)".into(),
         (t, _) => t.into(),
     }
 }
