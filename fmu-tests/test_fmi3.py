@@ -89,8 +89,8 @@ def test_model_description_is_the_fmi2_one_in_fmi3_form(fmu, fmu3):
     v3 = {v.name: v for v in md3.modelVariables}
     (time,) = [v for v in md3.modelVariables if v.causality == "independent"]
     assert (time.name, time.valueReference, time.type, time.unit) == ("time", 0, "Float64", "s")
-    types = {"Real": "Float64", "Boolean": "Boolean", "Enumeration": "Enumeration",
-             "String": "String"}
+    types = {"Real": "Float64", "Integer": "Int64", "Boolean": "Boolean",
+             "Enumeration": "Enumeration", "String": "String"}
     for want in spec["variables"]:
         got = v3[want["name"]]
         assert (got.valueReference, got.causality, got.variability) == (

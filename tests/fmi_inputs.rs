@@ -57,7 +57,10 @@ fn run(inst: &mut Instance, input: Option<u32>, start: usize, steps: usize) -> V
             &[case.rotor_speed_rad_s[k], case.pitch_rad[k]],
         );
         assert_eq!(s, Status::Ok);
-        assert_eq!(inst.do_step(k as f64 * ts, ts), Status::Ok);
+        // Warning on a step where the consistency monitor logs a new finding (here: an
+        // input the model reads not set, or out of range).
+        let st = inst.do_step(k as f64 * ts, ts);
+        assert!(matches!(st, Status::Ok | Status::Warning), "{st:?}");
         let mut t = [0.0];
         let mut v = [0];
         assert_eq!(inst.get::<f64>(&[vr::THRUST], &mut t), Status::Ok);
@@ -103,7 +106,9 @@ fn a_needed_input_never_set_makes_valid_false_and_warns_once() {
         .0
         .borrow()
         .iter()
-        .filter(|(s, _)| *s == Status::Warning)
+        // The monitor's findings (`status`) are warnings too: the one about the
+        // input never set is counted.
+        .filter(|(s, m)| *s == Status::Warning && m.contains("never set"))
         .map(|(_, m)| m.clone())
         .collect();
     assert_eq!(warnings.len(), 1, "{warnings:?}");
@@ -119,7 +124,9 @@ fn a_needed_input_never_set_makes_valid_false_and_warns_once() {
         .0
         .borrow()
         .iter()
-        .filter(|(s, _)| *s == Status::Warning)
+        // The monitor's findings (`status`) are warnings too: the one about the
+        // input never set is counted.
+        .filter(|(s, m)| *s == Status::Warning && m.contains("never set"))
         .count();
     assert_eq!(n, 1);
 }
@@ -148,7 +155,9 @@ fn fused_without_generator_torque_is_invalid_and_warns_once() {
         log.0
             .borrow()
             .iter()
-            .filter(|(s, _)| *s == Status::Warning)
+            // The monitor's findings (`status`) are warnings too: the one about the
+            // input never set is counted.
+            .filter(|(s, m)| *s == Status::Warning && m.contains("never set"))
             .map(|(_, m)| m.clone())
             .collect()
     };
@@ -221,7 +230,10 @@ fn a_model_with_two_tower_signals_runs_in_the_fmu_and_needs_both() {
             vals.push(case.deflection_m[k]);
         }
         assert_eq!(inst.set::<f64>(&vrs, &vals), Status::Ok);
-        assert_eq!(inst.do_step(k as f64 * ts, ts), Status::Ok);
+        // Warning on a step where the consistency monitor logs a new finding (here: an
+        // input the model reads not set, or out of range).
+        let st = inst.do_step(k as f64 * ts, ts);
+        assert!(matches!(st, Status::Ok | Status::Warning), "{st:?}");
         let mut t = [0.0];
         let mut v = [0];
         assert_eq!(inst.get::<f64>(&[vr::THRUST], &mut t), Status::Ok);
@@ -236,7 +248,9 @@ fn a_model_with_two_tower_signals_runs_in_the_fmu_and_needs_both() {
         .0
         .borrow()
         .iter()
-        .filter(|(s, _)| *s == Status::Warning)
+        // The monitor's findings (`status`) are warnings too: the one about the
+        // input never set is counted.
+        .filter(|(s, m)| *s == Status::Warning && m.contains("never set"))
         .map(|(_, m)| m.clone())
         .collect();
     assert_eq!(warnings.len(), 1, "{warnings:?}");
