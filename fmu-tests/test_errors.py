@@ -169,10 +169,10 @@ def test_fixed_parameter_after_initialisation(any_unzipped, version, kind, name,
 
 @pytest.mark.parametrize(
     "kind, name, value, words",
-    [("real", "forgetting_factor", 1.5, ["`forgetting_factor` = 1.5", "(0, 1]"]),
-     ("real", "air_density", -1.0, ["`air_density` = -1", "> 0"]),
+    [("real", "forgetting_factor", 1.5, ["`forgetting_factor` = 1.5", "more than 0, at most 1"]),
+     ("real", "air_density", -1.0, ["`air_density` = -1", "more than 0"]),
      ("real", "thrust_process_noise", float("nan"), ["`thrust_process_noise` = NaN"]),
-     ("real", "deflection_noise_std", -0.001, ["`deflection_noise_std` = -0.001", ">= 0"]),
+     ("real", "deflection_noise_std", -0.001, ["`deflection_noise_std` = -0.001", "at least 0"]),
      ("integer", "thrust_estimator", 4, ["must be 1 (kf_rls), 2 (akf) or 3 (fused)"])],
 )
 def test_out_of_range_values(any_unzipped, version, kind, name, value, words):
@@ -392,9 +392,11 @@ def test_resources_path_with_a_space_and_a_percent(fmu, tmp_path):
 
 
 def test_outputs_stay_finite_hold_and_log_once(any_unzipped, version):
-    """An air density of 1e-320 kg/m3 (accepted: > 0) overflows the normalised thrust
-    T / (0.5 rho pi R^4 omega^2): the outputs hold their last finite values, valid is
-    false, and one warning says so, however many steps it lasts."""
+    """An air density of 1e-320 kg/m3 (accepted by the setter: > 0) would overflow the
+    normalised thrust T / (0.5 rho pi R^4 omega^2). The consistency monitor finds it
+    outside 0.5..1.6 kg/m3 and holds the last plausible density: the outputs stay finite
+    and at their held operating point, valid is false, status says out of range, and one
+    warning names air_density, however many steps it lasts."""
     names = ["thrust", "thrust_std", "wind_speed", "tip_speed_ratio", "deflection_innovation",
              "normalised_thrust", "deflection_prediction", "wind_speed_std", "aerodynamic_torque"]
     with helpers.slave(any_unzipped, version, logging_on=True) as s:
@@ -414,9 +416,12 @@ def test_outputs_stay_finite_hold_and_log_once(any_unzipped, version):
             out = s.get(*names)
             assert all(math.isfinite(v) for v in out), out
             assert not s.valid()
-        assert s.get("normalised_thrust") == [before[names.index("normalised_thrust")]]
-        warnings = [m for m in s.log(WARNING) if "not finite" in m]
+            assert int(s.get_integer_vr([s.vr["status"]])[0]) & 4, "status: out of range"
+        # The held density keeps the normalised thrust where it was.
+        assert s.get("normalised_thrust")[0] == pytest.approx(
+            before[names.index("normalised_thrust")], rel=0.1)
+        warnings = [m for m in s.log(WARNING) if "air_density" in m]
         assert len(warnings) == 1, warnings
         assert warnings[0].startswith(f"{s.prefix}DoStep:"), warnings
-        assert "valid = false" in warnings[0] and "air density 1e-320" in warnings[0]
+        assert "outside 0.5..1.6 kg/m3" in warnings[0], warnings
         assert any("initialised: turbine synthetic" in m for m in s.log())
