@@ -159,6 +159,19 @@ impl Core {
         self.allowed(f, fsm::FMU_STATE)
     }
 
+    /// `fmi*SetFMUstate`'s last step, once the model's own part is restored: take the
+    /// saved state-machine state and time [s], log it, return [`Status::Ok`].
+    pub fn restored(&mut self, state: State, time: f64) -> Status {
+        self.state = state;
+        self.time = time;
+        self.log(
+            Status::Ok,
+            "logEvents",
+            &format!("restored the state at t = {time} s"),
+        );
+        Status::Ok
+    }
+
     /// Log "no such variable" and enter the error state.
     #[cold]
     #[inline(never)]

@@ -572,17 +572,10 @@ impl Instance {
             self.calibration_name =
                 CString::new(s.calibration.clone()).expect("came from a CString");
         }
-        self.core.state = s.state;
-        self.core.time = s.time;
         self.inputs = s.inputs;
         self.overrides = s.overrides;
         self.estimator = s.estimator.clone();
-        self.log(
-            Status::Ok,
-            "logEvents",
-            &format!("restored the state at t = {} s", s.time),
-        );
-        Status::Ok
+        self.core.restored(s.state, s.time)
     }
 
     /// `fmi2DeSerializeFMUstate`: rebuild a snapshot from bytes.

@@ -423,16 +423,9 @@ impl PlantInstance {
             self.outputs = Outputs::default();
             self.preview_stale = true;
         }
-        self.core.state = s.state;
-        self.core.time = s.time;
         self.steps = s.steps;
         self.warned_wind_end = s.warned_wind_end;
-        self.core.log(
-            Status::Ok,
-            "logEvents",
-            &format!("restored the state at t = {} s", s.time),
-        );
-        Status::Ok
+        self.core.restored(s.state, s.time)
     }
 
     /// `fmi2DeSerializeFMUstate`.
