@@ -155,12 +155,16 @@ fn truncated_files_name_file_and_line() {
 }
 
 /// Every file of the deck cut at a quarter, half and three quarters of its lines: never a
-/// panic, and an error naming that file unless the cut kept all the importer reads (only
-/// possible for `DISCON.IN` and the `.fst`, whose tails hold entries the importer does not
-/// use: output, linearisation and visualisation settings).
+/// panic, and either an error naming that file or, where the cut kept all the importer
+/// reads (tails of output, linearisation and visualisation settings, as in the `.fst`,
+/// ElastoDyn's OutList and `DISCON.IN`), exactly the whole deck's turbine.
 #[test]
 fn no_truncation_panics_the_importer() {
     let Some((d, fst)) = deck_copy() else { return };
+    let whole = import(&fst)
+        .expect("the whole deck imports")
+        .turbine
+        .to_json_string();
     let names = [
         "IEA-3.4-130-RWT.fst",
         "IEA-3.4-130-RWT_ElastoDyn.dat",
@@ -187,9 +191,11 @@ fn no_truncation_panics_the_importer() {
                 .to_string_lossy()
                 .into_owned();
             match r {
-                Ok(_) => assert!(
-                    name.ends_with("DISCON.IN"),
-                    "{name} cut at line {cut} of {n}: imported"
+                // A cut that kept all the importer reads (a tail of output, linearisation
+                // or visualisation settings) gives the whole deck's turbine, never another.
+                Ok(t) => assert!(
+                    t.turbine.to_json_string() == whole,
+                    "{name} cut at line {cut} of {n}: imported, and not as the whole deck"
                 ),
                 Err(e) => assert!(e.to_string().contains(&file), "{name} cut at {cut}: {e}"),
             }

@@ -548,7 +548,8 @@ fn fused_step_allocates_nothing() {
                 inst.get::<f64>(&outs, &mut vals),
                 inst.get::<bool>(&[vr::VALID], &mut valid),
             ];
-            assert!(s.iter().all(|&s| s == Status::Ok));
+            // DoStep may warn (a finding of the consistency monitor); nothing may fail.
+            assert!(s.iter().all(|&s| s <= Status::Warning), "{s:?}");
         }
     });
     assert_eq!(n, 0, "fused: {n} allocations in a step cycle");

@@ -75,16 +75,21 @@ impl Core {
         self.api
     }
 
-    /// Log a message if its category is enabled (errors always are).
-    pub fn log(&self, status: Status, category: &str, message: &str) {
-        let always = status >= Status::Error;
+    /// Whether a message of `status` in `category` reaches the logger (errors always do):
+    /// a message that would not is not worth formatting.
+    pub fn enabled(&self, status: Status, category: &str) -> bool {
         let bit = |name: &str| {
             self.known
                 .iter()
                 .position(|c| *c == name)
                 .is_some_and(|i| self.categories & (1 << i) != 0)
         };
-        if always || (self.logging_on && (bit("logAll") || bit(category))) {
+        status >= Status::Error || (self.logging_on && (bit("logAll") || bit(category)))
+    }
+
+    /// Log a message if its category is enabled (errors always are).
+    pub fn log(&self, status: Status, category: &str, message: &str) {
+        if self.enabled(status, category) {
             self.logger.log(status, category, message);
         }
     }

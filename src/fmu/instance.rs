@@ -534,6 +534,9 @@ impl Instance {
     #[cold]
     #[inline(never)]
     fn log_event(&self, f: &str, t: f64, cause: crate::estimator::monitor::Cause) {
+        if !self.core.enabled(Status::Warning, "logStatusWarning") {
+            return;
+        }
         let m = format!(
             "{f}: at t = {t} s: {} (status = {})",
             cause.message(),
