@@ -224,6 +224,40 @@ fn missing_library_and_input_are_named() {
     assert!(e.to_string().contains("missing/DISCON.IN"), "{e}");
 }
 
+#[test]
+fn a_missing_performance_table_is_named_before_the_library_runs() {
+    // ROSCO's Fortran runtime ends the process when PerfFileName does not open; the load
+    // names the input file, its line, the entry and where it was looked for instead.
+    let t = Turbine::builtin("nrel-5mw").unwrap();
+    let tmp = tempfile::tempdir().unwrap();
+    let input = tmp.path().join("DISCON.IN");
+    let text = "! Controller\n1   ! LoggingLevel - x\n\"Cp_Ct_Cq.txt\"   ! PerfFileName - table\n";
+    std::fs::write(&input, text).unwrap();
+    let p = DisconParameters::for_turbine(&t, 0.0125);
+    let lib = tmp.path().join("libany.so");
+    std::fs::write(&lib, "not loaded").unwrap();
+    let e = Discon::load(&lib, &input, &tmp.path().join("r"), p).unwrap_err();
+    let DisconError::MissingReferencedFile {
+        line, key, value, ..
+    } = &e
+    else {
+        panic!("{e}");
+    };
+    assert_eq!(
+        (*line, *key, value.as_str()),
+        (3, "PerfFileName", "Cp_Ct_Cq.txt")
+    );
+    let msg = e.to_string();
+    assert!(
+        msg.contains("DISCON.IN, line 3") && msg.contains("no such file"),
+        "{msg}"
+    );
+    // With the table beside the input, the check passes and the (bad) library is next.
+    std::fs::write(tmp.path().join("Cp_Ct_Cq.txt"), "table").unwrap();
+    let e = Discon::load(&lib, &input, &tmp.path().join("r"), p).unwrap_err();
+    assert!(matches!(e, DisconError::Load { .. }), "{e}");
+}
+
 const OK_CONTROLLER: &str = r#"
 #include <string.h>
 /* Holds pitch and torque constant; reports the input file's name length it was given. */

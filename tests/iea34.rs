@@ -12,6 +12,7 @@ use towerwse::aero::bem::BemOptions;
 use towerwse::aero::openfast::{import_deck, ImportOptions, Imported};
 use towerwse::aero::rosco_format::read_rosco;
 use towerwse::aero::rotor::RotorModel;
+use towerwse::aero::rotor_table::TableAgreement;
 use towerwse::sim::steady::operating_point;
 
 const DECK: &str = "reference/iea-3.4-130-rwt/openfast/IEA-3.4-130-RWT.fst";
@@ -95,23 +96,11 @@ fn rotor_table_matches_the_published_iea34_table() {
     let ours = m
         .table(&published.tsr, &published.pitch_rad)
         .expect("table");
-    let peak = |v: &[f64]| v.iter().copied().fold(f64::NEG_INFINITY, f64::max);
-    let (pp, po) = (peak(&published.cp), peak(&ours.cp));
-    let (mut n, mut sq) = (0usize, 0.0);
-    for (ip, p) in published.pitch_rad.iter().enumerate() {
-        for (it, l) in published.tsr.iter().enumerate() {
-            let k = published.index(ip, it);
-            let pd = p.to_degrees();
-            if (4.0..=12.0).contains(l) && (-1e-9..=20.0).contains(&pd) && published.cp[k] > 0.1 {
-                n += 1;
-                sq += (ours.ct[k] / published.ct[k] - 1.0).powi(2);
-            }
-        }
-    }
-    let rms = (sq / n as f64).sqrt();
+    let m = TableAgreement::of(&ours, &published).expect("same grid");
+    let (pp, po, rms, n) = (m.peak_cp_published, m.peak_cp, m.ct_relative_rms, m.points);
     eprintln!(
         "IEA-3.4 peak Cp: published {pp:.4}, ours {po:.4} ({:+.2} %); Ct relative RMS {:.2} % over {n} points",
-        100.0 * (po / pp - 1.0),
+        100.0 * m.peak_cp_difference(),
         100.0 * rms
     );
     assert!(n > 40, "{n} points");

@@ -12,7 +12,7 @@
 # 4. write the closed loop (plant FMU of the same turbine + the estimator FMU) as SSP.
 # Then: examples/python/run_fmu.py on an OpenFAST run of the deck, or
 #       examples/python/closed_loop.py on loop.ssp.
-# Not run by the test suite yet (the importer's options may still change).
+# fmu-tests/test_examples.py runs it on the IEA-3.4-130-RWT deck of ../shared.
 set -euo pipefail
 FST=${1:?usage: own_turbine.sh DECK.fst [OUT_DIR]}
 OUT=${2:-own-turbine}
@@ -20,7 +20,8 @@ TOWERWSE=${TOWERWSE:-target/release/towerwse}
 mkdir -p "$OUT"
 
 "$TOWERWSE" import-turbine --fst "$FST" --out "$OUT/turbine.json"
-"$TOWERWSE" make-defaults --turbine "$OUT/turbine.json" --out "$OUT/calibrations"
+"$TOWERWSE" make-defaults --turbine "$OUT/turbine.json" --out "$OUT/calibrations" \
+    --report-dir "$OUT/report"
 CAL=$(ls "$OUT"/calibrations/*.json | head -n 1)
 "$TOWERWSE" build-fmu --calibration "$CAL" --out "$OUT/TowerWSE.fmu"
 "$TOWERWSE" build-ssp --turbine "$OUT/turbine.json" --calibration "$CAL" --out "$OUT/loop.ssp"

@@ -9,8 +9,9 @@ estimate with OpenFAST's rotor-averaged wind ``RtVAvgxh``.
 The record is an OpenFAST ``.outb`` or ``.out`` (``towerwse simulate --out run.out``
 writes one), read with ``openfast_io`` (pinned in fmu-tests/requirements.txt). Each FMU
 input is set every step from its OpenFAST channel, converted to the SI unit the FMU
-declares (see docs/fmu.md). The record's time step must be a multiple of the FMU's
-sample time (0.0125 s for the defaults; OpenFAST's DT_Out).
+declares (see docs/fmu.md). A record whose time step is not a multiple of the FMU's
+sample time (0.0125 s for the defaults; OpenFAST's DT_Out, e.g. 0.01 s) is interpolated
+linearly onto the FMU's step first, as ``towerwse evaluate`` does.
 """
 
 from __future__ import annotations
@@ -73,17 +74,27 @@ def read_record(path: Path, duration: float | None) -> dict[str, np.ndarray]:
     return out
 
 
+def on_step(record: dict[str, np.ndarray], ts: float) -> dict[str, np.ndarray]:
+    """The record as it is if its step is a multiple of ``ts`` [s], else every channel
+    interpolated linearly onto a ``ts`` grid over the record's span."""
+    t = record["Time"]
+    h = float(np.median(np.diff(t)))
+    k = round(h / ts)
+    if k >= 1 and abs(h - k * ts) <= 1e-6 * ts:
+        return record
+    grid = t[0] + ts * np.arange(int(np.floor((t[-1] - t[0]) / ts + 1e-9)) + 1)
+    print(f"the record's step {h:g} s is not a multiple of the FMU's {ts:g} s: "
+          f"interpolated linearly onto {ts:g} s")
+    return {name: np.interp(grid, t, v) for name, v in record.items()}
+
+
 def run(fmu: Path, record: dict[str, np.ndarray], air_density: float = 1.225) -> dict:
     """Step the FMU over the record; returns time, wind estimate and ``valid`` per sample."""
     md = read_model_description(str(fmu))
     vr = {v.name: v.valueReference for v in md.modelVariables}
     ts = float(md.defaultExperiment.stepSize)
     t = record["Time"]
-    h = float(np.median(np.diff(t)))
-    k = round(h / ts)
-    if k < 1 or abs(h - k * ts) > 1e-6 * ts:
-        raise SystemExit(f"the record's step {h} s is not a multiple of the FMU's {ts} s")
-    h = k * ts
+    h = round(float(np.median(np.diff(t))) / ts) * ts
     inputs = [(name, ch) for name, (ch, _) in CHANNELS.items() if ch in record]
     missing = [ch for _, (ch, _) in CHANNELS.items() if ch not in record]
     if missing:
@@ -178,7 +189,8 @@ def main(argv: list[str] | None = None) -> int:
                    help="plot only from START to END s")
     p.add_argument("--json", type=Path, help="write the scores as JSON")
     a = p.parse_args(argv)
-    record = read_record(a.record, a.duration)
+    record = on_step(read_record(a.record, a.duration),
+                     float(read_model_description(str(a.fmu)).defaultExperiment.stepSize))
     if TRUTH not in record:
         raise SystemExit(f"{a.record}: no {TRUTH} channel to compare with")
     result = run(a.fmu, record, a.air_density)

@@ -464,6 +464,11 @@ pub struct RotorTableArgs {
     /// settings, which reproduce ROSCO's published tables).
     #[arg(long, value_enum, default_value = "aerodyn")]
     settings: BemSettings,
+    /// A published rotor table (ROSCO `Cp_Ct_Cq` text format, e.g. the deck's own) to
+    /// check against: ours is computed on its grid instead, and the peak Cp and the
+    /// relative RMS of Ct (λ 4-12, pitch 0-20°, published Cp > 0.1) are printed.
+    #[arg(long)]
+    compare: Option<PathBuf>,
 }
 
 /// `rotor-table --settings`.
@@ -489,7 +494,15 @@ impl BemSettings {
 pub fn run_rotor_table(a: RotorTableArgs) -> Result<(), super::CliError> {
     let turbine = super::load_turbine(&a.turbine)?;
     step("computing the BEM rotor table");
-    let table = pipeline::rotor_table_with(&turbine, a.settings.options(&turbine))?;
+    let published = match &a.compare {
+        Some(p) => Some(crate::aero::rosco_format::read_rosco(p)?.table),
+        None => None,
+    };
+    let table = match &published {
+        Some(p) => crate::aero::rotor::RotorModel::try_new(&turbine, a.settings.options(&turbine))?
+            .table(&p.tsr, &p.pitch_rad)?,
+        None => pipeline::rotor_table_with(&turbine, a.settings.options(&turbine))?,
+    };
     if a.out.extension().is_some_and(|e| e == "csv") {
         crate::aero::rosco_format::write_csv(&table, &a.out)?;
     } else {
@@ -511,5 +524,19 @@ pub fn run_rotor_table(a: RotorTableArgs) -> Result<(), super::CliError> {
         table.pitch_rad[ip].to_degrees(),
         a.out.display()
     );
+    if let (Some(p), Some(path)) = (&published, &a.compare) {
+        let m = crate::aero::rotor_table::TableAgreement::of(&table, p)
+            .ok_or("the compared tables are not on the same grid")?;
+        println!(
+            "against {}: peak Cp {:.4} published, {:.4} ours ({:+.2} %); Ct relative RMS \
+             {:.2} % over {} points (λ 4-12, pitch 0-20°, published Cp > 0.1)",
+            path.display(),
+            m.peak_cp_published,
+            m.peak_cp,
+            100.0 * m.peak_cp_difference(),
+            100.0 * m.ct_relative_rms,
+            m.points
+        );
+    }
     Ok(())
 }

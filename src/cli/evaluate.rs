@@ -128,8 +128,20 @@ pub fn run(a: Args) -> Result<(), super::CliError> {
         .collect::<Result<Vec<_>, _>>()?;
     let mut scores = Vec::new();
     let mut rows = Vec::new();
+    let fmu_step = crate::evaluate::runner::step_size(&a.fmu)?;
     for p in &a.data {
-        let signals = Signals::read(p, &map, 0.0)?;
+        let mut signals = Signals::read(p, &map, 0.0)?;
+        if let Some(ts) =
+            fmu_step.filter(|&ts| !crate::evaluate::runner::is_multiple(signals.dt_s, ts))
+        {
+            println!(
+                "{}: sampled at {} s, not a multiple of the FMU's step {ts} s: interpolated \
+                 linearly onto {ts} s",
+                p.display(),
+                signals.dt_s
+            );
+            signals = signals.resampled(ts);
+        }
         let s = score_fmu(&a.fmu, &signals, a.air_density, a.score_from, &parameters)?;
         rows.push(row(&name_of(p), &s));
         scores.push((signals, s));

@@ -111,6 +111,27 @@ pub enum RunError {
     },
 }
 
+/// The communication step size of `fmu`'s default experiment [s] (its sample time, for
+/// the towerwse FMUs), if its model description declares one.
+pub fn step_size(fmu: &Path) -> Result<Option<f64>, RunError> {
+    use fmi::traits::FmiImport;
+    let import: Fmi2Import = fmi::import::from_path(fmu).map_err(|e| RunError::Import {
+        path: fmu.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    Ok(import
+        .model_description()
+        .default_experiment
+        .as_ref()
+        .and_then(|d| d.step_size))
+}
+
+/// True if `step_s` is a whole multiple (at least 1) of `sample_s` [s].
+pub fn is_multiple(step_s: f64, sample_s: f64) -> bool {
+    let q = step_s / sample_s;
+    q >= 1.0 - 1e-9 && (q - q.round()).abs() < 1e-6
+}
+
 /// Import `fmu`, instantiate it, and step it over `inputs`; `set_up` may set
 /// parameters before initialisation (value reference, value).
 pub fn run(fmu: &Path, inputs: &Inputs, parameters: &[(u32, f64)]) -> Result<Outputs, RunError> {

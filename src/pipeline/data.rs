@@ -93,49 +93,60 @@ impl Signals {
         self.thrust_n.is_empty()
     }
 
-    /// Samples `range` of every signal.
-    pub fn slice(&self, range: std::ops::Range<usize>) -> Signals {
+    /// Every signal through `f`, with sample time `dt_s` and first sample at `t0_s`.
+    fn map(&self, dt_s: f64, t0_s: f64, f: impl Fn(&[f64]) -> Vec<f64>) -> Signals {
         Signals {
             path: self.path.clone(),
-            dt_s: self.dt_s,
-            t0_s: self.t0_s + range.start as f64 * self.dt_s,
-            thrust_n: self.thrust_n[range.clone()].to_vec(),
-            deflection_m: self.deflection_m[range.clone()].to_vec(),
-            rotor_speed_rad_s: self.rotor_speed_rad_s[range.clone()].to_vec(),
-            pitch_rad: self.pitch_rad[range.clone()].to_vec(),
-            wind_m_s: self.wind_m_s[range.clone()].to_vec(),
-            acceleration_m_s2: self
-                .acceleration_m_s2
-                .as_ref()
-                .map(|v| v[range.clone()].to_vec()),
-            base_moment_n_m: self
-                .base_moment_n_m
-                .as_ref()
-                .map(|v| v[range.clone()].to_vec()),
-            generator_torque_n_m: self
-                .generator_torque_n_m
-                .as_ref()
-                .map(|v| v[range].to_vec()),
+            dt_s,
+            t0_s,
+            thrust_n: f(&self.thrust_n),
+            deflection_m: f(&self.deflection_m),
+            rotor_speed_rad_s: f(&self.rotor_speed_rad_s),
+            pitch_rad: f(&self.pitch_rad),
+            wind_m_s: f(&self.wind_m_s),
+            acceleration_m_s2: self.acceleration_m_s2.as_deref().map(&f),
+            base_moment_n_m: self.base_moment_n_m.as_deref().map(&f),
+            generator_torque_n_m: self.generator_torque_n_m.as_deref().map(&f),
         }
+    }
+
+    /// Samples `range` of every signal.
+    pub fn slice(&self, range: std::ops::Range<usize>) -> Signals {
+        let t0 = self.t0_s + range.start as f64 * self.dt_s;
+        self.map(self.dt_s, t0, |v| v[range.clone()].to_vec())
     }
 
     /// Every `q`-th sample of every signal (no filtering), sample time `q dt`.
     pub fn strided(&self, q: usize) -> Signals {
         let q = q.max(1);
-        let st = |v: &[f64]| -> Vec<f64> { v.iter().step_by(q).copied().collect() };
-        Signals {
-            path: self.path.clone(),
-            dt_s: self.dt_s * q as f64,
-            t0_s: self.t0_s,
-            thrust_n: st(&self.thrust_n),
-            deflection_m: st(&self.deflection_m),
-            rotor_speed_rad_s: st(&self.rotor_speed_rad_s),
-            pitch_rad: st(&self.pitch_rad),
-            wind_m_s: st(&self.wind_m_s),
-            acceleration_m_s2: self.acceleration_m_s2.as_deref().map(st),
-            base_moment_n_m: self.base_moment_n_m.as_deref().map(st),
-            generator_torque_n_m: self.generator_torque_n_m.as_deref().map(st),
+        self.map(self.dt_s * q as f64, self.t0_s, |v| {
+            v.iter().step_by(q).copied().collect()
+        })
+    }
+
+    /// Every signal interpolated linearly onto the sample time `dt_s` [s] (for a record
+    /// sampled at a rate the FMU does not step at, e.g. OpenFAST's 0.01 s output for an
+    /// FMU of 0.0125 s), from the first sample to the last one the record covers. The
+    /// signals are not low-pass filtered first: records are sampled far above the
+    /// tower's and the wind's bandwidth.
+    pub fn resampled(&self, dt_s: f64) -> Signals {
+        let n = self.len();
+        if n < 2 || !(dt_s.is_finite() && dt_s > 0.0) {
+            return self.clone();
         }
+        let span = (n - 1) as f64 * self.dt_s;
+        let m = (span / dt_s + 1e-9).floor() as usize + 1;
+        let ratio = dt_s / self.dt_s;
+        self.map(dt_s, self.t0_s, |v| {
+            (0..m)
+                .map(|k| {
+                    let x = k as f64 * ratio;
+                    let i = (x.floor() as usize).min(n - 2);
+                    let w = x - i as f64;
+                    v[i] + w * (v[i + 1] - v[i])
+                })
+                .collect()
+        })
     }
 
     /// A copy with white Gaussian noise of standard deviation `std_m` [m] added to the
@@ -167,5 +178,51 @@ impl Signals {
         let n = self.len();
         let cut = ((1.0 - fraction.clamp(0.0, 1.0)) * n as f64).round() as usize;
         (self.slice(0..cut), self.slice(cut..n))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ramp(n: usize, dt_s: f64) -> Signals {
+        let v: Vec<f64> = (0..n).map(|k| 3.0 + 2.0 * k as f64 * dt_s).collect();
+        Signals {
+            path: "r.outb".into(),
+            dt_s,
+            t0_s: 5.0,
+            thrust_n: v.clone(),
+            deflection_m: v.clone(),
+            rotor_speed_rad_s: v.clone(),
+            pitch_rad: v.clone(),
+            wind_m_s: v.clone(),
+            acceleration_m_s2: Some(v),
+            base_moment_n_m: None,
+            generator_torque_n_m: None,
+        }
+    }
+
+    #[test]
+    fn resampling_a_ramp_onto_a_coarser_step_is_exact_and_keeps_the_span() {
+        // 0.01 s for 1 s (101 samples) onto 0.0125 s: 81 samples, 0 to 1 s.
+        let s = ramp(101, 0.01).resampled(0.0125);
+        assert_eq!(s.len(), 81);
+        assert_eq!((s.dt_s, s.t0_s), (0.0125, 5.0));
+        for (k, v) in s.deflection_m.iter().enumerate() {
+            approx::assert_relative_eq!(*v, 3.0 + 2.0 * k as f64 * 0.0125, epsilon = 1e-12);
+        }
+        assert_eq!(s.acceleration_m_s2.as_ref().map(Vec::len), Some(81));
+        assert!(s.base_moment_n_m.is_none());
+        // A span that is not a multiple of the new step ends at the last covered sample.
+        assert_eq!(ramp(100, 0.01).resampled(0.0125).len(), 80);
+    }
+
+    #[test]
+    fn slice_and_stride_move_the_first_sample_time() {
+        let s = ramp(10, 0.5);
+        let c = s.slice(2..6);
+        assert_eq!((c.len(), c.t0_s, c.wind_m_s[0]), (4, 6.0, 5.0));
+        let q = s.strided(3);
+        assert_eq!((q.len(), q.dt_s, q.pitch_rad[1]), (4, 1.5, 6.0));
     }
 }

@@ -89,6 +89,25 @@ pub enum DisconError {
     /// The controller's input file does not exist.
     #[error("controller input file {0}: no such file")]
     MissingInput(PathBuf),
+    /// A file the controller input names (ROSCO's `PerfFileName`, resolved as ROSCO
+    /// resolves it: relative to the input file) does not exist. ROSCO's Fortran runtime
+    /// would end the whole process on it, so it is checked before the library is called.
+    #[error(
+        "controller input file {input}, line {line}: {key} = \"{value}\": no such file \
+         ({resolved}; a relative path is read from the input file's folder)"
+    )]
+    MissingReferencedFile {
+        /// The controller input file.
+        input: PathBuf,
+        /// Its line (1-based).
+        line: usize,
+        /// The entry.
+        key: &'static str,
+        /// The entry's value as written.
+        value: String,
+        /// Where it was looked for.
+        resolved: PathBuf,
+    },
     /// A path cannot be handed to C (it holds a NUL byte or is too long).
     #[error("path {0} cannot be passed to the controller (NUL byte or longer than the buffer)")]
     BadPath(PathBuf),
@@ -292,6 +311,49 @@ fn c_path(p: &Path) -> Result<CString, DisconError> {
     CString::new(p.as_os_str().as_encoded_bytes()).map_err(|_| DisconError::BadPath(p.into()))
 }
 
+/// The files a controller input names that the library opens while it initialises: ROSCO's
+/// rotor performance table `PerfFileName`, a quoted path relative to the input file.
+const REFERENCED_FILES: [&str; 1] = ["PerfFileName"];
+
+/// Checks that every file of [`REFERENCED_FILES`] named in `input` exists (an unreadable
+/// input is left for the library to report).
+fn check_referenced_files(input: &Path) -> Result<(), DisconError> {
+    let Ok(text) = std::fs::read_to_string(input) else {
+        return Ok(());
+    };
+    let folder = input.parent().unwrap_or(Path::new(""));
+    for (i, l) in text.lines().enumerate() {
+        let Some((vals, comment)) = l.split_once('!') else {
+            continue;
+        };
+        let Some(key) = comment
+            .split_whitespace()
+            .next()
+            .and_then(|k| REFERENCED_FILES.iter().find(|r| **r == k))
+        else {
+            continue;
+        };
+        let value = vals
+            .trim()
+            .trim_matches(|c| c == '"' || c == '\'')
+            .to_string();
+        if value.is_empty() {
+            continue;
+        }
+        let resolved = folder.join(&value);
+        if !resolved.is_file() {
+            return Err(DisconError::MissingReferencedFile {
+                input: input.into(),
+                line: i + 1,
+                key,
+                value,
+                resolved,
+            });
+        }
+    }
+    Ok(())
+}
+
 impl Discon {
     /// Loads `library` and prepares the calls with the controller input file `input`
     /// and the output root name `outname` (where the library may write its own logs,
@@ -308,6 +370,7 @@ impl Discon {
         if !input.is_file() {
             return Err(DisconError::MissingInput(input.into()));
         }
+        check_referenced_files(input)?;
         let infile = c_path(input)?;
         let out = c_path(outname)?;
         let out = out.as_bytes_with_nul();
