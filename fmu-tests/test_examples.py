@@ -104,7 +104,7 @@ def test_own_turbine_fmu_beats_roscos_estimate_on_the_turbines_openfast_run(own_
     only, on an OpenFAST v3.4.1 run of that deck under ROSCO 2.10.6 at 100 Hz (not a
     multiple of the FMU's 0.0125 s, so run_fmu.py interpolates). Measured: wind RMSE
     0.465 m/s, corr. 0.957, lag 0.25 s; ROSCO's WE_Vw on the same run 0.576 m/s, lag
-    1.58 s."""
+    1.70 s (1.58 s by a plain cross-correlation peak)."""
     sys.path.insert(0, str(EXAMPLES))
     import run_fmu
 
