@@ -34,6 +34,11 @@ pub mod predict;
 pub mod report;
 pub mod stabilise;
 pub mod subspace;
+#[cfg(test)]
+#[path = "../../tests/sysid_support/mod.rs"]
+mod sysid_support;
+#[cfg(test)]
+mod tests;
 
 pub use data::{IdData, Scaling};
 pub use error::SysIdError;

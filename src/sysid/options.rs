@@ -1,5 +1,10 @@
 //! Options of the N4SID identification, with defaults suited to the tower
 //! (80 Hz data, one fore-aft mode near 0.4 Hz).
+//!
+//! Four options have alternatives that only the unit tests reach (`super::tests`): the
+//! MOESP and CVA weightings, the state-regression algorithm, the gain from the residuals
+//! and the largest-gap order choice. They are compiled for the tests only; the product
+//! (the command line, the pipeline, a calibration's provenance) has the defaults.
 
 use super::error::SysIdError;
 use serde::{Deserialize, Serialize};
@@ -11,9 +16,12 @@ pub enum Weighting {
     /// N4SID: `W1 = I`, `W2 = I` (default).
     N4sid,
     /// MOESP: `W1 = I`, `W2 = Π_Uf⊥` (projection onto the complement of the future inputs).
+    /// Tests only.
+    #[cfg(test)]
     Moesp,
     /// CVA: `W1 = [(Yf/Uf⊥)(Yf/Uf⊥)']^(-1/2)`, `W2 = Π_Uf⊥`; the singular values are then
-    /// canonical correlations between past and future (in `[0, 1]`).
+    /// canonical correlations between past and future (in `[0, 1]`). Tests only.
+    #[cfg(test)]
     Cva,
 }
 
@@ -22,7 +30,8 @@ pub enum Weighting {
 #[serde(rename_all = "kebab-case")]
 pub enum OrderSelection {
     /// The largest gap in the log singular values ([`super::order`]); the next largest
-    /// gaps if that order is refused.
+    /// gaps if that order is refused. Tests only.
+    #[cfg(test)]
     LargestGap,
     /// Every order from 1 to `max_order` is identified, and the smallest whose free-run
     /// mean square output error (identification data, scaled outputs, so 1 − VAF) is
@@ -42,7 +51,8 @@ pub enum Algorithm {
     /// Van Overschee & De Moor's Algorithm 1, as the paper writes it (`docs/method.md` §3):
     /// `[Xi+1; Y_i|i] = [A B; C D] [Xi; U_i|i]` by least squares. Asymptotically unbiased
     /// only for white inputs or long horizons; with turbulent thrust and i = 40 it halves
-    /// the static gain of the NREL 5 MW tower (measured).
+    /// the static gain of the NREL 5 MW tower (measured). Tests only.
+    #[cfg(test)]
     StateRegression,
     /// `C` = first block row of Γi, `A = Γ_lower^+ Γ_upper` (shift invariance), then B and
     /// D (and one initial state per record) by output-error least squares on the data
@@ -61,7 +71,8 @@ pub enum GainMethod {
     /// (`crate::linalg::dare`): `K = (A P C' + S)(C P C' + R)^-1`, `Re = C P C' + R` (default).
     Riccati,
     /// Directly from the residuals, treating the states as Kalman states:
-    /// `K = S R^-1`, `Re = R`.
+    /// `K = S R^-1`, `Re = R`. Tests only.
+    #[cfg(test)]
     Residuals,
 }
 

@@ -119,6 +119,7 @@ impl fmt::Display for IdReport {
             self.order,
             match (self.order_automatic, self.order_selection) {
                 (false, _) => "manual",
+                #[cfg(test)]
                 (true, super::OrderSelection::LargestGap) =>
                     "automatic: largest gap in log singular values",
                 (true, super::OrderSelection::FreeRunFit) =>

@@ -26,6 +26,7 @@
 use super::error::SysIdError;
 use super::gram::{hankel_gram, MimoRecord};
 use super::options::{Algorithm, GainMethod, N4sidOptions, OrderSelection, Stability, Weighting};
+#[cfg(test)]
 use super::order::order_by_largest_gap;
 use super::output_error::fit_b_d;
 use super::stabilise::reflect_unstable;
@@ -323,7 +324,9 @@ pub fn n4sid(
     // Weighting and SVD.
     let (wow, w1_inv) = match opts.weighting {
         Weighting::N4sid => (oi.ob.clone(), None),
+        #[cfg(test)]
         Weighting::Moesp => (project_out(&oi.ob, &oi.uf_basis), None),
+        #[cfg(test)]
         Weighting::Cva => {
             let ch = (&oi.rfp * oi.rfp.transpose())
                 .cholesky()
@@ -395,6 +398,7 @@ fn choose_order(
         }
     };
     let chosen = match opts.order_selection {
+        #[cfg(test)]
         OrderSelection::LargestGap => {
             let mut chosen = None;
             for n in orders_by_gap(singular_values, max_order) {
@@ -453,6 +457,7 @@ fn choose_order(
 
 /// Orders `1..=max_order` sorted by decreasing drop `ln σ_n - ln σ_{n+1}` (the first is
 /// [`order_by_largest_gap`]'s choice).
+#[cfg(test)]
 fn orders_by_gap(sv: &[f64], max_order: usize) -> Vec<usize> {
     let n_max = max_order.min(sv.len().saturating_sub(1)).max(1);
     let ln = |v: f64| v.max(1e-300).ln();
@@ -541,6 +546,7 @@ fn fit_of_order(
     rhs.rows_mut(0, n).copy_from(&xi);
     rhs.rows_mut(n, m).copy_from(&u_i);
     let (a, b, c, d, stabilised, free_run_mse) = match opts.algorithm {
+        #[cfg(test)]
         Algorithm::StateRegression => {
             // [Xi+1; Y_i|i] = [A B; C D] [Xi; U_i|i] by least squares.
             let ab = least_squares(&xip, &rhs, "least squares for [A B]")?;
@@ -613,6 +619,7 @@ fn kalman_gain(
             let (_, g) = crate::linalg::steady_state_kalman(a, c, &q, &r, &s)?;
             Ok((g.predictor, g.innovation_covariance))
         }
+        #[cfg(test)]
         GainMethod::Residuals => {
             let r_inv = r
                 .clone()

@@ -7,7 +7,7 @@ use nalgebra::{DMatrix, DVector};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
-use towerwse::sysid::IdData;
+use towerwse::sysid::{IdData, Identification};
 
 /// Sample time of the tests [s] (80 Hz).
 pub const TS: f64 = 0.0125;
@@ -134,3 +134,27 @@ pub const GOOD_SNR: Noise = Noise {
     process: 0.1,
     measurement: 2e-3,
 };
+
+/// Relative difference `|a - b| / |b|`.
+pub fn rel(a: f64, b: f64) -> f64 {
+    (a - b).abs() / b.abs()
+}
+
+/// Check that `id` recovered system (a): one mode, frequency within 1 %, damping within
+/// 25 % relative, static gain within 2 %, stable (`what` names the case in messages).
+pub fn check_one_mode(id: &Identification, what: &str) {
+    let truth = one_mode()[0];
+    let modes = &id.report.modes;
+    assert_eq!(modes.len(), 1, "{what}: modes {modes:?}");
+    assert!(
+        rel(modes[0].frequency_hz, truth.freq_hz) < 0.01,
+        "{what}: {modes:?}"
+    );
+    assert!(
+        rel(modes[0].damping_ratio, truth.zeta) < 0.25,
+        "{what}: {modes:?}"
+    );
+    let g = id.report.static_gain[0];
+    assert!(rel(g, truth.gain) < 0.02, "{what}: static gain {g}");
+    assert!(id.report.spectral_radius < 1.0);
+}
