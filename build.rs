@@ -138,6 +138,7 @@ fn main() {
     println!("cargo:rerun-if-changed=build.rs");
     println!("cargo:rerun-if-changed=build/xml.rs");
     let out = PathBuf::from(std::env::var("OUT_DIR").expect("cargo sets OUT_DIR"));
+    fmu_link_args(&out);
     let version = std::env::var("CARGO_PKG_VERSION").unwrap_or_default();
     for m in &MODELS {
         println!("cargo:rerun-if-changed={}", m.json);
@@ -163,6 +164,18 @@ fn main() {
         if m.snapshot {
             write("snapshot_fields.rs", snapshot_code(&spec, m));
         }
+    }
+}
+
+/// The FMU libraries' link (profiles `fmu` and `fmu-plant`, found from `OUT_DIR`,
+/// `<target>/<profile>/build/<package>/out`): identical code folding (`--icf=all`, LLD's
+/// merging of functions whose machine code and relocations are the same, such as the
+/// monomorphisations of a generic that do not depend on their type). Other profiles
+/// link as cargo does.
+fn fmu_link_args(out: &std::path::Path) {
+    let profile = out.ancestors().nth(3).and_then(|p| p.file_name());
+    if profile.is_some_and(|p| p == "fmu" || p == "fmu-plant") {
+        println!("cargo:rustc-cdylib-link-arg=-Wl,--icf=all");
     }
 }
 
@@ -485,17 +498,17 @@ fn settable(v: &Var) -> bool {
     matches!(v.causality.as_str(), "input" | "parameter")
 }
 
-/// The range a settable variable's values must be in, as a sentence, and the Rust
-/// condition on `x` that holds inside it.
-fn range(spec: &Spec, v: &Var) -> (String, String) {
-    if let Some(m) = enum_module(spec, v) {
+/// The range a settable variable's values must be in, as a sentence (the setters'
+/// error messages).
+fn range(spec: &Spec, v: &Var) -> String {
+    if enum_module(spec, v).is_some() {
         let e = &spec.enumerations[v.declared_type.as_deref().unwrap()];
         let items: Vec<String> = e
             .items
             .iter()
             .map(|it| format!("{} ({})", it.value, it.name))
             .collect();
-        let text = match items.len() {
+        return match items.len() {
             1 => format!("must be {}", items[0]),
             _ => format!(
                 "must be {} or {}",
@@ -503,59 +516,100 @@ fn range(spec: &Spec, v: &Var) -> (String, String) {
                 items[items.len() - 1]
             ),
         };
-        return (text, format!("{m}::from_value(x).is_some()"));
     }
-    let lit = |s: &str| -> String {
-        let f: f64 = s
-            .parse()
-            .unwrap_or_else(|_| panic!("variable {}: bound `{s}` is not a number", v.name));
-        if v.ty == "Real" {
-            format!("{f:?}")
-        } else {
-            format!("{}", f as i64)
-        }
-    };
     let unit = v
         .unit
         .as_deref()
         .filter(|u| *u != "1")
         .map(|u| format!(" {u}"))
         .unwrap_or_default();
-    let mut cond = Vec::new();
     let mut words = Vec::new();
     if v.ty == "Real" {
-        cond.push("x.is_finite()".to_string());
         words.push("finite".to_string());
     }
     if let Some(m) = &v.min {
-        let (op, word) = if v.min_exclusive {
-            (">", "more than")
+        let word = if v.min_exclusive {
+            "more than"
         } else {
-            (">=", "at least")
+            "at least"
         };
-        cond.push(format!("x {op} {}", lit(m)));
         words.push(format!("{word} {m}{unit}"));
     }
     if let Some(m) = &v.max {
-        let (op, word) = if v.max_exclusive {
-            ("<", "less than")
+        let word = if v.max_exclusive {
+            "less than"
         } else {
-            ("<=", "at most")
+            "at most"
         };
-        cond.push(format!("x {op} {}", lit(m)));
         words.push(format!("{word} {m}{unit}"));
     }
-    let text = if words.is_empty() {
+    if words.is_empty() {
         "any value".to_string()
     } else {
         format!("expected {}", words.join(", "))
+    }
+}
+
+/// The closed range `[lo, hi]` of a type without bounds, as Rust literals (a Real must
+/// be finite).
+fn bounds_none(ty: &str) -> (String, String) {
+    match ty {
+        "f64" => ("f64::MIN".into(), "f64::MAX".into()),
+        "i32" => ("i32::MIN".into(), "i32::MAX".into()),
+        "bool" => ("false".into(), "true".into()),
+        other => panic!("no bounds for {other}"),
+    }
+}
+
+/// The closed range `[lo, hi]` a settable variable's values must be in, as Rust literals
+/// of type `ty`: an exclusive bound becomes the next representable value inside it (for
+/// a Real, `x > m` is `x >= m.next_up()` exactly), an enumeration the span of its items
+/// (which must be consecutive).
+fn bounds(spec: &Spec, v: &Var, ty: &str) -> (String, String) {
+    if enum_module(spec, v).is_some() {
+        let e = &spec.enumerations[v.declared_type.as_deref().unwrap()];
+        let mut values: Vec<i64> = e.items.iter().map(|i| i.value).collect();
+        values.sort_unstable();
+        assert!(
+            values.windows(2).all(|w| w[1] == w[0] + 1),
+            "variable {}: the items of an enumeration must have consecutive values (the setter checks a range)",
+            v.name
+        );
+        return (values[0].to_string(), values[values.len() - 1].to_string());
+    }
+    let (mut lo, mut hi) = bounds_none(ty);
+    let num = |s: &str| -> f64 {
+        s.parse()
+            .unwrap_or_else(|_| panic!("variable {}: bound `{s}` is not a number", v.name))
     };
-    let cond = if cond.is_empty() {
-        "true".to_string()
-    } else {
-        cond.join(" && ")
-    };
-    (text, cond)
+    match ty {
+        "f64" => {
+            if let Some(m) = &v.min {
+                let x = num(m);
+                lo = format!("{:?}", if v.min_exclusive { x.next_up() } else { x });
+            }
+            if let Some(m) = &v.max {
+                let x = num(m);
+                hi = format!("{:?}", if v.max_exclusive { x.next_down() } else { x });
+            }
+        }
+        "i32" => {
+            if let Some(m) = &v.min {
+                let x = num(m) as i64 + i64::from(v.min_exclusive);
+                lo = x.to_string();
+            }
+            if let Some(m) = &v.max {
+                let x = num(m) as i64 - i64::from(v.max_exclusive);
+                hi = x.to_string();
+            }
+        }
+        _ => assert!(
+            v.min.is_none() && v.max.is_none(),
+            "variable {}: a {ty} has no bounds",
+            v.name
+        ),
+    }
+    (lo, hi)
 }
 
 /// The Rust expression that reads a variable from `v: &View`.
@@ -700,7 +754,7 @@ fn rust_table(spec: &Spec, m: &Model, guid: &str, layout: u64) -> String {
             other => panic!("variable {}: unsupported causality {other}", v.name),
         };
         let range = if settable(v) && v.ty != "String" {
-            range(spec, v).0
+            range(spec, v)
         } else {
             String::new()
         };
@@ -754,55 +808,59 @@ fn rust_table(spec: &Spec, m: &Model, guid: &str, layout: u64) -> String {
         writeln!(w, "        }}\n    }}\n}}").unwrap();
     }
 
-    // Accessors per value kind.
+    // The slot tables per value kind, indexed by value reference.
     writeln!(
         w,
-        "/// This model's accessors: which field each value reference reads and writes, and\n/// the range a set value must be in.\n#[derive(Debug, Clone, Copy)]\npub struct Table;"
+        "/// This model's accessors: for each value type, the slot of each value reference\n/// (which field it reads and writes, the range a set value must be in).\n#[derive(Debug, Clone, Copy)]\npub struct Table;"
     )
     .unwrap();
-    writeln!(w, "#[allow(clippy::match_single_binding, clippy::single_match, clippy::manual_range_contains)]\nimpl crate::fmu::variables::Accessors for Table {{").unwrap();
     writeln!(
         w,
-        "    type View<'a> = View<'a>;\n    type Settable<'a> = Settable<'a>;"
+        "impl crate::fmu::variables::Accessors for Table {{\n    type View<'a> = View<'a>;\n    type Settable<'a> = Settable<'a>;"
     )
     .unwrap();
-    for (k, ty) in [("Real", "f64"), ("Integer", "i32"), ("Boolean", "bool")] {
-        let lower = k.to_lowercase();
-        let vars: Vec<&Var> = spec.variables.iter().filter(|v| kind(v) == k).collect();
+    for (k, ty, konst) in [
+        ("Real", "f64", "REAL"),
+        ("Integer", "i32", "INTEGER"),
+        ("Boolean", "bool", "BOOLEAN"),
+    ] {
+        let vars: Vec<(usize, &Var)> = spec
+            .variables
+            .iter()
+            .enumerate()
+            .filter(|(_, v)| kind(v) == k)
+            .collect();
+        let len = vars
+            .iter()
+            .map(|(_, v)| v.vr as usize + 1)
+            .max()
+            .unwrap_or(0);
         writeln!(
             w,
-            "    #[inline]\n    fn get_{lower}(v: &View<'_>, vr: u32) -> Option<{ty}> {{\n        let _ = v;\n        match vr {{"
+            "    const {konst}: &'static [Option<crate::fmu::variables::Slot<{ty}, Table>>] = &["
         )
         .unwrap();
-        for v in &vars {
-            writeln!(w, "            {} => Some({}),", v.vr, getter(spec, m, v)).unwrap();
-        }
-        writeln!(w, "            _ => None,\n        }}\n    }}").unwrap();
-        let set: Vec<&&Var> = vars.iter().filter(|v| settable(v)).collect();
-        writeln!(
-            w,
-            "    #[inline]\n    fn check_{lower}(vr: u32, x: {ty}) -> Result<(), &'static str> {{\n        let _ = x;\n        match vr {{"
-        )
-        .unwrap();
-        for v in &set {
-            let (text, cond) = range(spec, v);
+        for r in 0..len {
+            let Some(&(i, v)) = vars.iter().find(|(_, v)| v.vr as usize == r) else {
+                writeln!(w, "        None,").unwrap();
+                continue;
+            };
+            let (set, lo, hi) = if settable(v) {
+                let (lo, hi) = bounds(spec, v, ty);
+                (format!("Some(|s, x| {})", setter(spec, m, v)), lo, hi)
+            } else {
+                let (lo, hi) = bounds_none(ty);
+                ("None".to_string(), lo, hi)
+            };
             writeln!(
                 w,
-                "            {} => {{ if {cond} {{ Ok(()) }} else {{ Err({text:?}) }} }}",
-                v.vr
+                "        // `{}` (value reference {r})\n        Some(crate::fmu::variables::Slot {{ var: &VARIABLES[{i}], get: |v| {}, set: {set}, lo: {lo}, hi: {hi} }}),",
+                v.name,
+                getter(spec, m, v)
             )
             .unwrap();
         }
-        writeln!(w, "            _ => Ok(()),\n        }}\n    }}").unwrap();
-        writeln!(
-            w,
-            "    #[inline]\n    fn set_{lower}(s: &mut Settable<'_>, vr: u32, x: {ty}) {{\n        let _ = (&s, x);\n        match vr {{"
-        )
-        .unwrap();
-        for v in &set {
-            writeln!(w, "            {} => {},", v.vr, setter(spec, m, v)).unwrap();
-        }
-        writeln!(w, "            _ => {{}}\n        }}\n    }}").unwrap();
+        writeln!(w, "    ];").unwrap();
     }
     writeln!(w, "}}").unwrap();
 

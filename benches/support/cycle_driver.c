@@ -59,9 +59,10 @@ __attribute__((noinline)) double run_cycles(fmi2Component c, long n, double h,
                                             const fmi2ValueReference *out) {
     double y[4] = {0}, sum = 0.0, t = 0.0;
     for (long k = 0; k < n; k++) {
-        if (set_real(c, in, 3, inputs[k % SAMPLES]) != 0) return NAN;
-        if (do_step(c, t, h, 1) != 0) return NAN;
-        if (get_real(c, out, 4, y) != 0) return NAN;
+        /* fmi2Warning (1) is a result: DoStep's monitor findings (status output). */
+        if (set_real(c, in, 3, inputs[k % SAMPLES]) > 1) return NAN;
+        if (do_step(c, t, h, 1) > 1) return NAN;
+        if (get_real(c, out, 4, y) > 1) return NAN;
         sum += y[0];
         t += h;
     }

@@ -11,7 +11,7 @@
 
 use super::api::Api;
 use super::fsm::{self, State};
-use super::variables::{Kind, Value, TIME_VR};
+use super::variables::{slot, Accessors, Kind, Repr, Value, TIME_VR};
 
 /// FMI status, in escalating order.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -140,21 +140,46 @@ impl Core {
         self.error(function, &msg);
     }
 
-    /// The time [s] if this FMI version has the independent variable `time` (FMI 3.0,
-    /// value reference [`TIME_VR`]; FMI 2.0 has none): hoisted out of a getter's loop.
+    /// The loop of `fmi*Get<Type>` once the call is allowed: the values of `vrs` from the
+    /// model's `view` through its generated table `A`, into the C type `C` (FMI 3.0's
+    /// `time` at [`TIME_VR`] too); "no such variable" for the first value reference that
+    /// is none. Allocates nothing unless it fails.
     #[inline]
-    pub fn independent_time(&self) -> Option<f64> {
-        self.api.independent_time.then_some(self.time)
+    pub fn read<T: Value, C: Repr<T>, A: Accessors>(
+        &mut self,
+        f: &str,
+        view: &A::View<'_>,
+        vrs: &[u32],
+        values: &mut [C],
+    ) -> Status {
+        for (&r, out) in vrs.iter().zip(values.iter_mut()) {
+            match slot::<T, A>(r) {
+                Some(s) => *out = C::to_c((s.get)(view)),
+                None => match self.independent::<T>(r) {
+                    Some(x) => *out = C::to_c(x),
+                    None => return self.unknown_vr(f, T::KIND, r),
+                },
+            }
+        }
+        Status::Ok
     }
 
-    /// Variable `vr` of type `T` if it is the independent variable `time` at `time` (from
-    /// [`Core::independent_time`]).
+    /// Variable `vr` of type `T` if it is the independent variable `time` (FMI 3.0, value
+    /// reference [`TIME_VR`]; FMI 2.0 has none).
     #[inline]
-    pub fn independent<T: Value>(time: Option<f64>, vr: u32) -> Option<T> {
-        match time {
-            Some(t) if vr == TIME_VR => T::independent(t),
-            _ => None,
+    fn independent<T: Value>(&self, vr: u32) -> Option<T> {
+        if self.api.independent_time && vr == TIME_VR {
+            T::independent(self.time)
+        } else {
+            None
         }
+    }
+
+    /// True if `vr` is the independent variable `time` of this FMI version (which
+    /// cannot be set).
+    #[inline]
+    pub fn is_time(&self, vr: u32) -> bool {
+        self.api.independent_time && vr == TIME_VR
     }
 
     /// Check that the FMU-state function `f` (get, set, serialise, deserialise) may be

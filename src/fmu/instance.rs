@@ -13,7 +13,9 @@ use super::api::{Api, FMI2};
 use super::core::Core;
 use super::fsm::{self, State};
 use super::snapshot::Snapshot;
-use super::variables::{self, Causality, Kind, Repr, Settable, Table, Value, View, CATEGORIES};
+use super::variables::{
+    self, slot, Causality, Kind, Repr, Settable, Table, Value, View, CATEGORIES,
+};
 use crate::calibration::{Calibration, ThrustMethod};
 use crate::estimator::{Measurements, Overrides, WindSpeedEstimator};
 use crate::model::TowerSignal;
@@ -73,16 +75,24 @@ const TOWER_INPUT_VRS: [u32; 3] = [
     variables::vr::TOWER_BASE_MOMENT,
 ];
 
+/// The bits of the Real variables in the masks of inputs set and needed, by value
+/// reference (0 for a variable the masks do not track).
+const INPUT_BITS: [u8; 32] = {
+    let mut bits = [0; 32];
+    let mut i = 0;
+    while i < TOWER_INPUT_VRS.len() {
+        bits[TOWER_INPUT_VRS[i] as usize] = 1 << i;
+        i += 1;
+    }
+    bits[variables::vr::GENERATOR_TORQUE as usize] = GENERATOR_TORQUE_BIT;
+    bits
+};
+
 /// The bit of Real variable `vr` in the masks of inputs set and needed (0 if it is no
 /// input the masks track).
+#[inline]
 fn input_bit(vr: u32) -> u8 {
-    if vr == variables::vr::GENERATOR_TORQUE {
-        return GENERATOR_TORQUE_BIT;
-    }
-    TOWER_INPUT_VRS
-        .iter()
-        .position(|&v| v == vr)
-        .map_or(0, |i| 1 << i)
+    INPUT_BITS.get(vr as usize).copied().unwrap_or(0)
 }
 
 /// The input named by bit `i` of the masks.
@@ -242,16 +252,6 @@ impl Instance {
             .unwrap_or(self.calibration.thrust_estimator.method)
     }
 
-    /// What the variables read.
-    fn view(&self) -> View<'_> {
-        View {
-            inputs: &self.inputs,
-            estimates: self.estimator.last(),
-            overrides: &self.overrides,
-            calibration: &self.calibration,
-        }
-    }
-
     /// Check that every value reference names a variable of `kind`, or log the bad one.
     /// Allocates nothing.
     fn lookup(&mut self, f: &str, vrs: &[u32], kind: Kind) -> bool {
@@ -270,23 +270,20 @@ impl Instance {
         self.get_as::<T, T::C>(vrs, values)
     }
 
-    /// `fmi*Get<Type>` into the C type `C`: the generated accessors of
-    /// `variables.json`. Allocates nothing.
+    /// `fmi*Get<Type>` into the C type `C`: the generated tables of `variables.json`.
+    /// Allocates nothing.
     pub fn get_as<T: Value, C: Repr<T>>(&mut self, vrs: &[u32], values: &mut [C]) -> Status {
         let f = self.core.api().getter(T::KIND);
         if !self.core.allowed(f, fsm::GET) {
             return Status::Error;
         }
-        let view = self.view();
-        let time = self.core.independent_time();
-        for (&r, out) in vrs.iter().zip(values.iter_mut()) {
-            let x = Core::independent::<T>(time, r).or_else(|| T::get::<Table>(&view, r));
-            match x {
-                Some(x) => *out = C::to_c(x),
-                None => return self.core.unknown_vr(f, T::KIND, r),
-            }
-        }
-        Status::Ok
+        let view = View {
+            inputs: &self.inputs,
+            estimates: self.estimator.last(),
+            overrides: &self.overrides,
+            calibration: &self.calibration,
+        };
+        self.core.read::<T, C, Table>(f, &view, vrs, values)
     }
 
     /// `fmi2SetReal`, `fmi2SetInteger`, `fmi2SetBoolean` with FMI 2.0's C types: see
@@ -307,21 +304,22 @@ impl Instance {
         if !self.core.allowed(f, mask) {
             return Status::Error;
         }
-        // Every value is checked before any is applied; the reason for a refusal is
-        // worked out (and logged) only when there is one.
-        // A non-finite value of an input is "no measurement this step" (a dropped
-        // sample): accepted with a warning, and the estimator predicts across it.
+        // Every value is checked before any is applied, with one look-up in the generated
+        // table a value; the reason for a refusal is worked out (and logged) only when
+        // there is one. A non-finite value of an input is "no measurement this step" (a
+        // dropped sample): accepted with a warning, and the estimator predicts across it.
+        // (FMI 3.0's `time`, value reference 0, has no slot: it is refused.)
         let mut dropped = false;
         for (&r, &c) in vrs.iter().zip(values) {
-            let var = variables::by_vr(r, T::KIND);
-            let input = var.is_some_and(|v| v.causality == Causality::Input);
-            let settable = !(self.core.api().independent_time && r == variables::TIME_VR)
-                && var.is_some_and(|v| self.may_set(v))
-                && c.to_rust().is_some_and(|x| {
-                    let no_sample = input && x.missing();
-                    dropped |= no_sample;
-                    no_sample || T::check::<Table>(r, x).is_ok()
-                });
+            let settable = slot::<T, Table>(r).is_some_and(|s| {
+                let input = s.var.causality == Causality::Input;
+                (input || self.may_set(s.var))
+                    && c.to_rust().is_some_and(|x| {
+                        let no_sample = input && x.missing();
+                        dropped |= no_sample;
+                        no_sample || s.contains(x)
+                    })
+            });
             if !settable {
                 return self.refuse_set::<T, C>(f, r, c);
             }
@@ -331,14 +329,18 @@ impl Instance {
             inputs: &mut self.inputs,
             overrides: &mut self.overrides,
         };
+        let mut set_bits = 0;
         for (&r, &c) in vrs.iter().zip(values) {
-            if let Some(x) = c.to_rust() {
-                T::set::<Table>(&mut s, r, x);
+            if let (Some(t), Some(x)) = (slot::<T, Table>(r), c.to_rust()) {
+                if let Some(set) = t.set {
+                    set(&mut s, x);
+                }
             }
             if T::KIND == Kind::Real {
-                self.inputs_set |= input_bit(r);
+                set_bits |= input_bit(r);
             }
         }
+        self.inputs_set |= set_bits;
         if self.overrides.method == Some(ThrustMethod::Fused) && self.calibration.fused.is_none() {
             self.overrides.method = method_before;
             return self.error(
@@ -379,7 +381,7 @@ impl Instance {
     #[cold]
     #[inline(never)]
     fn refuse_set<T: Value, C: Repr<T>>(&mut self, f: &str, r: u32, c: C) -> Status {
-        if self.core.api().independent_time && r == variables::TIME_VR {
+        if self.core.is_time(r) {
             let m = format!(
                 "value reference {r} is the independent variable `time`, which cannot be set"
             );

@@ -172,49 +172,124 @@ impl Repr<bool> for bool {
     }
 }
 
-/// A model's generated accessors (`build.rs` writes one [`Table`] a model): which field
-/// of its `View` each value reference reads, which field of its `Settable` it writes,
-/// and the range a set value must be in. The estimator's is [`Table`]; the plant's
+/// How one variable of type `T` of the model of `A` is read, written and checked: an
+/// entry of the tables `build.rs` generates ([`Accessors::REAL`], ...), indexed by value
+/// reference, so that a getter or setter finds everything about a value reference with
+/// one bounds-checked load.
+pub struct Slot<T: 'static, A: Accessors> {
+    /// The variable (name, causality, the range as a sentence).
+    pub var: &'static Variable,
+    /// Read it from the model's `View`.
+    pub get: fn(&A::View<'_>) -> T,
+    /// Write a checked value into the model's `Settable` (`None`: not settable).
+    pub set: Option<fn(&mut A::Settable<'_>, T)>,
+    /// The smallest value a setter accepts (an exclusive bound is moved to the next
+    /// representable value; a Real must be finite: `f64::MIN` without a bound).
+    pub lo: T,
+    /// The largest value a setter accepts (as `lo`; `f64::MAX` without a bound).
+    pub hi: T,
+}
+
+impl<T: Value, A: Accessors> Slot<T, A> {
+    /// True if a setter accepts `x`: `lo <= x <= hi` (false for NaN).
+    #[inline]
+    pub fn contains(&self, x: T) -> bool {
+        x >= self.lo && x <= self.hi
+    }
+}
+
+/// The slot of value reference `vr` among the variables of type `T` of the model of
+/// `A`; `None` if `vr` is no variable of that type.
+#[inline]
+pub fn slot<T: Value, A: Accessors>(vr: u32) -> Option<&'static Slot<T, A>> {
+    T::slots::<A>().get(vr as usize)?.as_ref()
+}
+
+/// A model's generated accessors (`build.rs` writes one [`Table`] a model): for each
+/// value type, the [`Slot`]s of its variables by value reference (which field of its
+/// `View` a variable reads, which field of its `Settable` it writes, the range a set
+/// value must be in). The estimator's is [`Table`]; the plant's
 /// `fmu::plant::variables::Table`.
-pub trait Accessors {
+pub trait Accessors: Sized + 'static {
     /// What the variables read.
     type View<'a>;
     /// What the settable variables write.
     type Settable<'a>;
+    /// The Real variables, at the index of their value reference.
+    const REAL: &'static [Option<Slot<f64, Self>>];
+    /// The Integer (and enumeration) variables, at the index of their value reference.
+    const INTEGER: &'static [Option<Slot<i32, Self>>];
+    /// The Boolean variables, at the index of their value reference.
+    const BOOLEAN: &'static [Option<Slot<bool, Self>>];
     /// Read a Real variable; `None` if `vr` is no Real variable.
-    fn get_real(v: &Self::View<'_>, vr: u32) -> Option<f64>;
+    fn get_real(v: &Self::View<'_>, vr: u32) -> Option<f64> {
+        f64::get::<Self>(v, vr)
+    }
     /// Check a value for a settable Real variable: `Err` is the allowed range.
-    fn check_real(vr: u32, x: f64) -> Result<(), &'static str>;
+    fn check_real(vr: u32, x: f64) -> Result<(), &'static str> {
+        f64::check::<Self>(vr, x)
+    }
     /// Write a checked value into a settable Real variable.
-    fn set_real(s: &mut Self::Settable<'_>, vr: u32, x: f64);
+    fn set_real(s: &mut Self::Settable<'_>, vr: u32, x: f64) {
+        f64::set::<Self>(s, vr, x)
+    }
     /// Read an Integer (or enumeration) variable.
-    fn get_integer(v: &Self::View<'_>, vr: u32) -> Option<i32>;
+    fn get_integer(v: &Self::View<'_>, vr: u32) -> Option<i32> {
+        i32::get::<Self>(v, vr)
+    }
     /// Check a value for a settable Integer variable.
-    fn check_integer(vr: u32, x: i32) -> Result<(), &'static str>;
+    fn check_integer(vr: u32, x: i32) -> Result<(), &'static str> {
+        i32::check::<Self>(vr, x)
+    }
     /// Write a checked value into a settable Integer variable.
-    fn set_integer(s: &mut Self::Settable<'_>, vr: u32, x: i32);
+    fn set_integer(s: &mut Self::Settable<'_>, vr: u32, x: i32) {
+        i32::set::<Self>(s, vr, x)
+    }
     /// Read a Boolean variable.
-    fn get_boolean(v: &Self::View<'_>, vr: u32) -> Option<bool>;
+    fn get_boolean(v: &Self::View<'_>, vr: u32) -> Option<bool> {
+        bool::get::<Self>(v, vr)
+    }
     /// Check a value for a settable Boolean variable.
-    fn check_boolean(vr: u32, x: bool) -> Result<(), &'static str>;
+    fn check_boolean(vr: u32, x: bool) -> Result<(), &'static str> {
+        bool::check::<Self>(vr, x)
+    }
     /// Write a checked value into a settable Boolean variable.
-    fn set_boolean(s: &mut Self::Settable<'_>, vr: u32, x: bool);
+    fn set_boolean(s: &mut Self::Settable<'_>, vr: u32, x: bool) {
+        bool::set::<Self>(s, vr, x)
+    }
 }
 
 /// A scalar value type of the FMI (Real, Integer, Boolean): which of a model's
-/// [`Accessors`] serve it. Strings are not a `Value`: the one String variable loads a
-/// file.
-pub trait Value: Copy + std::fmt::Display {
+/// [`Accessors`] tables serve it. Strings are not a `Value`: the one String variable
+/// loads a file.
+pub trait Value: Copy + PartialOrd + std::fmt::Display + 'static {
     /// Its C type in the FMI 2.0 API.
     type C: Repr<Self>;
     /// The variables' base type.
     const KIND: Kind;
+    /// The model's slots of this type, by value reference.
+    fn slots<A: Accessors>() -> &'static [Option<Slot<Self, A>>];
     /// Read variable `vr` of the model of `A`; `None` if it is no variable of this type.
-    fn get<A: Accessors>(v: &A::View<'_>, vr: u32) -> Option<Self>;
-    /// Check a value for settable variable `vr`; `Err` is the allowed range.
-    fn check<A: Accessors>(vr: u32, x: Self) -> Result<(), &'static str>;
-    /// Write a checked value into settable variable `vr`.
-    fn set<A: Accessors>(s: &mut A::Settable<'_>, vr: u32, x: Self);
+    #[inline]
+    fn get<A: Accessors>(v: &A::View<'_>, vr: u32) -> Option<Self> {
+        slot::<Self, A>(vr).map(|s| (s.get)(v))
+    }
+    /// Check a value for settable variable `vr`; `Err` is the allowed range (`Ok` for a
+    /// value reference that is no settable variable of this type: the caller checks that).
+    #[inline]
+    fn check<A: Accessors>(vr: u32, x: Self) -> Result<(), &'static str> {
+        match slot::<Self, A>(vr) {
+            Some(s) if s.set.is_some() && !s.contains(x) => Err(s.var.range),
+            _ => Ok(()),
+        }
+    }
+    /// Write a checked value into settable variable `vr` (nothing if it is none).
+    #[inline]
+    fn set<A: Accessors>(s: &mut A::Settable<'_>, vr: u32, x: Self) {
+        if let Some(set) = slot::<Self, A>(vr).and_then(|t| t.set) {
+            set(s, x)
+        }
+    }
     /// The independent variable `time` [s] as this type, if it is of this type (Real).
     fn independent(_time_s: f64) -> Option<Self> {
         None
@@ -226,23 +301,15 @@ pub trait Value: Copy + std::fmt::Display {
     }
 }
 
-/// `impl Value` for one type: its C type, kind and accessors.
+/// `impl Value` for one type: its C type, kind and table.
 macro_rules! value {
-    ($t:ty, $c:ty, $kind:ident, $get:ident, $check:ident, $set:ident $(, $extra:item)*) => {
+    ($t:ty, $c:ty, $kind:ident, $table:ident $(, $extra:item)*) => {
         impl Value for $t {
             type C = $c;
             const KIND: Kind = Kind::$kind;
             #[inline]
-            fn get<A: Accessors>(v: &A::View<'_>, vr: u32) -> Option<$t> {
-                A::$get(v, vr)
-            }
-            #[inline]
-            fn check<A: Accessors>(vr: u32, x: $t) -> Result<(), &'static str> {
-                A::$check(vr, x)
-            }
-            #[inline]
-            fn set<A: Accessors>(s: &mut A::Settable<'_>, vr: u32, x: $t) {
-                A::$set(s, vr, x)
+            fn slots<A: Accessors>() -> &'static [Option<Slot<$t, A>>] {
+                A::$table
             }
             $($extra)*
         }
@@ -253,9 +320,7 @@ value!(
     f64,
     f64,
     Real,
-    get_real,
-    check_real,
-    set_real,
+    REAL,
     #[inline]
     fn independent(time_s: f64) -> Option<f64> {
         Some(time_s)
@@ -265,12 +330,5 @@ value!(
         !self.is_finite()
     }
 );
-value!(i32, c_int, Integer, get_integer, check_integer, set_integer);
-value!(
-    bool,
-    c_int,
-    Boolean,
-    get_boolean,
-    check_boolean,
-    set_boolean
-);
+value!(i32, c_int, Integer, INTEGER);
+value!(bool, c_int, Boolean, BOOLEAN);

@@ -131,6 +131,17 @@ mod tests {
         assert_eq!(pick(&[], 0.3), None);
     }
 
+    /// [`choose`] with the lag limit 0.3 s and a refinement, which must succeed.
+    fn choose_refined(
+        cands: &mut Vec<(usize, CandidateScore)>,
+        s: &[Structure],
+        refused: &mut [Option<String>],
+        refine: Refine<'_>,
+        accept: &mut dyn FnMut(usize) -> Result<usize, CalibrateError>,
+    ) -> Choice<usize> {
+        choose(cands, s, refused, 0.3, Some(refine), accept).unwrap()
+    }
+
     #[test]
     fn a_structure_is_refined_once_and_refused_if_it_does_not_fit_whole() {
         let s = structs(2);
@@ -154,15 +165,7 @@ mod tests {
                 Ok(si * 10)
             }
         };
-        let c = choose(
-            &mut cands,
-            &s,
-            &mut refused,
-            0.3,
-            Some(&mut refine),
-            &mut accept,
-        )
-        .unwrap();
+        let c = choose_refined(&mut cands, &s, &mut refused, &mut refine, &mut accept);
         assert_eq!(refinements, [0]);
         assert_eq!((c.structure_index, c.accepted), (0, 0));
         assert_eq!(c.candidate.wind_rmse_m_s, 0.3);
@@ -177,15 +180,7 @@ mod tests {
             order.push(si);
             Ok(vec![score(c.q_n2_per_s * 3.0, c.wind_rmse_m_s - 0.01, 0.1)])
         };
-        let c = choose(
-            &mut cands,
-            &s,
-            &mut refused,
-            0.3,
-            Some(&mut refine),
-            &mut accept,
-        )
-        .unwrap();
+        let c = choose_refined(&mut cands, &s, &mut refused, &mut refine, &mut accept);
         assert_eq!(order, [1, 0]);
         assert_eq!(c.structure_index, 0);
         assert_eq!(c.candidate.q_n2_per_s, 30.0);

@@ -261,15 +261,7 @@ impl PlantInstance {
             outputs: &self.outputs,
             parameters: &self.parameters,
         };
-        let time = self.core.independent_time();
-        for (&r, out) in vrs.iter().zip(values.iter_mut()) {
-            let x = Core::independent::<T>(time, r).or_else(|| T::get::<Table>(&view, r));
-            match x {
-                Some(x) => *out = C::to_c(x),
-                None => return self.core.unknown_vr(f, T::KIND, r),
-            }
-        }
-        Status::Ok
+        self.core.read::<T, C, Table>(f, &view, vrs, values)
     }
 
     /// `fmi2SetReal`, `fmi2SetInteger`, `fmi2SetBoolean`: parameters only, before
