@@ -196,7 +196,11 @@ fn gram_factor(g: &DMatrix<f64>) -> Result<(DMatrix<f64>, f64), SysIdError> {
 
 struct Oblique {
     ob: DMatrix<f64>,
+    /// The future outputs with the future inputs projected out (the CVA weighting's).
+    #[cfg(test)]
     rfp: DMatrix<f64>,
+    /// A basis of the future inputs' row space (the MOESP and CVA weightings').
+    #[cfg(test)]
     uf_basis: DMatrix<f64>,
 }
 
@@ -211,7 +215,9 @@ fn oblique(l: &DMatrix<f64>, f: &[usize], p: &[usize], u: &[usize]) -> Result<Ob
     let (coef, _) = right_pinv(&rfp, &rpp, "oblique projection")?;
     Ok(Oblique {
         ob: coef * rp,
+        #[cfg(test)]
         rfp,
+        #[cfg(test)]
         uf_basis,
     })
 }
@@ -373,7 +379,8 @@ pub fn n4sid(
 fn choose_order(
     ts: f64,
     opts: &N4sidOptions,
-    singular_values: &[f64],
+    // Read by the largest-gap choice (tests only).
+    #[cfg_attr(not(test), allow(unused_variables))] singular_values: &[f64],
     max_order: usize,
     fit_order: &dyn Fn(usize) -> Result<SubspaceFit, SysIdError>,
 ) -> Result<SubspaceFit, SysIdError> {
