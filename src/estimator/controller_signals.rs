@@ -22,6 +22,9 @@
 //! leaves the state alone and the last outputs stand.
 
 use super::notch::{HarmonicNotch, NotchError, STATE_LEN as NOTCH_STATE_LEN};
+use super::thrust::EstimatorError;
+use super::{Estimates, Measurements, Overrides, WindSpeedEstimator};
+use crate::calibration::Calibration;
 
 /// Length of [`ControllerSignals::state`].
 pub const STATE_LEN: usize = NOTCH_STATE_LEN + 3;
@@ -100,8 +103,8 @@ impl ControllerSignals {
         if !(w_t.is_finite() && w_t > 0.0 && w_t < 0.8 * nyquist_rad_s) {
             return bad(
                 "tower_notch_frequency",
-                s.tower_frequency_hz,
-                "must be > 0 and below 0.8 of the Nyquist frequency 1/(2 Ts) [Hz]",
+                w_t,
+                "must be > 0 and below 0.8 of the Nyquist frequency pi/Ts [rad/s]",
             );
         }
         HarmonicNotch::check(1, 1, s.notch_damping)?;
@@ -187,6 +190,203 @@ impl ControllerSignals {
     }
 }
 
+/// ROSCO's `F_WECornerFreq` on the NREL 5 MW (and its tuning default): the default
+/// corner of `wind_speed_filtered` [rad/s].
+pub const DEFAULT_CORNER_RAD_S: f64 = 0.20944;
+
+/// Default damping ratio of the tower notch [1] (its −3 dB width ≈ ±ζ f_t).
+pub const DEFAULT_NOTCH_DAMPING: f64 = 0.25;
+
+/// Below this damping ratio an identified mode counts as the tower's (the lowest such
+/// mode above [`MIN_TOWER_FREQUENCY_HZ`] is the first fore-aft mode) [1].
+const MAX_TOWER_DAMPING: f64 = 0.5;
+
+/// Lowest frequency taken for the tower's first mode [Hz] (identified slow poles below
+/// it are the thrust's dynamics, not the tower's).
+const MIN_TOWER_FREQUENCY_HZ: f64 = 0.05;
+
+impl Calibration {
+    /// The default corner of the FMU's `wind_speed_filtered`, ROSCO's `F_WECornerFreq`
+    /// [rad/s] (the same for every calibration: [`DEFAULT_CORNER_RAD_S`]).
+    pub fn wind_filter_corner_rad_s(&self) -> f64 {
+        DEFAULT_CORNER_RAD_S
+    }
+
+    /// The tower's first fore-aft frequency as the calibration's tower model has it, the
+    /// default of the FMU's `tower_notch_frequency` [rad/s]: the lowest-frequency mode of
+    /// `A` above 0.05 Hz with a damping ratio below 0.5 (2π · 0.309 Hz on the shipped
+    /// NREL 5 MW default). NaN if the model has none (the FMU then refuses to initialise
+    /// until `tower_notch_frequency` is set). Allocates (an eigen-decomposition).
+    pub fn tower_frequency_rad_s(&self) -> f64 {
+        self.tower_model
+            .modes()
+            .into_iter()
+            .find(|m| {
+                m.frequency_hz >= MIN_TOWER_FREQUENCY_HZ && m.damping_ratio < MAX_TOWER_DAMPING
+            })
+            .map_or(f64::NAN, |m| 2.0 * std::f64::consts::PI * m.frequency_hz)
+    }
+}
+
+/// The FMU's parameters: the estimator's [`Overrides`] and those of the controller
+/// signals (`None`: the calibration's default). Dereferences to the estimator's.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SignalOverrides {
+    /// The estimator's parameters.
+    pub estimator: Overrides,
+    /// Corner of `wind_speed_filtered` [rad/s] (default [`DEFAULT_CORNER_RAD_S`]).
+    pub wind_filter_corner_rad_s: Option<f64>,
+    /// Centre of the tower notch [rad/s] (default [`Calibration::tower_frequency_rad_s`]).
+    pub tower_notch_frequency_rad_s: Option<f64>,
+}
+
+impl std::ops::Deref for SignalOverrides {
+    type Target = Overrides;
+    fn deref(&self) -> &Overrides {
+        &self.estimator
+    }
+}
+
+impl std::ops::DerefMut for SignalOverrides {
+    fn deref_mut(&mut self) -> &mut Overrides {
+        &mut self.estimator
+    }
+}
+
+impl SignalOverrides {
+    /// The signal settings these parameters give over `cal`.
+    pub fn settings(&self, cal: &Calibration) -> SignalSettings {
+        SignalSettings {
+            corner_rad_s: self
+                .wind_filter_corner_rad_s
+                .unwrap_or_else(|| cal.wind_filter_corner_rad_s()),
+            tower_frequency_hz: self
+                .tower_notch_frequency_rad_s
+                .unwrap_or_else(|| cal.tower_frequency_rad_s())
+                / (2.0 * std::f64::consts::PI),
+            notch_damping: DEFAULT_NOTCH_DAMPING,
+        }
+    }
+}
+
+/// One sample of the FMU's outputs: the estimator's and the controller signals.
+/// Dereferences to the estimator's.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct SignalEstimates {
+    /// The estimator's outputs.
+    pub estimates: Estimates,
+    /// `wind_speed` with the tower's fore-aft frequency notched out [m/s].
+    pub wind_speed_notched_m_s: f64,
+    /// The notched estimate low-passed at the corner [m/s].
+    pub wind_speed_filtered_m_s: f64,
+}
+
+impl std::ops::Deref for SignalEstimates {
+    type Target = Estimates;
+    fn deref(&self) -> &Estimates {
+        &self.estimates
+    }
+}
+
+/// The estimator with the controller signals after it: what the FMU steps.
+/// Dereferences to the [`WindSpeedEstimator`] for everything but [`step`](Self::step),
+/// [`last`](Self::last), [`state`](Self::state) and [`set_state`](Self::set_state).
+#[derive(Debug, Clone, PartialEq)]
+pub struct SignalEstimator {
+    estimator: WindSpeedEstimator,
+    signals: ControllerSignals,
+    last: SignalEstimates,
+}
+
+impl std::ops::Deref for SignalEstimator {
+    type Target = WindSpeedEstimator;
+    fn deref(&self) -> &WindSpeedEstimator {
+        &self.estimator
+    }
+}
+
+impl std::ops::DerefMut for SignalEstimator {
+    fn deref_mut(&mut self) -> &mut WindSpeedEstimator {
+        &mut self.estimator
+    }
+}
+
+impl SignalEstimator {
+    /// The estimator of `cal` with the parameters `o`, and its signals. A signal
+    /// setting out of range is an [`EstimatorError::Setting`] naming the FMU parameter.
+    pub fn new(cal: &Calibration, o: &SignalOverrides) -> Result<Self, EstimatorError> {
+        let estimator = WindSpeedEstimator::new(cal, &o.estimator)?;
+        let signals = ControllerSignals::new(&o.settings(cal), cal.tower_model.sample_time_s)
+            .map_err(
+                |SignalError::Setting { name, value, why }| EstimatorError::Setting {
+                    name,
+                    value,
+                    why,
+                },
+            )?;
+        let e = *estimator.last();
+        Ok(SignalEstimator {
+            estimator,
+            signals,
+            last: SignalEstimates {
+                estimates: e,
+                wind_speed_notched_m_s: e.wind_speed_m_s,
+                wind_speed_filtered_m_s: e.wind_speed_m_s,
+            },
+        })
+    }
+
+    /// One sample: the estimator, then the signals on its wind estimate. Allocates
+    /// nothing.
+    pub fn step(&mut self, m: &Measurements) -> SignalEstimates {
+        let e = self.estimator.step(m);
+        let s = self.signals.step(e.wind_speed_m_s);
+        self.last = SignalEstimates {
+            estimates: e,
+            wind_speed_notched_m_s: s.notched_m_s,
+            wind_speed_filtered_m_s: s.filtered_m_s,
+        };
+        self.last
+    }
+
+    /// The last outputs.
+    pub fn last(&self) -> &SignalEstimates {
+        &self.last
+    }
+
+    /// The whole dynamic state: the estimator's, then the signals' ([`STATE_LEN`]).
+    pub fn state(&self) -> Vec<f64> {
+        let mut v = self.estimator.state();
+        v.extend_from_slice(&self.signals.state());
+        v
+    }
+
+    /// Restore [`SignalEstimator::state`]; `false` (and nothing changed) if it does not
+    /// fit.
+    pub fn set_state(&mut self, s: &[f64]) -> bool {
+        if s.len() < STATE_LEN {
+            return false;
+        }
+        let (head, tail) = s.split_at(s.len() - STATE_LEN);
+        let mut signals = self.signals;
+        let mut estimator = self.estimator.clone();
+        if !(signals.set_state(tail) && estimator.set_state(head)) {
+            return false;
+        }
+        let out = signals.last();
+        let e = *estimator.last();
+        let or = |x: f64| if x.is_finite() { x } else { e.wind_speed_m_s };
+        self.last = SignalEstimates {
+            estimates: e,
+            wind_speed_notched_m_s: or(out.notched_m_s),
+            wind_speed_filtered_m_s: or(out.filtered_m_s),
+        };
+        self.estimator = estimator;
+        self.signals = signals;
+        true
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -264,8 +464,9 @@ mod tests {
         let mut s = settings();
         s.tower_frequency_hz = 9.0;
         let e = ControllerSignals::new(&s, TS).unwrap_err().to_string();
+        let w = format!("{}", 2.0 * PI * 9.0);
         assert!(
-            e.contains("tower_notch_frequency") && e.contains('9'),
+            e.contains("tower_notch_frequency") && e.contains(&w) && e.contains("rad/s"),
             "{e}"
         );
         let mut s = settings();
@@ -293,5 +494,46 @@ mod tests {
         let out = b.step(f64::NAN);
         assert_eq!(out, b.last());
         assert_eq!(before, b.state());
+    }
+
+    /// The FMU's estimator: the default calibration's tower mode is the notch's centre,
+    /// the signals follow the wind estimate, and a saved state continues identically.
+    #[test]
+    fn signal_estimator_steps_saves_and_restores() {
+        let cal = crate::defaults::calibration("nrel-5mw").unwrap();
+        // The NREL 5 MW tower's first fore-aft mode is at 0.32 Hz (ElastoDyn); the
+        // identified model has it at 0.309 Hz.
+        let f_t = cal.tower_frequency_rad_s() / (2.0 * PI);
+        assert!((0.28..0.34).contains(&f_t), "{f_t}");
+        let o = SignalOverrides::default();
+        assert_eq!(o.settings(&cal).corner_rad_s, DEFAULT_CORNER_RAD_S);
+        let mut a = SignalEstimator::new(&cal, &o).unwrap();
+        let m = |k: usize| Measurements {
+            tower_top_deflection_m: 0.3 + 0.02 * (k as f64 * 0.05).sin(),
+            generator_torque_n_m: 4.0e4,
+            rotor_speed_rad_s: 1.2,
+            blade_pitch_rad: 0.0,
+            ..Measurements::default()
+        };
+        for k in 0..2000 {
+            let e = a.step(&m(k));
+            assert_eq!(e.wind_speed_m_s, a.last().wind_speed_m_s);
+            assert!(e.wind_speed_notched_m_s.is_finite() && e.wind_speed_filtered_m_s.is_finite());
+        }
+        let saved = a.state();
+        let mut b = SignalEstimator::new(&cal, &o).unwrap();
+        assert!(b.set_state(&saved));
+        assert_eq!(a.last(), b.last());
+        for k in 2000..2100 {
+            assert_eq!(a.step(&m(k)), b.step(&m(k)));
+        }
+        assert!(!b.set_state(&saved[..saved.len() - 1]));
+        // A corner above the Nyquist frequency is refused, naming the FMU parameter.
+        let bad = SignalOverrides {
+            wind_filter_corner_rad_s: Some(1.0e4),
+            ..SignalOverrides::default()
+        };
+        let e = SignalEstimator::new(&cal, &bad).unwrap_err().to_string();
+        assert!(e.contains("wind_filter_corner_frequency"), "{e}");
     }
 }

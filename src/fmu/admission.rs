@@ -4,8 +4,10 @@
 
 use super::variables;
 use crate::calibration::{Calibration, CalibrationError};
+use crate::estimator::controller_signals::{
+    SignalEstimator as WindSpeedEstimator, SignalOverrides as Overrides,
+};
 use crate::estimator::thrust::EstimatorError;
-use crate::estimator::{Overrides, WindSpeedEstimator};
 use std::path::{Path, PathBuf};
 
 /// Why the FMU refuses a calibration or its parameters.

@@ -15,7 +15,10 @@ use super::fsm::{self, State};
 use super::snapshot::Snapshot;
 use super::variables::{self, Causality, Kind, Repr, Settable, Table, Value, View, CATEGORIES};
 use crate::calibration::{Calibration, ThrustMethod};
-use crate::estimator::{Measurements, Overrides, WindSpeedEstimator};
+use crate::estimator::controller_signals::{
+    SignalEstimator as WindSpeedEstimator, SignalOverrides as Overrides,
+};
+use crate::estimator::Measurements;
 use crate::model::TowerSignal;
 use std::ffi::CString;
 use std::path::PathBuf;

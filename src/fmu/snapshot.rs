@@ -10,7 +10,11 @@
 
 use super::fsm::State;
 use super::variables::LAYOUT;
-use crate::estimator::{Measurements, Overrides, WindSpeedEstimator};
+// The generated `encode_settable`/`decode_settable` name the parameters' type `Overrides`.
+use crate::estimator::controller_signals::{
+    SignalEstimator as WindSpeedEstimator, SignalOverrides as Overrides,
+};
+use crate::estimator::Measurements;
 
 const MAGIC: &[u8; 4] = b"TWSE";
 const VERSION: u32 = 3;

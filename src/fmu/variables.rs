@@ -5,10 +5,12 @@
 //! the enumerations ([`enumerations`]), and the accessors behind [`Value`]: which field
 //! of the [`View`] each value reference reads, which field of [`Settable`] it writes,
 //! and the range a set value must be in. Adding a variable is one JSON entry plus the
-//! field it binds to (in [`Measurements`], [`Estimates`] or [`Overrides`]).
+//! field it binds to (in [`Measurements`], [`SignalEstimates`] or [`SignalOverrides`], which
+//! dereference to the estimator's `Estimates` and `Overrides`).
 
 use crate::calibration::Calibration;
-use crate::estimator::{Estimates, Measurements, Overrides};
+use crate::estimator::controller_signals::{SignalEstimates, SignalOverrides};
+use crate::estimator::Measurements;
 use std::ffi::c_int;
 
 /// Base type of a variable.
@@ -64,9 +66,9 @@ pub struct View<'a> {
     /// The inputs as last set.
     pub inputs: &'a Measurements,
     /// The estimates of the last step.
-    pub estimates: &'a Estimates,
+    pub estimates: &'a SignalEstimates,
     /// The parameters as set.
-    pub overrides: &'a Overrides,
+    pub overrides: &'a SignalOverrides,
     /// The loaded calibration.
     pub calibration: &'a Calibration,
 }
@@ -77,7 +79,7 @@ pub struct Settable<'a> {
     /// The inputs.
     pub inputs: &'a mut Measurements,
     /// The parameters.
-    pub overrides: &'a mut Overrides,
+    pub overrides: &'a mut SignalOverrides,
 }
 
 include!(concat!(env!("OUT_DIR"), "/variables.rs"));

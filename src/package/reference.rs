@@ -174,6 +174,30 @@ fn short(x: f64) -> String {
     }
 }
 
+/// The default of Real parameter `name` that the calibration of `turbine` computes (a
+/// `calibration` entry `method()`), read through the FMU's own getter.
+fn computed_start(turbine: &str, name: &str) -> Result<String, ReferenceError> {
+    use est_vars::{Accessors, Table, View};
+    let cal = defaults::calibration(turbine).map_err(|e| ReferenceError::Source {
+        file: "calibrations/",
+        why: e.to_string(),
+    })?;
+    let (inputs, estimates, overrides) = Default::default();
+    let view = View {
+        inputs: &inputs,
+        estimates: &estimates,
+        overrides: &overrides,
+        calibration: &cal,
+    };
+    let x = est_vars::by_name(name)
+        .and_then(|v| Table::get_real(&view, v.vr))
+        .ok_or(ReferenceError::Source {
+            file: "modelDescription/variables.json",
+            why: format!("`{name}`: a computed calibration default needs a Real getter"),
+        })?;
+    Ok(short(x))
+}
+
 /// The start column of an estimator variable.
 fn estimator_start(v: &Value) -> Result<String, ReferenceError> {
     let field = s(v, "calibration");
@@ -188,7 +212,12 @@ fn estimator_start(v: &Value) -> Result<String, ReferenceError> {
                 file: "calibrations/",
                 why: format!("{t}: {e}"),
             })?;
-            parts.push(format!("{t}: {}", calibration_value(&cal, field)));
+            let value = if field.ends_with("()") {
+                computed_start(t, s(v, "name"))?
+            } else {
+                calibration_value(&cal, field)
+            };
+            parts.push(format!("{t}: {value}"));
         }
         Ok(format!("calibration `{field}` ({})", parts.join("; ")))
     } else if s(v, "start").is_empty() {
