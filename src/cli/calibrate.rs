@@ -141,6 +141,32 @@ pub struct CalibrateArgs {
     /// and report the errors of; repeat for several.
     #[arg(long = "validate", value_name = "FILE")]
     validate: Vec<PathBuf>,
+    /// The yardstick of accuracy: this many simulator records of the turbine, made on
+    /// the fly across 4-24 m/s (IEC classes and shears in turn, seeded), that no stage
+    /// of the calibration sees; the shipped calibration is scored on them. 0: off.
+    #[arg(long = "unseen", value_name = "N", default_value_t = pipeline::options::DEFAULT_UNSEEN_RECORDS)]
+    unseen: usize,
+    /// Length of each unseen record, after a 30 s simulated start-up [s].
+    #[arg(long, default_value_t = pipeline::options::DEFAULT_UNSEEN_DURATION_S)]
+    unseen_duration: f64,
+    /// Seed of the first unseen record (the next ones count up).
+    #[arg(long, default_value_t = pipeline::options::DEFAULT_UNSEEN_SEED)]
+    unseen_seed: u64,
+    /// Mix this many simulator records of the turbine (across 4-24 m/s, seeded) into
+    /// the fits; they are never scored on. 0: none.
+    #[arg(long = "augment", value_name = "N", default_value_t = 0)]
+    augment: usize,
+    /// Weight of the augmenting records: their total length over the records' given
+    /// (each made `weight × total / N` long, 60 to 1200 s).
+    #[arg(long, default_value_t = 1.0)]
+    augment_weight: f64,
+    /// Which fits the augmenting records enter: the inverter only, or also the tower
+    /// model's identification.
+    #[arg(long, value_enum, default_value = "inverter")]
+    augment_fits: pipeline::AugmentFits,
+    /// Seed of the first augmenting record.
+    #[arg(long, default_value_t = pipeline::options::DEFAULT_AUGMENT_SEED)]
+    augment_seed: u64,
 }
 
 /// Print a progress line.
@@ -174,6 +200,13 @@ pub fn run_calibrate(a: CalibrateArgs) -> Result<(), super::CliError> {
         min_rotor_speed_rad_s: None,
         measurements: a.measurement.clone(),
         lag_limit_s: a.lag_limit,
+        unseen_records: a.unseen,
+        unseen_duration_s: a.unseen_duration,
+        unseen_seed: a.unseen_seed,
+        augment_records: a.augment,
+        augment_weight: a.augment_weight,
+        augment_seed: a.augment_seed,
+        augment_fits: a.augment_fits,
     };
     let mut outcome = pipeline::calibrate(&turbine, &records, &opts, &step)?;
     if !a.validate.is_empty() {
@@ -272,11 +305,75 @@ pub fn print_summary(o: &Outcome) {
             print_evaluation(v);
         }
     }
+    print_yardstick(&o.yardstick);
     println!("inverters fed the true thrust (validation parts):");
     for r in &o.inverters {
         println!(
             "  {:<20} MSE {:.4} m²/s², MAE {:.3} m/s, bias {:+.3} m/s",
             r.name, r.mse_m2_s2, r.mae_m_s, r.bias_m_s
+        );
+    }
+}
+
+/// Print the in-sample, cross-record and unseen figures side by side, and the thrust
+/// per operating region beside the linear bound.
+pub fn print_yardstick(y: &crate::pipeline::unseen::Yardstick) {
+    use crate::pipeline::unseen::{MeanFigures, Region};
+    let [ins, cross, unseen] = y.means();
+    println!(
+        "the shipped calibration three ways (means; accuracy = unseen: {} simulator records no stage saw):",
+        y.unseen.len()
+    );
+    println!(
+        "  {:<16} {:>8} {:>9} {:>9} {:>7} {:>7} {:>8}",
+        "", "records", "V RMSE", "V bias", "V corr", "V lag", "T corr"
+    );
+    let line = |name: &str, m: &Option<MeanFigures>| match m {
+        Some(m) => println!(
+            "  {:<16} {:>8} {:>9.3} {:>+9.3} {:>7.3} {:>7.2} {:>8.3}",
+            name,
+            m.records,
+            m.wind_rmse_m_s,
+            m.wind_bias_m_s,
+            m.wind_corr,
+            m.wind_lag_s,
+            m.thrust_corr
+        ),
+        None => println!("  {name:<16} {:>8}", 0),
+    };
+    line("in-sample", &ins);
+    line("cross-record", &cross);
+    line("unseen: accuracy", &unseen);
+    for r in &y.unseen {
+        let e = &r.estimator;
+        println!(
+            "    {:<44} {:<11} V RMSE {:.3}, V corr {:.3}, lag {:.2} s, T corr {:.3} (FIR {})",
+            e.record,
+            r.region.name(),
+            e.wind.rmse,
+            e.wind.correlation,
+            e.wind.lag_s,
+            e.thrust.correlation,
+            r.fir_thrust
+                .map_or("-".into(), |f| format!("{:.3}", f.correlation))
+        );
+    }
+    let f3 = |v: Option<f64>| v.map_or("-".to_string(), |x| format!("{x:.3}"));
+    println!(
+        "  thrust corr per region (estimator / causal ridge FIR bound on {}):",
+        y.fir_inputs.join(", ")
+    );
+    for r in Region::ALL {
+        let [c, u] = y.region_means(r);
+        println!(
+            "    {:<12} cross-record {} / {} ({} records), unseen {} / {} ({} records)",
+            r.name(),
+            f3(c.map(|m| m.thrust_corr)),
+            f3(c.and_then(|m| m.fir_thrust_corr)),
+            c.map_or(0, |m| m.records),
+            f3(u.map(|m| m.thrust_corr)),
+            f3(u.and_then(|m| m.fir_thrust_corr)),
+            u.map_or(0, |m| m.records)
         );
     }
 }

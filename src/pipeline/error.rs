@@ -30,6 +30,24 @@ pub enum CalibrateError {
     /// The exact inverter of the BEM table could not be built.
     #[error("rotor table: {0}")]
     RotorTable(#[source] crate::inverter::InverterError),
+    /// A simulator record of the unseen yardstick or of `--augment` could not be made.
+    #[error("simulator record {case}: {reason}")]
+    Simulation {
+        /// The case ([`super::simulated::SimCase::name`]).
+        case: String,
+        /// Why.
+        reason: String,
+    },
+    /// An option of the unseen yardstick or of `--augment` out of its range.
+    #[error("{option} = {value}: {expected}")]
+    SimOption {
+        /// The option.
+        option: &'static str,
+        /// Its value.
+        value: f64,
+        /// What is allowed.
+        expected: &'static str,
+    },
     /// No record was given.
     #[error("no data records given")]
     NoRecords,

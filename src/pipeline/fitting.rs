@@ -5,7 +5,7 @@
 
 use super::candidates::Structure;
 use super::error::CalibrateError;
-use super::options::{CalibrateOptions, InverterData};
+use super::options::{AugmentFits, CalibrateOptions, InverterData};
 use super::records::{id_data_of, mean_wind, records_for};
 use super::Signals;
 use crate::aero::turbine::Turbine;
@@ -71,6 +71,9 @@ pub struct Fitting {
     /// The fused section (rotor table, drivetrain, untuned noises) if the method is
     /// fused; its initial wind is set per fit from the records.
     fused: Option<FusedCalibration>,
+    /// Simulator records mixed into every fit (`--augment`), and which fits.
+    augment: Vec<Signals>,
+    augment_fits: AugmentFits,
 }
 
 /// Samples between two record rows the inverter trains on: at 80 Hz, 10 Hz is plenty
@@ -117,7 +120,30 @@ impl Fitting {
             opts: opts.clone(),
             fused: (opts.method == ThrustMethod::Fused)
                 .then(|| fused_section(turbine, rotor_table, 10.0)),
+            augment: Vec::new(),
+            augment_fits: opts.augment_fits,
         })
+    }
+
+    /// The same fits with the simulator records `augment` mixed into every inverter
+    /// training and, with [`AugmentFits::All`], every identification (each fold's and the
+    /// final one). They are never scored on.
+    pub fn with_augment(self, augment: Vec<Signals>) -> Fitting {
+        Fitting { augment, ..self }
+    }
+
+    /// The augmenting records.
+    pub fn augment(&self) -> &[Signals] {
+        &self.augment
+    }
+
+    /// `parts` and the augmenting records if `enter`.
+    fn mixed(&self, parts: &[Signals], enter: bool) -> Vec<Signals> {
+        let mut v = parts.to_vec();
+        if enter {
+            v.extend(self.augment.iter().cloned());
+        }
+        v
     }
 
     /// The two-stage method of the fits: the options' method, or akf when that is fused
@@ -145,7 +171,8 @@ impl Fitting {
         &self,
         parts: &[Signals],
     ) -> Result<(Inverter, tr::TrainReport, Dataset), CalibrateError> {
-        let strided: Vec<Signals> = parts
+        let strided: Vec<Signals> = self
+            .mixed(parts, true)
             .iter()
             .map(|s| s.strided(INVERTER_RECORD_STRIDE))
             .collect();
@@ -188,7 +215,8 @@ impl Fitting {
         parts: &[Signals],
         structure: &Structure,
     ) -> Result<Identification, CalibrateError> {
-        let data = id_data_of(parts, &structure.signals)?;
+        let mixed = self.mixed(parts, self.augment_fits == AugmentFits::All);
+        let data = id_data_of(&mixed, &structure.signals)?;
         let opts = N4sidOptions {
             order: structure.order,
             validation_fraction: 0.0,

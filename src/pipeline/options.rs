@@ -52,7 +52,42 @@ pub struct CalibrateOptions {
     pub measurements: Vec<TowerSignal>,
     /// Largest mean wind lag [s] a candidate may have to be chosen by wind RMSE.
     pub lag_limit_s: f64,
+    /// Simulator records of the turbine, never seen by any stage, that the shipped
+    /// calibration is scored on ([`super::unseen`]); 0 switches the yardstick off.
+    pub unseen_records: usize,
+    /// Length of each unseen record, after the simulated start-up [s].
+    pub unseen_duration_s: f64,
+    /// Seed of the first unseen record (the next ones count up).
+    pub unseen_seed: u64,
+    /// Simulator records of the turbine mixed into the fits ([`super::fitting`]); 0: none.
+    pub augment_records: usize,
+    /// Weight of the simulator records in the fits: their total length over the
+    /// records' given [1] (each simulated record is made that long).
+    pub augment_weight: f64,
+    /// Seed of the first augmenting record (the next ones count up).
+    pub augment_seed: u64,
+    /// Which fits the augmenting records enter.
+    pub augment_fits: AugmentFits,
 }
+
+/// The fits that `--augment` records enter.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, clap::ValueEnum)]
+#[serde(rename_all = "kebab-case")]
+pub enum AugmentFits {
+    /// The inverter only (the rotor's aerodynamics are the BEM's in both).
+    Inverter,
+    /// The inverter and the tower model's identification.
+    All,
+}
+
+/// The number of unseen simulator records `towerwse calibrate` makes by default.
+pub const DEFAULT_UNSEEN_RECORDS: usize = 6;
+/// The default length of an unseen record [s].
+pub const DEFAULT_UNSEEN_DURATION_S: f64 = 120.0;
+/// The default seed of the first unseen record (apart from `make-defaults`' 5000 on).
+pub const DEFAULT_UNSEEN_SEED: u64 = 9001;
+/// The default seed of the first augmenting record.
+pub const DEFAULT_AUGMENT_SEED: u64 = 8001;
 
 impl Default for CalibrateOptions {
     fn default() -> Self {
@@ -73,6 +108,13 @@ impl Default for CalibrateOptions {
             min_rotor_speed_rad_s: None,
             measurements: Vec::new(),
             lag_limit_s: 0.3,
+            unseen_records: DEFAULT_UNSEEN_RECORDS,
+            unseen_duration_s: DEFAULT_UNSEEN_DURATION_S,
+            unseen_seed: DEFAULT_UNSEEN_SEED,
+            augment_records: 0,
+            augment_weight: 1.0,
+            augment_seed: DEFAULT_AUGMENT_SEED,
+            augment_fits: AugmentFits::Inverter,
         }
     }
 }

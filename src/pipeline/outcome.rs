@@ -9,6 +9,7 @@ use super::estimate::{evaluate, Evaluation};
 use super::final_fit::FinalFit;
 use super::options::CalibrateOptions;
 use super::records::records_for;
+use super::unseen::Yardstick;
 use super::Signals;
 use crate::aero::turbine::Turbine;
 use crate::aero::RotorTable;
@@ -60,6 +61,9 @@ pub struct Outcome {
     pub exact: TableInverter,
     /// The leave-one-record-out validation (two records or more).
     pub cross_record: Option<CrossRecord>,
+    /// The shipped calibration in-sample, cross-record and on unseen simulator records
+    /// ([`super::unseen`]).
+    pub yardstick: Yardstick,
 }
 
 /// The calibration's provenance: the tool, the turbine, the records and the options,
@@ -69,8 +73,10 @@ fn provenance(
     records: &[Signals],
     opts: &CalibrateOptions,
     fit: &FinalFit,
+    yardstick: &Yardstick,
 ) -> serde_json::Value {
     let cross = &fit.cross_record;
+    let [in_sample, cross_mean, unseen] = yardstick.means();
     serde_json::json!({
         "tool": concat!("towerwse ", env!("CARGO_PKG_VERSION")),
         "turbine": turbine.name,
@@ -92,6 +98,20 @@ fn provenance(
             "fir_thrust_corr": c.fir_thrust_corr(),
             "lag_limit_s": c.lag_limit_s,
         })),
+        "augment": (opts.augment_records > 0).then(|| serde_json::json!({
+            "records": opts.augment_records,
+            "weight": opts.augment_weight,
+            "seed": opts.augment_seed,
+            "fits": opts.augment_fits,
+        })),
+        "yardstick": {
+            "in_sample": in_sample,
+            "cross_record": cross_mean,
+            "unseen": unseen,
+            "unseen_records": yardstick.unseen_cases.len(),
+            "unseen_duration_s": opts.unseen_duration_s,
+            "unseen_seed": opts.unseen_seed,
+        },
     })
 }
 
@@ -105,6 +125,7 @@ pub fn assemble(
     opts: &CalibrateOptions,
     rotor_table: RotorTable,
     fit: FinalFit,
+    yardstick: Yardstick,
 ) -> Result<Outcome, CalibrateError> {
     let rho = turbine.environment.air_density_kg_m3;
     let radius = turbine.rotor.rotor_radius_m;
@@ -123,7 +144,7 @@ pub fn assemble(
         &rbf,
         &records_for(&fit.validation_signals, rho, radius),
     )?;
-    let provenance = provenance(turbine, records, opts, &fit);
+    let provenance = provenance(turbine, records, opts, &fit, &yardstick);
     Ok(Outcome {
         calibration: Calibration {
             provenance,
@@ -140,6 +161,7 @@ pub fn assemble(
         rbf,
         exact,
         cross_record: fit.cross_record,
+        yardstick,
     })
 }
 

@@ -47,6 +47,14 @@ pub enum CalibrationReportError {
     /// The spectra of the frequency-response figure.
     #[error("frequency response: {0}")]
     Spectrum(#[from] crate::signal::SignalError),
+    /// The JSON report.
+    #[error("{}: {source}", path.display())]
+    Json {
+        /// The file.
+        path: std::path::PathBuf,
+        /// The underlying I/O error.
+        source: std::io::Error,
+    },
     /// Running the estimator for the validation figure.
     #[error("validation figure: {0}")]
     Estimate(#[from] CalibrateError),
@@ -71,7 +79,12 @@ pub fn write(o: &Outcome, dir: &Path) -> Result<(), CalibrationReportError> {
 
     let mut rep = Report {
         title: format!("Calibration of {}", o.calibration.turbine.name),
-        sections: vec![tower_model_section(o), inputs_section(o)],
+        sections: vec![
+            yardstick_section(&o.yardstick),
+            regions_section(&o.yardstick),
+            tower_model_section(o),
+            inputs_section(o),
+        ],
     };
     if let Some(c) = &o.cross_record {
         rep.sections.push(cross_record_section(c));
@@ -100,6 +113,7 @@ pub fn write(o: &Outcome, dir: &Path) -> Result<(), CalibrationReportError> {
     }
     rep.sections.push(s);
     rep.write_markdown(&dir.join("report.md"))?;
+    write_json(o, &dir.join("report.json"))?;
     rep.write_html(&dir.join("report.html"))?;
     Ok(())
 }
@@ -660,6 +674,185 @@ fn comparison_section(c: &super::estimator_comparison::Comparison) -> Section {
                     format!("{:+.3}", m[1]),
                     format!("{:.3}", m[2]),
                     format!("{:.2}", m[3]),
+                ]
+            })
+            .collect(),
+    });
+    s
+}
+
+/// `report.json`: the yardstick (in-sample, cross-record and unseen rows and means, per
+/// region) and the cross-record validation.
+fn write_json(o: &Outcome, path: &Path) -> Result<(), CalibrationReportError> {
+    let y = &o.yardstick;
+    let [in_sample, cross, unseen] = y.means();
+    let regions: Vec<serde_json::Value> = super::unseen::Region::ALL
+        .iter()
+        .map(|&r| {
+            let [c, u] = y.region_means(r);
+            serde_json::json!({"region": r, "cross_record": c, "unseen": u})
+        })
+        .collect();
+    let v = serde_json::json!({
+        "turbine": o.calibration.turbine.name,
+        "accuracy": "unseen",
+        "means": {"in_sample": in_sample, "cross_record": cross, "unseen": unseen},
+        "regions": regions,
+        "yardstick": y,
+        "cross_record": o.cross_record,
+    });
+    let text = serde_json::to_string_pretty(&v).unwrap_or_default();
+    std::fs::write(path, text).map_err(|source| CalibrationReportError::Json {
+        path: path.to_path_buf(),
+        source,
+    })
+}
+
+fn opt3(v: Option<f64>) -> String {
+    v.map_or_else(|| "–".into(), |x| format!("{x:.3}"))
+}
+
+/// In-sample, cross-record and unseen figures side by side; only the unseen are accuracy.
+fn yardstick_section(y: &super::unseen::Yardstick) -> Section {
+    let mut s =
+        Section::new("Accuracy on unseen records, beside the in-sample and cross-record figures");
+    let [ins, cross, unseen] = y.means();
+    s.paragraphs.push(format!(
+        "Accuracy is the unseen column: the shipped calibration on {} simulator records of \
+         this turbine that no stage of the calibration saw (made on the fly: {}). In-sample: \
+         the shipped calibration on the records it was fitted on. Cross-record ({}): each \
+         record scored by a calibration fitted without it; the settings were chosen on \
+         these scores, so they overstate unseen runs.",
+        y.unseen.len(),
+        y.unseen_cases
+            .first()
+            .map(|c| format!(
+                "{:.0} s each after a {:.0} s start-up, {:.0} to {:.0} m/s, seeds from {}",
+                c.duration_s,
+                super::simulated::START_UP_S,
+                c.mean_m_s,
+                y.unseen_cases.last().map_or(c.mean_m_s, |l| l.mean_m_s),
+                c.seed
+            ))
+            .unwrap_or_else(|| "switched off".into()),
+        y.cross_kind
+    ));
+    let col = |m: &Option<super::unseen::MeanFigures>,
+               f: &dyn Fn(&super::unseen::MeanFigures) -> f64| {
+        opt3(m.as_ref().map(f))
+    };
+    let figures: [(&str, &dyn Fn(&super::unseen::MeanFigures) -> f64); 6] = [
+        ("records", &|m| m.records as f64),
+        ("wind RMSE [m/s]", &|m| m.wind_rmse_m_s),
+        ("wind bias [m/s]", &|m| m.wind_bias_m_s),
+        ("wind corr", &|m| m.wind_corr),
+        ("wind lag [s]", &|m| m.wind_lag_s),
+        ("thrust corr", &|m| m.thrust_corr),
+    ];
+    s.tables.push(Table {
+        headers: [
+            "figure (mean over records)",
+            "in-sample",
+            "cross-record",
+            "unseen: accuracy",
+        ]
+        .iter()
+        .map(|h| h.to_string())
+        .collect(),
+        rows: figures
+            .iter()
+            .map(|(name, f)| {
+                let cell = |m: &Option<super::unseen::MeanFigures>| {
+                    if *name == "records" {
+                        m.as_ref().map_or("0".into(), |m| m.records.to_string())
+                    } else {
+                        col(m, *f)
+                    }
+                };
+                vec![name.to_string(), cell(&ins), cell(&cross), cell(&unseen)]
+            })
+            .collect(),
+    });
+    if !y.unseen.is_empty() {
+        s.paragraphs.push("The unseen records one by one:".into());
+        s.tables.push(Table {
+            headers: [
+                "unseen record",
+                "region",
+                "mean wind [m/s]",
+                "wind RMSE [m/s]",
+                "wind corr",
+                "wind lag [s]",
+                "thrust corr",
+                "FIR thrust corr",
+            ]
+            .iter()
+            .map(|h| h.to_string())
+            .collect(),
+            rows: y
+                .unseen
+                .iter()
+                .map(|r| {
+                    let e = &r.estimator;
+                    vec![
+                        e.record.clone(),
+                        r.region.name().into(),
+                        format!("{:.2}", r.mean_wind_m_s),
+                        format!("{:.3}", e.wind.rmse),
+                        format!("{:.3}", e.wind.correlation),
+                        format!("{:.2}", e.wind.lag_s),
+                        format!("{:.3}", e.thrust.correlation),
+                        opt3(r.fir_thrust.map(|f| f.correlation)),
+                    ]
+                })
+                .collect(),
+        });
+    }
+    s
+}
+
+/// The thrust per operating region: the estimator beside the causal ridge FIR bound.
+fn regions_section(y: &super::unseen::Yardstick) -> Section {
+    let mut s = Section::new("Thrust per operating region, beside the linear bound");
+    s.paragraphs.push(format!(
+        "Region of a record by its pitch activity (below rated: pitched more than 1° beyond \
+         fine pitch on under {:.0} % of its samples; above rated: on over {:.0} %; else \
+         transition). Linear bound: a causal ridge FIR filter over the last {} s of {} \
+         (penalty {:.0e}); cross-record, fitted on the other records (the fold's split); \
+         unseen, fitted on all the calibration's records.",
+        100.0 * super::unseen::REGION_FRACTION,
+        100.0 * (1.0 - super::unseen::REGION_FRACTION),
+        super::fir::WINDOW_S,
+        y.fir_inputs.join(", "),
+        y.fir_penalty
+    ));
+    s.tables.push(Table {
+        headers: [
+            "region",
+            "cross-record records",
+            "cross-record thrust corr",
+            "cross-record FIR thrust corr",
+            "unseen records",
+            "unseen thrust corr",
+            "unseen FIR thrust corr",
+            "unseen wind RMSE [m/s]",
+        ]
+        .iter()
+        .map(|h| h.to_string())
+        .collect(),
+        rows: super::unseen::Region::ALL
+            .iter()
+            .map(|&r| {
+                let [c, u] = y.region_means(r);
+                vec![
+                    r.name().into(),
+                    c.map_or(0, |m| m.records).to_string(),
+                    opt3(c.map(|m| m.thrust_corr)),
+                    opt3(c.and_then(|m| m.fir_thrust_corr)),
+                    u.map_or(0, |m| m.records).to_string(),
+                    opt3(u.map(|m| m.thrust_corr)),
+                    opt3(u.and_then(|m| m.fir_thrust_corr)),
+                    opt3(u.map(|m| m.wind_rmse_m_s)),
                 ]
             })
             .collect(),
