@@ -114,8 +114,9 @@ fn the_unseen_figure_predicts_simulator_runs_of_other_seeds() {
 }
 
 /// The yardstick of each shipped default calibration (made from the simulator only, so
-/// the shared OpenFAST runs are unseen by it): the wind RMSE it claims at the runs'
-/// mean winds (its unseen rows interpolated in mean wind) against what the default does
+/// the shared OpenFAST runs are unseen by it): the wind RMSE it claims for the runs
+/// (its unseen rows' RMSE over their wind's standard deviation, interpolated in mean
+/// wind, times the run's standard deviation) against what the default does
 /// on the runs, scored after 60 s with its 1 mm sensor noise, within 10 % on the mean of
 /// the two runs.
 #[test]
@@ -151,10 +152,14 @@ fn the_unseen_figure_predicts_the_shared_openfast_runs() {
             })
             .unwrap();
             let r = &rows[0];
-            let c = y.claimed_rmse_at(r.mean_wind_m_s).unwrap();
+            let c = y.claimed_rmse_for(r.mean_wind_m_s, r.wind_std_m_s).unwrap();
             eprintln!(
-                "{turbine} {run}: mean wind {:.2} m/s, RMSE {:.3}, claimed {:.3} m/s",
-                r.mean_wind_m_s, r.estimator.wind.rmse, c
+                "{turbine} {run}: mean wind {:.2} m/s (sd {:.2}), RMSE {:.3}, claimed {:.3} m/s (by mean wind alone {:.3})",
+                r.mean_wind_m_s,
+                r.wind_std_m_s,
+                r.estimator.wind.rmse,
+                c,
+                y.claimed_rmse_at(r.mean_wind_m_s).unwrap()
             );
             actual.push(r.estimator.wind.rmse);
             claimed.push(c);

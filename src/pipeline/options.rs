@@ -81,9 +81,14 @@ pub enum AugmentFits {
 }
 
 /// The number of unseen simulator records `towerwse calibrate` makes by default.
-pub const DEFAULT_UNSEEN_RECORDS: usize = 6;
+///
+/// With 12 records of 240 s the claimed mean wind RMSE of the shipped WindPACT default
+/// moved by 1.2 % (standard deviation) over three seed bases (0.362, 0.369, 0.369 m/s);
+/// with 6 records of 120 s by 11.9 % over four (0.366 to 0.471 m/s): too little to
+/// claim a figure to within 10 %. Cost: about 21 s of CPU time.
+pub const DEFAULT_UNSEEN_RECORDS: usize = 12;
 /// The default length of an unseen record [s].
-pub const DEFAULT_UNSEEN_DURATION_S: f64 = 120.0;
+pub const DEFAULT_UNSEEN_DURATION_S: f64 = 240.0;
 /// The default seed of the first unseen record (apart from `make-defaults`' 5000 on).
 pub const DEFAULT_UNSEEN_SEED: u64 = 9001;
 /// The default seed of the first augmenting record.

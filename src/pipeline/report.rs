@@ -86,6 +86,9 @@ pub fn write(o: &Outcome, dir: &Path) -> Result<(), CalibrationReportError> {
             inputs_section(o),
         ],
     };
+    if !o.yardstick.unseen.is_empty() {
+        rep.sections.insert(1, unseen_rows_section(&o.yardstick));
+    }
     if let Some(c) = &o.cross_record {
         rep.sections.push(cross_record_section(c));
         if let Some(f) = &c.fused {
@@ -773,41 +776,44 @@ fn yardstick_section(y: &super::unseen::Yardstick) -> Section {
             })
             .collect(),
     });
-    if !y.unseen.is_empty() {
-        s.paragraphs.push("The unseen records one by one:".into());
-        s.tables.push(Table {
-            headers: [
-                "unseen record",
-                "region",
-                "mean wind [m/s]",
-                "wind RMSE [m/s]",
-                "wind corr",
-                "wind lag [s]",
-                "thrust corr",
-                "FIR thrust corr",
-            ]
+    s
+}
+
+/// The unseen records one by one.
+fn unseen_rows_section(y: &super::unseen::Yardstick) -> Section {
+    let mut s = Section::new("The unseen records one by one");
+    s.tables.push(Table {
+        headers: [
+            "unseen record",
+            "region",
+            "mean wind [m/s]",
+            "wind RMSE [m/s]",
+            "wind corr",
+            "wind lag [s]",
+            "thrust corr",
+            "FIR thrust corr",
+        ]
+        .iter()
+        .map(|h| h.to_string())
+        .collect(),
+        rows: y
+            .unseen
             .iter()
-            .map(|h| h.to_string())
+            .map(|r| {
+                let e = &r.estimator;
+                vec![
+                    e.record.clone(),
+                    r.region.name().into(),
+                    format!("{:.2}", r.mean_wind_m_s),
+                    format!("{:.3}", e.wind.rmse),
+                    format!("{:.3}", e.wind.correlation),
+                    format!("{:.2}", e.wind.lag_s),
+                    format!("{:.3}", e.thrust.correlation),
+                    opt3(r.fir_thrust.map(|f| f.correlation)),
+                ]
+            })
             .collect(),
-            rows: y
-                .unseen
-                .iter()
-                .map(|r| {
-                    let e = &r.estimator;
-                    vec![
-                        e.record.clone(),
-                        r.region.name().into(),
-                        format!("{:.2}", r.mean_wind_m_s),
-                        format!("{:.3}", e.wind.rmse),
-                        format!("{:.3}", e.wind.correlation),
-                        format!("{:.2}", e.wind.lag_s),
-                        format!("{:.3}", e.thrust.correlation),
-                        opt3(r.fir_thrust.map(|f| f.correlation)),
-                    ]
-                })
-                .collect(),
-        });
-    }
+    });
     s
 }
 

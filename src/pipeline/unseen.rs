@@ -92,6 +92,8 @@ pub struct YardstickRow {
     pub region: Region,
     /// Its mean rotor-averaged wind [m/s] (after the settling time).
     pub mean_wind_m_s: f64,
+    /// The standard deviation of its rotor-averaged wind [m/s] (after the settling time).
+    pub wind_std_m_s: f64,
     /// The FIR bound's thrust on the record (`None` where none was fitted).
     pub fir_thrust: Option<Metrics>,
 }
@@ -181,30 +183,53 @@ impl Yardstick {
     /// wind `mean_wind_m_s` [m/s]: the unseen rows' RMSE interpolated linearly in mean
     /// wind (held beyond the first and last); `None` without unseen rows.
     pub fn claimed_rmse_at(&self, mean_wind_m_s: f64) -> Option<f64> {
-        let mut pts: Vec<(f64, f64)> = self
-            .unseen
-            .iter()
-            .map(|r| (r.mean_wind_m_s, r.estimator.wind.rmse))
-            .collect();
-        pts.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let (first, last) = (pts.first()?, pts.last()?);
-        if mean_wind_m_s <= first.0 {
-            return Some(first.1);
-        }
-        if mean_wind_m_s >= last.0 {
-            return Some(last.1);
-        }
-        pts.windows(2).find_map(|w| {
-            let ((x0, y0), (x1, y1)) = (w[0], w[1]);
-            (mean_wind_m_s >= x0 && mean_wind_m_s <= x1).then(|| {
-                if x1 > x0 {
-                    y0 + (y1 - y0) * (mean_wind_m_s - x0) / (x1 - x0)
-                } else {
-                    y0
-                }
-            })
-        })
+        interpolate(
+            self.unseen
+                .iter()
+                .map(|r| (r.mean_wind_m_s, r.estimator.wind.rmse))
+                .collect(),
+            mean_wind_m_s,
+        )
     }
+
+    /// The unseen wind RMSE the yardstick claims for a record of mean rotor-averaged
+    /// wind `mean_wind_m_s` and wind standard deviation `wind_std_m_s` [m/s]: the unseen
+    /// rows' RMSE relative to their wind's standard deviation, interpolated linearly in
+    /// mean wind, times `wind_std_m_s` (so a record more turbulent than the unseen one
+    /// at its wind is claimed a larger error); `None` without unseen rows.
+    pub fn claimed_rmse_for(&self, mean_wind_m_s: f64, wind_std_m_s: f64) -> Option<f64> {
+        interpolate(
+            self.unseen
+                .iter()
+                .filter(|r| r.wind_std_m_s > 0.0)
+                .map(|r| (r.mean_wind_m_s, r.estimator.wind.rmse / r.wind_std_m_s))
+                .collect(),
+            mean_wind_m_s,
+        )
+        .map(|rel| rel * wind_std_m_s)
+    }
+}
+
+/// `pts` (x, y) interpolated linearly at `x` (held beyond the first and last).
+fn interpolate(mut pts: Vec<(f64, f64)>, mean_wind_m_s: f64) -> Option<f64> {
+    pts.sort_by(|a, b| a.0.total_cmp(&b.0));
+    let (first, last) = (pts.first()?, pts.last()?);
+    if mean_wind_m_s <= first.0 {
+        return Some(first.1);
+    }
+    if mean_wind_m_s >= last.0 {
+        return Some(last.1);
+    }
+    pts.windows(2).find_map(|w| {
+        let ((x0, y0), (x1, y1)) = (w[0], w[1]);
+        (mean_wind_m_s >= x0 && mean_wind_m_s <= x1).then(|| {
+            if x1 > x0 {
+                y0 + (y1 - y0) * (mean_wind_m_s - x0) / (x1 - x0)
+            } else {
+                y0
+            }
+        })
+    })
 }
 
 /// The FIR inputs of a record: the tower signals, then ω and β.
@@ -213,6 +238,13 @@ fn fir_inputs<'a>(s: &'a Signals, signals: &[TowerSignal]) -> Vec<&'a [f64]> {
     v.push(&s.rotor_speed_rad_s);
     v.push(&s.pitch_rad);
     v
+}
+
+fn settled_std(s: &Signals) -> f64 {
+    let k0 = settled_start(s.dt_s, s.len());
+    let w = &s.wind_m_s[k0..];
+    let m = super::records::signal_mean(w);
+    (w.iter().map(|v| (v - m).powi(2)).sum::<f64>() / w.len().max(1) as f64).sqrt()
 }
 
 fn settled_mean(s: &Signals) -> f64 {
@@ -259,6 +291,7 @@ pub fn score(
             estimator,
             region: Region::of(s, turbine.operation.fine_pitch_rad),
             mean_wind_m_s: settled_mean(s),
+            wind_std_m_s: settled_std(s),
             fir_thrust: fir(&noisy)?,
         });
     }
@@ -332,6 +365,7 @@ pub fn measure(
                 estimator: evaluate(cal, &Overrides::default(), s, rho)?,
                 region: Region::of(s, fine),
                 mean_wind_m_s: settled_mean(s),
+                wind_std_m_s: settled_std(s),
                 fir_thrust: fir_on(s)?,
             })
         })
@@ -345,6 +379,7 @@ pub fn measure(
             estimator: e.clone(),
             region: Region::of(s, fine),
             mean_wind_m_s: settled_mean(s),
+            wind_std_m_s: settled_std(s),
             fir_thrust: scored
                 .cross
                 .and_then(|c| c.rows.get(i))
@@ -409,6 +444,7 @@ mod tests {
             },
             region: Region::BelowRated,
             mean_wind_m_s: v,
+            wind_std_m_s: 0.1 * v,
             fir_thrust: None,
         }
     }
@@ -427,6 +463,9 @@ mod tests {
         assert_eq!(y.claimed_rmse_at(2.0), Some(0.1));
         assert!((y.claimed_rmse_at(10.0).unwrap() - 0.4).abs() < 1e-12);
         assert_eq!(y.claimed_rmse_at(30.0), Some(0.5));
+        // Relative to the wind's spread: at 8 m/s 0.3 / 0.8; twice the spread, twice that.
+        let r = y.claimed_rmse_for(8.0, 1.6).unwrap();
+        assert!((r - 0.6).abs() < 1e-12, "{r}");
         let [a, b, c] = y.means();
         assert!(a.is_none() && b.is_none());
         let c = c.unwrap();
