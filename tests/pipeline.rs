@@ -52,9 +52,13 @@ fn calibration_on_simulated_records_finds_the_tower_and_tracks_thrust() {
     }
     let opts = CalibrateOptions {
         skip_start_s: 20.0,
+        // The unseen yardstick off (tests/unseen.rs has it): nothing is simulated for it.
+        unseen_records: 0,
         ..CalibrateOptions::default()
     };
     let out = pipeline::calibrate(&t, &signals, &opts, &|_| {}).unwrap();
+    assert!(out.yardstick.unseen.is_empty() && out.yardstick.unseen_cases.is_empty());
+    assert_eq!(out.yardstick.in_sample.len(), 2);
     let f = t
         .tower
         .fore_aft_mode(1, t.environment.gravity_m_s2)

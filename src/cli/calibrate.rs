@@ -161,8 +161,9 @@ pub struct CalibrateArgs {
     #[arg(long, default_value_t = 1.0)]
     augment_weight: f64,
     /// Which fits the augmenting records enter: the inverter only, or also the tower
-    /// model's identification.
-    #[arg(long, value_enum, default_value = "inverter")]
+    /// model's identification (the fused estimator uses no inverter: with it, only
+    /// `all` changes the calibration).
+    #[arg(long, value_enum, default_value = "all")]
     augment_fits: pipeline::AugmentFits,
     /// Seed of the first augmenting record.
     #[arg(long, default_value_t = pipeline::options::DEFAULT_AUGMENT_SEED)]

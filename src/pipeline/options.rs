@@ -119,7 +119,7 @@ impl Default for CalibrateOptions {
             augment_records: 0,
             augment_weight: 1.0,
             augment_seed: DEFAULT_AUGMENT_SEED,
-            augment_fits: AugmentFits::Inverter,
+            augment_fits: AugmentFits::All,
         }
     }
 }

@@ -715,6 +715,9 @@ fn opt3(v: Option<f64>) -> String {
     v.map_or_else(|| "–".into(), |x| format!("{x:.3}"))
 }
 
+/// One figure of a mean.
+type MeanFigure = dyn Fn(&super::unseen::MeanFigures) -> f64;
+
 /// In-sample, cross-record and unseen figures side by side; only the unseen are accuracy.
 fn yardstick_section(y: &super::unseen::Yardstick) -> Section {
     let mut s =
@@ -740,11 +743,8 @@ fn yardstick_section(y: &super::unseen::Yardstick) -> Section {
             .unwrap_or_else(|| "switched off".into()),
         y.cross_kind
     ));
-    let col = |m: &Option<super::unseen::MeanFigures>,
-               f: &dyn Fn(&super::unseen::MeanFigures) -> f64| {
-        opt3(m.as_ref().map(f))
-    };
-    let figures: [(&str, &dyn Fn(&super::unseen::MeanFigures) -> f64); 6] = [
+    let col = |m: &Option<super::unseen::MeanFigures>, f: &MeanFigure| opt3(m.as_ref().map(f));
+    let figures: [(&str, &MeanFigure); 6] = [
         ("records", &|m| m.records as f64),
         ("wind RMSE [m/s]", &|m| m.wind_rmse_m_s),
         ("wind bias [m/s]", &|m| m.wind_bias_m_s),
