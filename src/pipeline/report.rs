@@ -769,7 +769,7 @@ fn yardstick_section(y: &super::unseen::Yardstick) -> Section {
                     if *name == "records" {
                         m.as_ref().map_or("0".into(), |m| m.records.to_string())
                     } else {
-                        col(m, *f)
+                        col(m, f)
                     }
                 };
                 vec![name.to_string(), cell(&ins), cell(&cross), cell(&unseen)]
