@@ -678,33 +678,25 @@ impl<const NZ: usize, const M: usize> Ekf<NZ, M> {
         self.p[Self::IB][Self::IB] = (s.initial_thrust_bias_std_n / plant.input_scale_n).powi(2);
         self.started = true;
     }
-}
 
-impl<const NZ: usize, const M: usize> Filter for Ekf<NZ, M> {
-    fn step(
-        &mut self,
+    /// The innovations ε = y − h(z), `P H'` by columns, and `S = H P H' + R` (one
+    /// triangle, mirrored).
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn innovations(
+        &self,
         plant: &Plant,
+        lin: &Linearisation<NZ, M>,
         y: &[f64],
         inp: &FusedInputs,
-        mask: MeasurementMask,
-        gate_nis: f64,
-    ) -> FusedEstimate {
-        let fresh = !self.started;
-        if fresh {
-            self.start(plant, inp);
-        }
+    ) -> ([f64; M], [[f64; NZ]; M], [[f64; M]; M]) {
         let (iv, iw, ib) = (Self::IV, Self::IW, Self::IB);
-        // Linearise at the prediction: ε = y − h(z).
-        let lin = self.linearise(plant, &self.z, inp);
-        let a = lin.loads;
-        let (v_pred, w_pred) = (self.z[iv].max(MIN_WIND_M_S), self.z[iw]);
         let mut eps = [0.0; M];
         for (i, e) in eps.iter_mut().enumerate().take(plant.p) {
             let yi = y.get(i).copied().unwrap_or(f64::NAN);
             *e = (yi - self.out_offset[i]) / self.out_scale[i] - lin.h[i];
         }
         eps[Self::OW] = inp.rotor_speed_rad_s - lin.h[Self::OW];
-        // PH' by columns, and S = H P H' + R (one triangle, mirrored).
         let ph: [[f64; NZ]; M] = std::array::from_fn(|i| {
             if i == Self::OW {
                 return self.p[iw];
@@ -726,21 +718,37 @@ impl<const NZ: usize, const M: usize> Filter for Ekf<NZ, M> {
         let mut s = self.r;
         for j in 0..M {
             for i in j..M {
-                s[j][i] += self.h_row(&lin, i, &ph[j]);
+                s[j][i] += self.h_row(lin, i, &ph[j]);
                 s[i][j] = s[j][i];
             }
         }
-        // A measurement not used this step: its row of H and its innovation are zero, S
-        // keeps only R on its diagonal, and it contributes no gain (below).
-        let used: [bool; M] = std::array::from_fn(|i| {
+        (eps, ph, s)
+    }
+
+    /// Which measurements the step uses: those in `mask`, less any whose NIS exceeds
+    /// `gate_nis` (a spike). A measurement not used has its innovation zeroed and only R
+    /// on its row and column of S, so that it contributes no gain. Returns the used
+    /// ones, the NIS of the first tower output and of the rotor speed (before any is
+    /// dropped; NaN for a missing sample), and the rejected ones.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn gate(
+        &self,
+        plant: &Plant,
+        y: &[f64],
+        inp: &FusedInputs,
+        mask: MeasurementMask,
+        gate_nis: f64,
+        eps: &mut [f64; M],
+        s: &mut [[f64; M]; M],
+    ) -> ([bool; M], [f64; 2], MeasurementMask) {
+        let mut used: [bool; M] = std::array::from_fn(|i| {
             if i == Self::OW {
                 mask & ROTOR_SPEED_BIT != 0
             } else {
                 i >= plant.p || (i < 31 && mask & (1 << i) != 0)
             }
         });
-        // Each measurement's NIS, before any is dropped (NaN for a missing sample); one
-        // beyond the gate is a spike and not used.
         let nis_of = |i: usize| {
             let yi = if i == Self::OW {
                 inp.rotor_speed_rad_s
@@ -758,7 +766,6 @@ impl<const NZ: usize, const M: usize> Filter for Ekf<NZ, M> {
             nis_of(Self::OW),
         ];
         let mut rejected: MeasurementMask = 0;
-        let mut used = used;
         if used[0] && plant.p > 0 && nis[0] > gate_nis {
             used[0] = false;
             rejected |= 1;
@@ -779,11 +786,21 @@ impl<const NZ: usize, const M: usize> Filter for Ekf<NZ, M> {
                 s[i][i] = self.r[i][i].max(f64::MIN_POSITIVE);
             }
         }
-        let Some(s_inv) = cholesky_inverse(&s) else {
-            self.started = false;
-            return FusedEstimate::default();
-        };
-        // L = PH' S⁻¹ ; Kp = F L + Sxe S⁻¹.
+        (used, nis, rejected)
+    }
+
+    /// The filter gain `L = P H' S⁻¹` and the predictor gain `Kp = F L + Sxe S⁻¹`, zero
+    /// for the measurements not used.
+    #[inline(always)]
+    #[allow(clippy::type_complexity)]
+    fn gains(
+        &self,
+        plant: &Plant,
+        lin: &Linearisation<NZ, M>,
+        ph: &[[f64; NZ]; M],
+        s_inv: &[[f64; M]; M],
+        used: &[bool; M],
+    ) -> ([[f64; NZ]; M], [[f64; NZ]; M]) {
         let mut l = [[0.0; NZ]; M];
         let mut kp = [[0.0; NZ]; M];
         for j in 0..M {
@@ -794,7 +811,7 @@ impl<const NZ: usize, const M: usize> Filter for Ekf<NZ, M> {
                     kp[j][r] += self.sxe[k][r] * w;
                 }
             }
-            let fl = self.apply_f(&lin, plant.phi, &l[j]);
+            let fl = self.apply_f(lin, plant.phi, &l[j]);
             for (k, f) in kp[j].iter_mut().zip(fl) {
                 *k += f;
             }
@@ -803,6 +820,73 @@ impl<const NZ: usize, const M: usize> Filter for Ekf<NZ, M> {
                 kp[j] = [0.0; NZ];
             }
         }
+        (l, kp)
+    }
+
+    /// `P ← F P F' + Q − Kp S Kp'`: F P by columns; F P F' = F (F P)' by columns (P is
+    /// symmetric); the sum on and below the diagonal, mirrored. False if any element is
+    /// not finite.
+    #[inline(always)]
+    fn propagate_covariance(
+        &mut self,
+        plant: &Plant,
+        lin: &Linearisation<NZ, M>,
+        s: &[[f64; M]; M],
+        kp: &[[f64; NZ]; M],
+    ) -> bool {
+        let fp: [[f64; NZ]; NZ] = std::array::from_fn(|c| self.apply_f(lin, plant.phi, &self.p[c]));
+        let mut ks = [[0.0; NZ]; M];
+        for j in 0..M {
+            for k in 0..M {
+                let w = s[j][k];
+                for (o, x) in ks[j].iter_mut().zip(&kp[k]) {
+                    *o += x * w;
+                }
+            }
+        }
+        let mut finite = true;
+        for j in 0..NZ {
+            let row: [f64; NZ] = std::array::from_fn(|c| fp[c][j]);
+            let fpf = self.apply_f(lin, plant.phi, &row);
+            for i in j..NZ {
+                let mut v = fpf[i] + self.q[j][i];
+                for k in 0..M {
+                    v -= ks[k][i] * kp[k][j];
+                }
+                finite &= v.is_finite();
+                self.p[j][i] = v;
+                self.p[i][j] = v;
+            }
+        }
+        finite
+    }
+}
+
+impl<const NZ: usize, const M: usize> Filter for Ekf<NZ, M> {
+    fn step(
+        &mut self,
+        plant: &Plant,
+        y: &[f64],
+        inp: &FusedInputs,
+        mask: MeasurementMask,
+        gate_nis: f64,
+    ) -> FusedEstimate {
+        let fresh = !self.started;
+        if fresh {
+            self.start(plant, inp);
+        }
+        let (iv, iw, ib) = (Self::IV, Self::IW, Self::IB);
+        // Linearise at the prediction: ε = y − h(z).
+        let lin = self.linearise(plant, &self.z, inp);
+        let a = lin.loads;
+        let (v_pred, w_pred) = (self.z[iv].max(MIN_WIND_M_S), self.z[iw]);
+        let (mut eps, ph, mut s) = self.innovations(plant, &lin, y, inp);
+        let (used, nis, rejected) = self.gate(plant, y, inp, mask, gate_nis, &mut eps, &mut s);
+        let Some(s_inv) = cholesky_inverse(&s) else {
+            self.started = false;
+            return FusedEstimate::default();
+        };
+        let (l, kp) = self.gains(plant, &lin, &ph, &s_inv, &used);
         // Filtered wind and bias, and their variances.
         let (mut v_f, mut b_f) = (self.z[iv], self.z[ib]);
         let (mut var_v, mut var_b) = (self.p[iv][iv], self.p[ib][ib]);
@@ -827,33 +911,8 @@ impl<const NZ: usize, const M: usize> Filter for Ekf<NZ, M> {
         z[iv] = z[iv].clamp(v_min, v_max);
         let v_f = v_f.clamp(v_min, v_max);
         self.wind_mean += plant.mean_weight * (v_f - self.wind_mean);
-        // P ← F P F' + Q − Kp S Kp': F P by columns; F P F' = F (F P)' by columns (P is
-        // symmetric); the sum on and below the diagonal, mirrored.
-        let fp: [[f64; NZ]; NZ] =
-            std::array::from_fn(|c| self.apply_f(&lin, plant.phi, &self.p[c]));
-        let mut ks = [[0.0; NZ]; M];
-        for j in 0..M {
-            for k in 0..M {
-                let w = s[j][k];
-                for (o, x) in ks[j].iter_mut().zip(&kp[k]) {
-                    *o += x * w;
-                }
-            }
-        }
-        let mut finite = z.iter().all(|v| v.is_finite());
-        for j in 0..NZ {
-            let row: [f64; NZ] = std::array::from_fn(|c| fp[c][j]);
-            let fpf = self.apply_f(&lin, plant.phi, &row);
-            for i in j..NZ {
-                let mut v = fpf[i] + self.q[j][i];
-                for k in 0..M {
-                    v -= ks[k][i] * kp[k][j];
-                }
-                finite &= v.is_finite();
-                self.p[j][i] = v;
-                self.p[i][j] = v;
-            }
-        }
+        let finite =
+            self.propagate_covariance(plant, &lin, &s, &kp) && z.iter().all(|v| v.is_finite());
         self.z = z;
         if !finite {
             self.started = false;

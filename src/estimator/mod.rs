@@ -351,6 +351,23 @@ impl WindSpeedEstimator {
     /// Advance one sample. Allocates nothing. Every estimate is finite: a non-finite
     /// one (overflow on absurd inputs) is held at its last value and `valid` is false.
     pub fn step(&mut self, m: &Measurements) -> Estimates {
+        let inp = self.check_inputs(m);
+        let mut e = match self.stage {
+            Stage::Fused(..) => self.step_fused(&inp),
+            Stage::TwoStage(_) => self.step_two_stage(&inp),
+        };
+        // Outputs are never non-finite: hold the last finite value, flag invalid.
+        if e.hold_nonfinite(&self.last) {
+            self.held_nonfinite = self.held_nonfinite.saturating_add(1);
+        }
+        self.last = e;
+        e
+    }
+
+    /// The monitor's range check of one step's measurements, and the values the
+    /// estimator uses: the last usable one stands in for a missing or implausible sample
+    /// (and the estimate is not valid while the rotor's inputs are not usable).
+    fn check_inputs(&mut self, m: &Measurements) -> StepInputs {
         for (y, &s) in self.y.iter_mut().zip(&self.signals) {
             *y = m.tower_signal(s);
         }
@@ -362,8 +379,6 @@ impl WindSpeedEstimator {
             m.generator_torque_n_m,
             m.air_density_kg_m3,
         );
-        // Missing or implausible inputs: the last usable value stands in (and the
-        // estimate is not valid while the rotor's inputs are not usable).
         let usable = [
             verdict.rotor_speed_usable,
             verdict.pitch_usable,
@@ -382,156 +397,123 @@ impl WindSpeedEstimator {
             }
         }
         let [w, pitch, torque, rho] = self.held_inputs;
-        let rotor_ok = usable.iter().all(|&u| u);
         let tower_ok = verdict.tower_usable[..self.signals.len().min(4)]
             .iter()
             .all(|&u| u);
-        let turning = w.is_finite() && w >= self.min_rotor_speed_rad_s && w > 0.0;
-        let filter = match &mut self.stage {
-            Stage::TwoStage(t) => t,
-            Stage::Fused(f, beside) => {
-                let mut e = self.last;
-                let th = match beside.as_mut() {
-                    Some(t) if tower_ok => Some(t.step(&self.y)),
-                    Some(_) => Some(ThrustEstimate {
-                        thrust_n: self.last.thrust_n,
-                        thrust_std_n: self.last.thrust_std_n,
-                        ..ThrustEstimate::default()
-                    }),
-                    None => None,
-                };
-                if turning {
-                    let mut mask: fused::MeasurementMask = 0;
-                    for (i, &u) in verdict.tower_usable.iter().enumerate() {
-                        // A tower signal found inconsistent stays out until its NIS
-                        // has been back inside its bound for the recovery time.
-                        if u && !(i == 0 && self.monitor.nis[0].inconsistent) {
-                            mask |= 1 << i;
-                        }
-                    }
-                    if verdict.rotor_speed_usable {
-                        mask |= fused::ROTOR_SPEED_BIT;
-                    }
-                    let r = f.step_masked(
-                        &self.y,
-                        &fused::FusedInputs {
-                            rotor_speed_rad_s: w,
-                            blade_pitch_rad: pitch,
-                            generator_torque_n_m: torque,
-                            air_density_kg_m3: rho,
-                        },
-                        mask,
-                        monitor::GATE_SIGMA * monitor::GATE_SIGMA,
-                    );
-                    let mut nis = r.nis;
-                    if !verdict.rotor_speed_usable {
-                        nis[1] = f64::NAN;
-                    }
-                    if !verdict.tower_usable[0] {
-                        nis[0] = f64::NAN;
-                    }
-                    let tower_input = self.signals.first().map(|&s| monitor::Input::of_signal(s));
-                    if r.rejected & 1 != 0 {
-                        if let Some(i) = tower_input {
-                            self.monitor.flag_spike(i);
-                        }
-                    }
-                    if r.rejected & fused::ROTOR_SPEED_BIT != 0 {
-                        self.monitor.flag_spike(monitor::Input::RotorSpeed);
-                    }
-                    if !r.inside && r.wind_speed_m_s == 0.0 {
-                        // The filter (re)started.
-                        self.monitor.restart();
-                    }
-                    let tower_used = mask & 1 != 0 && r.rejected & 1 == 0;
-                    let was_distrusted = self.monitor.nis[0].inconsistent
-                        || self.last.status & monitor::status::STUCK != 0;
-                    let status = self.monitor.check_filter(
-                        nis,
-                        Some(&monitor::Balances {
-                            aerodynamic_torque_n_m: r.aerodynamic_torque_n_m,
-                            generator_torque_n_m: torque,
-                            thrust_bias_n: r.thrust_bias_n,
-                            tower_thrust_n: r.thrust_n,
-                            tower_used,
-                        }),
-                        tower_input,
-                    );
-                    if !was_distrusted
-                        && (self.monitor.nis[0].inconsistent
-                            || status & monitor::status::STUCK != 0)
-                    {
-                        // What the bias learnt from a faulty tower signal is forgotten.
-                        f.reset_thrust_bias();
-                    }
-                    if !tower_used && !self.signals.is_empty() {
-                        self.monitor.flag_degraded();
-                    }
-                    let r4 = self.half_pi_r4_m4 * rho * w * w;
-                    e = Estimates {
-                        thrust_n: r.thrust_n,
-                        thrust_std_n: r.thrust_std_n,
-                        wind_speed_m_s: r.wind_speed_m_s,
-                        tip_speed_ratio: r.tip_speed_ratio,
-                        normalised_thrust: r.thrust_n / r4,
-                        valid: r.inside
-                            && r.wind_speed_m_s.is_finite()
-                            && !self.inputs_missing
-                            && rotor_ok
-                            && status
-                                & (monitor::status::INCONSISTENT_ROTOR
-                                    | monitor::status::OUT_OF_RANGE)
-                                == 0,
-                        status,
-                        deflection_innovation_m: if self.deflection_first {
-                            r.innovation
-                        } else {
-                            0.0
-                        },
-                        deflection_prediction_m: if self.deflection_first {
-                            r.predicted_output
-                        } else {
-                            0.0
-                        },
-                        wind_speed_std_m_s: r.wind_speed_std_m_s,
-                        aerodynamic_torque_n_m: r.aerodynamic_torque_n_m,
-                    };
-                    if let Some(th) = &th {
-                        e.thrust_n = th.thrust_n;
-                        e.thrust_std_n = th.thrust_std_n;
-                        e.normalised_thrust = th.thrust_n / r4;
-                    }
-                    if let Some(n) = &mut self.notch {
-                        e.wind_speed_m_s = n.step(e.wind_speed_m_s, w);
-                    }
-                    // Never a physically impossible estimate while valid.
-                    e.valid &= e.thrust_n >= 0.0
-                        && e.wind_speed_m_s > 0.0
-                        && e.wind_speed_m_s <= MAX_WIND_M_S;
-                } else {
-                    // Held, as the two-stage estimator holds; the filter (and the notch)
-                    // restart when the rotor turns again.
-                    f.reset();
-                    if let Some(n) = &mut self.notch {
-                        n.reset();
-                    }
-                    if let Some(th) = &th {
-                        e.thrust_n = th.thrust_n;
-                        e.thrust_std_n = th.thrust_std_n;
-                    }
-                    e.normalised_thrust = 0.0;
-                    e.valid = false;
-                    self.monitor.restart();
-                    e.status = self.monitor.check_filter([f64::NAN; 2], None, None);
-                }
-                if e.hold_nonfinite(&self.last) {
-                    self.held_nonfinite = self.held_nonfinite.saturating_add(1);
-                }
-                self.last = e;
-                return e;
-            }
+        StepInputs {
+            verdict,
+            rotor_speed_rad_s: w,
+            pitch_rad: pitch,
+            torque_n_m: torque,
+            density_kg_m3: rho,
+            rotor_ok: usable.iter().all(|&u| u),
+            tower_ok,
+            turning: w.is_finite() && w >= self.min_rotor_speed_rad_s && w > 0.0,
+        }
+    }
+
+    /// One step of the fused filter (and of the thrust estimator beside it, if any).
+    fn step_fused(&mut self, inp: &StepInputs) -> Estimates {
+        let Stage::Fused(f, beside) = &mut self.stage else {
+            return self.last;
         };
-        let th: ThrustEstimate = if tower_ok {
+        let mut e = self.last;
+        let th = match beside.as_mut() {
+            Some(t) if inp.tower_ok => Some(t.step(&self.y)),
+            Some(_) => Some(ThrustEstimate {
+                thrust_n: self.last.thrust_n,
+                thrust_std_n: self.last.thrust_std_n,
+                ..ThrustEstimate::default()
+            }),
+            None => None,
+        };
+        let (w, rho) = (inp.rotor_speed_rad_s, inp.density_kg_m3);
+        if inp.turning {
+            let mask = fused_mask(&inp.verdict, &self.monitor);
+            let r = f.step_masked(
+                &self.y,
+                &fused::FusedInputs {
+                    rotor_speed_rad_s: w,
+                    blade_pitch_rad: inp.pitch_rad,
+                    generator_torque_n_m: inp.torque_n_m,
+                    air_density_kg_m3: rho,
+                },
+                mask,
+                monitor::GATE_SIGMA * monitor::GATE_SIGMA,
+            );
+            let status = judge_fused(
+                &mut self.monitor,
+                f,
+                &r,
+                inp,
+                mask,
+                &self.signals,
+                self.last.status,
+            );
+            let r4 = self.half_pi_r4_m4 * rho * w * w;
+            e = Estimates {
+                thrust_n: r.thrust_n,
+                thrust_std_n: r.thrust_std_n,
+                wind_speed_m_s: r.wind_speed_m_s,
+                tip_speed_ratio: r.tip_speed_ratio,
+                normalised_thrust: r.thrust_n / r4,
+                valid: r.inside
+                    && r.wind_speed_m_s.is_finite()
+                    && !self.inputs_missing
+                    && inp.rotor_ok
+                    && status
+                        & (monitor::status::INCONSISTENT_ROTOR | monitor::status::OUT_OF_RANGE)
+                        == 0,
+                status,
+                deflection_innovation_m: if self.deflection_first {
+                    r.innovation
+                } else {
+                    0.0
+                },
+                deflection_prediction_m: if self.deflection_first {
+                    r.predicted_output
+                } else {
+                    0.0
+                },
+                wind_speed_std_m_s: r.wind_speed_std_m_s,
+                aerodynamic_torque_n_m: r.aerodynamic_torque_n_m,
+            };
+            if let Some(th) = &th {
+                e.thrust_n = th.thrust_n;
+                e.thrust_std_n = th.thrust_std_n;
+                e.normalised_thrust = th.thrust_n / r4;
+            }
+            if let Some(n) = &mut self.notch {
+                e.wind_speed_m_s = n.step(e.wind_speed_m_s, w);
+            }
+            // Never a physically impossible estimate while valid.
+            e.valid &=
+                e.thrust_n >= 0.0 && e.wind_speed_m_s > 0.0 && e.wind_speed_m_s <= MAX_WIND_M_S;
+        } else {
+            // Held, as the two-stage estimator holds; the filter (and the notch) restart
+            // when the rotor turns again.
+            f.reset();
+            if let Some(n) = &mut self.notch {
+                n.reset();
+            }
+            if let Some(th) = &th {
+                e.thrust_n = th.thrust_n;
+                e.thrust_std_n = th.thrust_std_n;
+            }
+            e.normalised_thrust = 0.0;
+            e.valid = false;
+            self.monitor.restart();
+            e.status = self.monitor.check_filter([f64::NAN; 2], None, None);
+        }
+        e
+    }
+
+    /// One step of the two-stage estimator: thrust from the tower, then the inverter.
+    fn step_two_stage(&mut self, inp: &StepInputs) -> Estimates {
+        let Stage::TwoStage(filter) = &mut self.stage else {
+            return self.last;
+        };
+        let th: ThrustEstimate = if inp.tower_ok {
             filter.step(&self.y)
         } else {
             ThrustEstimate {
@@ -555,7 +537,8 @@ impl WindSpeedEstimator {
             ..self.last
         };
         e.status = status;
-        if turning {
+        let (w, pitch, rho) = (inp.rotor_speed_rad_s, inp.pitch_rad, inp.density_kg_m3);
+        if inp.turning {
             let ratio = th.thrust_n / (self.half_pi_r4_m4 * rho * w * w);
             let inv = self.inverter.invert(ratio, pitch);
             e.normalised_thrust = ratio;
@@ -564,8 +547,8 @@ impl WindSpeedEstimator {
             e.valid = inv.inside
                 && e.wind_speed_m_s.is_finite()
                 && !self.inputs_missing
-                && rotor_ok
-                && tower_ok
+                && inp.rotor_ok
+                && inp.tower_ok
                 && e.thrust_n >= 0.0
                 && e.wind_speed_m_s > 0.0
                 && e.wind_speed_m_s <= MAX_WIND_M_S;
@@ -574,14 +557,8 @@ impl WindSpeedEstimator {
             e.normalised_thrust = 0.0;
             e.valid = false;
         }
-        // Outputs are never non-finite: hold the last finite value, flag invalid.
-        if e.hold_nonfinite(&self.last) {
-            self.held_nonfinite = self.held_nonfinite.saturating_add(1);
-        }
-        self.last = e;
         e
     }
-
     /// Number of steps in which a non-finite estimate was held at its last finite
     /// value (and `valid` cleared) since construction or [`WindSpeedEstimator::reset`].
     pub fn held_nonfinite(&self) -> u64 {
@@ -733,4 +710,93 @@ impl WindSpeedEstimator {
     pub fn rotor_radius_m(&self) -> f64 {
         self.rotor_radius_m
     }
+}
+
+/// One step's inputs after the monitor's range check ([`WindSpeedEstimator::step`]).
+struct StepInputs {
+    /// The monitor's verdict on each input.
+    verdict: monitor::InputVerdict,
+    /// The values used: the measured ones, or the last usable ones where these are not
+    /// [rad/s, rad, N·m, kg/m³].
+    rotor_speed_rad_s: f64,
+    pitch_rad: f64,
+    torque_n_m: f64,
+    density_kg_m3: f64,
+    /// Every rotor input is usable this step.
+    rotor_ok: bool,
+    /// Every tower signal is usable this step.
+    tower_ok: bool,
+    /// The rotor turns fast enough to estimate.
+    turning: bool,
+}
+
+/// The measurements the fused filter uses this step: the usable tower signals (the
+/// first one not while the monitor finds it inconsistent: it stays out until its NIS has
+/// been back inside its bound for the recovery time) and the rotor speed if usable.
+fn fused_mask(verdict: &monitor::InputVerdict, mon: &monitor::Monitor) -> fused::MeasurementMask {
+    let mut mask: fused::MeasurementMask = 0;
+    for (i, &u) in verdict.tower_usable.iter().enumerate() {
+        if u && !(i == 0 && mon.nis[0].inconsistent) {
+            mask |= 1 << i;
+        }
+    }
+    if verdict.rotor_speed_usable {
+        mask |= fused::ROTOR_SPEED_BIT;
+    }
+    mask
+}
+
+/// The monitor's verdict on a fused step `r` (run with `mask`): spikes, restarts, the
+/// windowed NIS and the balances; the thrust bias forgotten when the tower signal has
+/// just become distrusted. `last_status` is the step before's. Returns the status bits.
+fn judge_fused(
+    mon: &mut monitor::Monitor,
+    f: &mut fused::FusedFilter,
+    r: &fused::FusedEstimate,
+    inp: &StepInputs,
+    mask: fused::MeasurementMask,
+    signals: &[TowerSignal],
+    last_status: i32,
+) -> i32 {
+    let mut nis = r.nis;
+    if !inp.verdict.rotor_speed_usable {
+        nis[1] = f64::NAN;
+    }
+    if !inp.verdict.tower_usable[0] {
+        nis[0] = f64::NAN;
+    }
+    let tower_input = signals.first().map(|&s| monitor::Input::of_signal(s));
+    if r.rejected & 1 != 0 {
+        if let Some(i) = tower_input {
+            mon.flag_spike(i);
+        }
+    }
+    if r.rejected & fused::ROTOR_SPEED_BIT != 0 {
+        mon.flag_spike(monitor::Input::RotorSpeed);
+    }
+    if !r.inside && r.wind_speed_m_s == 0.0 {
+        // The filter (re)started.
+        mon.restart();
+    }
+    let tower_used = mask & 1 != 0 && r.rejected & 1 == 0;
+    let was_distrusted = mon.nis[0].inconsistent || last_status & monitor::status::STUCK != 0;
+    let status = mon.check_filter(
+        nis,
+        Some(&monitor::Balances {
+            aerodynamic_torque_n_m: r.aerodynamic_torque_n_m,
+            generator_torque_n_m: inp.torque_n_m,
+            thrust_bias_n: r.thrust_bias_n,
+            tower_thrust_n: r.thrust_n,
+            tower_used,
+        }),
+        tower_input,
+    );
+    if !was_distrusted && (mon.nis[0].inconsistent || status & monitor::status::STUCK != 0) {
+        // What the bias learnt from a faulty tower signal is forgotten.
+        f.reset_thrust_bias();
+    }
+    if !tower_used && !signals.is_empty() {
+        mon.flag_degraded();
+    }
+    status
 }
