@@ -153,6 +153,10 @@ impl Default for FusedSettings {
     }
 }
 
+/// Bisection steps of [`FusedFilter::loads_where`]: the wind to 2⁻¹² of the branch's
+/// width (some 5 mm/s).
+pub const BISECTION_STEPS: usize = 12;
+
 /// The inputs of one step.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FusedInputs {
@@ -1281,6 +1285,38 @@ impl FusedFilter {
         self.kernel
             .get_mut()
             .step(&self.plant, y, inp, mask, gate_nis)
+    }
+
+    /// G / η: generator torque (high-speed shaft) to torque on the low-speed shaft [1].
+    pub fn shaft_gain(&self) -> f64 {
+        self.plant.shaft_gain
+    }
+
+    /// The loads at the wind of the operating branch (the one the filter keeps, between
+    /// `ωR / λ_max` and `ωR / λ_low(β)`) at which `of(loads)` equals `target`, for the
+    /// rotor speed, pitch and air density of `inp` (its generator torque is not used), by
+    /// bisection in [`BISECTION_STEPS`] steps; `of` must rise with the wind on the branch
+    /// (the thrust and the torque do). A target beyond the branch's ends gives the loads
+    /// at the nearer end. Allocates nothing.
+    pub fn loads_where(
+        &self,
+        of: impl Fn(&AeroLoads) -> f64,
+        target: f64,
+        inp: &FusedInputs,
+    ) -> AeroLoads {
+        let p = &self.plant;
+        let w = inp.rotor_speed_rad_s;
+        let v_max = p.max_wind(w, inp.blade_pitch_rad);
+        let (mut lo, mut hi) = (p.min_wind(w, v_max), v_max);
+        for _ in 0..BISECTION_STEPS {
+            let mid = 0.5 * (lo + hi);
+            if of(&p.loads(mid, w, inp)) < target {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        p.loads(0.5 * (lo + hi), w, inp)
     }
 
     /// The dynamic state: `[started, z, P (row-major), v̄]`.

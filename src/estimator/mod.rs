@@ -14,6 +14,7 @@
 
 pub mod aero_surface;
 pub mod controller_signals;
+pub mod cross_check;
 pub mod fused;
 pub mod monitor;
 pub mod notch;
@@ -186,6 +187,9 @@ pub struct WindSpeedEstimator {
     /// The last usable rotor speed [rad/s], pitch [rad], generator torque [N·m] and air
     /// density [kg/m³]: they stand in for a missing or implausible sample.
     held_inputs: [f64; 4],
+    /// The tower against the rotor (the fused estimator with a first tower output that
+    /// has a static gain: a deflection or a base moment).
+    cross: Option<cross_check::CrossCheck>,
 }
 
 /// The estimator proper: two stages, or the fused filter.
@@ -329,7 +333,44 @@ impl WindSpeedEstimator {
             rotor_radius_m: cal.turbine.rotor_radius_m,
             shaft_gain,
         });
+        // The tower's first fore-aft mode (the lowest above 0.05 Hz; 2 s without one).
+        let tower_period_s = cal
+            .tower_model
+            .modes()
+            .iter()
+            .map(|m| m.frequency_hz)
+            .filter(|&f| f.is_finite() && f > 0.05)
+            .fold(f64::NAN, f64::min)
+            .recip();
+        let tower_period_s = if tower_period_s.is_finite() {
+            tower_period_s
+        } else {
+            2.0
+        };
+        let cross = match (&stage, signals.first(), &cal.fused) {
+            (Stage::Fused(..), Some(TowerSignal::Deflection | TowerSignal::Moment), Some(f)) => cal
+                .tower_model
+                .static_gain()
+                .map(|g| g[0])
+                .filter(|g| g.is_finite() && *g != 0.0)
+                .map(|g| {
+                    cross_check::CrossCheck::new(cross_check::CrossCheckSettings {
+                        sample_time_s: cal.tower_model.sample_time_s,
+                        rotor_radius_m: cal.turbine.rotor_radius_m,
+                        shaft_gain,
+                        inertia_kg_m2: f.drivetrain.inertia_kg_m2,
+                        static_gain: g,
+                        output_offset: cal.tower_model.output_offset[0],
+                        input_offset_n: cal.tower_model.input_offset_n,
+                        tower_period_s,
+                        thrust_scale_n: cal.tower_model.input_offset_n.abs()
+                            + 2.0 * cal.tower_model.input_scale_n.abs(),
+                    })
+                }),
+            _ => None,
+        };
         Ok(WindSpeedEstimator {
+            cross,
             monitor,
             held_inputs: [f64::NAN, 0.0, 0.0, 1.225],
             y: vec![0.0; signals.len()],
@@ -397,6 +438,40 @@ impl WindSpeedEstimator {
             }
         }
         let [w, pitch, torque, rho] = self.held_inputs;
+        let turning = w.is_finite() && w >= self.min_rotor_speed_rad_s && w > 0.0;
+        let mut verdict = verdict;
+        let mut rotor_ok = usable.iter().all(|&u| u);
+        let mut drift_onset = false;
+        if let (Some(cc), Stage::Fused(f, _), true) = (&mut self.cross, &self.stage, turning) {
+            // The tower against the rotor: a generator torque it finds untrusted gives
+            // way to the tower's torque (and the estimate is not valid); a drifting
+            // tower signal is not used (rotor only).
+            let drifting = cc.verdict().drift;
+            let y0 = verdict.tower_usable[0].then_some(self.y[0]);
+            let tg = if verdict.torque_usable {
+                m.generator_torque_n_m
+            } else {
+                f64::NAN
+            };
+            let fi = fused::FusedInputs {
+                rotor_speed_rad_s: w,
+                blade_pitch_rad: pitch,
+                generator_torque_n_m: torque,
+                air_density_kg_m3: rho,
+            };
+            let v = cc.step(f, y0, &fi, tg);
+            let tower_input = self.signals.first().map(|&s| monitor::Input::of_signal(s));
+            self.monitor
+                .flag_cross_check(v.torque_untrusted, v.torque_ratio, v.drift, tower_input);
+            if v.torque_untrusted {
+                self.held_inputs[2] = v.stand_in_torque_n_m;
+                rotor_ok = false;
+            }
+            if v.drift {
+                verdict.tower_usable[0] = false;
+                drift_onset = !drifting;
+            }
+        }
         let tower_ok = verdict.tower_usable[..self.signals.len().min(4)]
             .iter()
             .all(|&u| u);
@@ -404,11 +479,12 @@ impl WindSpeedEstimator {
             verdict,
             rotor_speed_rad_s: w,
             pitch_rad: pitch,
-            torque_n_m: torque,
+            torque_n_m: self.held_inputs[2],
             density_kg_m3: rho,
-            rotor_ok: usable.iter().all(|&u| u),
+            rotor_ok,
             tower_ok,
-            turning: w.is_finite() && w >= self.min_rotor_speed_rad_s && w > 0.0,
+            turning,
+            drift_onset,
         }
     }
 
@@ -429,6 +505,10 @@ impl WindSpeedEstimator {
         };
         let (w, rho) = (inp.rotor_speed_rad_s, inp.density_kg_m3);
         if inp.turning {
+            if inp.drift_onset {
+                // What the bias learnt from the drifting tower signal is forgotten.
+                f.reset_thrust_bias();
+            }
             let mask = fused_mask(&inp.verdict, &self.monitor);
             let r = f.step_masked(
                 &self.y,
@@ -503,6 +583,9 @@ impl WindSpeedEstimator {
             e.normalised_thrust = 0.0;
             e.valid = false;
             self.monitor.restart();
+            if let Some(cc) = &mut self.cross {
+                cc.restart();
+            }
             e.status = self.monitor.check_filter([f64::NAN; 2], None, None);
         }
         e
@@ -587,6 +670,9 @@ impl WindSpeedEstimator {
         self.last = self.initial;
         self.held_nonfinite = 0;
         self.monitor.reset();
+        if let Some(cc) = &mut self.cross {
+            cc.reset();
+        }
         self.held_inputs = [f64::NAN, 0.0, 0.0, 1.225];
     }
 
@@ -627,18 +713,30 @@ impl WindSpeedEstimator {
         ]);
         v.extend_from_slice(&self.held_inputs);
         v.extend_from_slice(&self.monitor.state());
+        v.extend_from_slice(
+            &self
+                .cross
+                .as_ref()
+                .map_or([0.0; cross_check::CrossCheck::STATE_LEN], |c| c.state()),
+        );
         v
     }
 
     /// Restore [`WindSpeedEstimator::state`]; `false` if the length is wrong.
     pub fn set_state(&mut self, s: &[f64]) -> bool {
-        const TAIL: usize = 11 + 4 + monitor::Monitor::STATE_LEN;
+        const TAIL: usize =
+            11 + 4 + monitor::Monitor::STATE_LEN + cross_check::CrossCheck::STATE_LEN;
         if s.len() < TAIL {
             return false;
         }
         let (head, tail) = s.split_at(s.len() - TAIL);
         let (tail, rest) = tail.split_at(11);
-        let (held, mon) = rest.split_at(4);
+        let (held, rest) = rest.split_at(4);
+        let (mon, cross) = rest.split_at(monitor::Monitor::STATE_LEN);
+        let mut restored_cross = self.cross.clone();
+        if !restored_cross.as_mut().is_none_or(|c| c.set_state(cross)) {
+            return false;
+        }
         let status = tail[10];
         if !(status.is_finite() && status.fract() == 0.0 && status.abs() <= f64::from(i32::MAX)) {
             return false;
@@ -692,6 +790,7 @@ impl WindSpeedEstimator {
         };
         self.held_inputs.copy_from_slice(held);
         self.monitor = restored;
+        self.cross = restored_cross;
         true
     }
 
@@ -704,6 +803,12 @@ impl WindSpeedEstimator {
     /// The tower signals the estimator reads (the model's outputs), in order.
     pub fn signals(&self) -> &[TowerSignal] {
         &self.signals
+    }
+
+    /// The cross check's verdict of the last step (`None` for an estimator without one:
+    /// the two-stage ones, or a model whose first output has no static gain).
+    pub fn cross_check(&self) -> Option<&cross_check::CrossVerdict> {
+        self.cross.as_ref().map(|c| c.verdict())
     }
 
     /// Rotor radius R [m].
@@ -728,6 +833,8 @@ struct StepInputs {
     tower_ok: bool,
     /// The rotor turns fast enough to estimate.
     turning: bool,
+    /// The cross check found the tower signal drifting this step, not the step before.
+    drift_onset: bool,
 }
 
 /// The measurements the fused filter uses this step: the usable tower signals (the

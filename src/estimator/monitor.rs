@@ -163,6 +163,8 @@ pub enum Cause {
     RotorInconsistent,
     /// A single sample far outside the filter's prediction, not used.
     Spike(Input),
+    /// The tower signal's static thrust drifts away from the rotor's (the cross check).
+    TowerDrift(Input),
 }
 
 impl Cause {
@@ -244,6 +246,13 @@ impl Cause {
                 "rotor_speed spike (beyond 8 sigma of the prediction): sample not used"
             }
             Cause::Spike(_) => "a spike: sample not used",
+            Cause::TowerDrift(TowerTopDeflection) => {
+                "tower_top_deflection drifts: its static thrust departs from the rotor's (bias drift?): rotor only"
+            }
+            Cause::TowerDrift(TowerBaseMoment) => {
+                "tower_base_moment drifts: its static thrust departs from the rotor's (bias drift?): rotor only"
+            }
+            Cause::TowerDrift(_) => "a tower signal drifts: rotor only",
         }
     }
 }
@@ -692,6 +701,30 @@ impl Monitor {
     /// Mark this step as a spike or dropout of `input` (the filter predicted across it).
     pub fn flag_spike(&mut self, input: Input) {
         self.raise(status::DROPOUT, Cause::Spike(input));
+    }
+
+    /// The cross check's findings ([`super::cross_check`]) of this step, before
+    /// [`Monitor::check_filter`]: the generator torque untrusted (`torque_ratio`, the
+    /// tower's torque over the generator's, names the likely cause), the tower signal
+    /// `tower_input` drifting.
+    pub fn flag_cross_check(
+        &mut self,
+        torque_untrusted: bool,
+        torque_ratio: f64,
+        drift: bool,
+        tower_input: Option<Input>,
+    ) {
+        if torque_untrusted {
+            let cause = if torque_ratio > KNM_RATIO {
+                Cause::GeneratorTorqueInKnm
+            } else {
+                Cause::RotorInconsistent
+            };
+            self.raise(status::INCONSISTENT_ROTOR, cause);
+        }
+        if let (true, Some(input)) = (drift, tower_input) {
+            self.raise(status::INCONSISTENT_TOWER, Cause::TowerDrift(input));
+        }
     }
 
     /// Mark this step as degraded (rotor only).
