@@ -127,13 +127,13 @@ impl Fault {
             Fault::Stuck => *y = held,
             Fault::NanDropout => *y = f64::NAN,
             Fault::Spikes => {
-                if k % 80 == 0 {
-                    *y += if k % 160 == 0 { 0.3 } else { -0.3 };
+                if k.is_multiple_of(80) {
+                    *y += if k.is_multiple_of(160) { 0.3 } else { -0.3 };
                 }
             }
             Fault::BiasDrift => *y += DRIFT_M_PER_S * dt,
             Fault::OneSampleDropouts => {
-                if k % 8 == 0 {
+                if k.is_multiple_of(8) {
                     *y = f64::NAN;
                 }
             }
@@ -154,6 +154,7 @@ struct Outcome {
     material: bool,
 }
 
+#[allow(clippy::needless_range_loop)]
 fn run(turbine: &str, s: &Signals, fault: Option<Fault>) -> Outcome {
     let cal = towerwse::defaults::calibration(turbine).unwrap();
     let mut est = WindSpeedEstimator::new(&cal, &Overrides::default()).unwrap();
@@ -215,7 +216,7 @@ fn run(turbine: &str, s: &Signals, fault: Option<Fault>) -> Outcome {
             o.material = true;
         }
         let e = est.step(&m);
-        if trace && (k - k0) % 8 == 0 {
+        if trace && (k - k0).is_multiple_of(8) {
             let v = est.cross_check().copied().unwrap_or_default();
             println!(
                 "TRACE {turbine} {:?} t {:.1} wind {:.2} truth {:.2} valid {} status {} ratio {:.3} gap {:.3} drift {} untrusted {} ts {:.1} tr {:.1}",

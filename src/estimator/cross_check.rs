@@ -15,8 +15,8 @@
 //!   `G Tg / η + J dω/dt`.
 //!
 //! **Generator torque check.** `Q_t` over `G Tg / η + J dω/dt` (the torque's sample: the
-//! controller's torque is smooth, so that a unit mistake shows at once) must lie within
-//! [`TORQUE_TRIGGER`] of 1; beyond it the torque is untrusted (a ratio near 1000 is a
+//! controller's torque is smooth, so that a unit mistake shows at once) must lie between
+//! 1/[`TORQUE_LOW_TRIGGER`] and [`TORQUE_TRIGGER`]; beyond it the torque is untrusted (a ratio near 1000 is a
 //! torque in kN·m) until the ratio has stayed within [`TORQUE_RELEASE`] of 1 for
 //! [`super::monitor::RECOVERY_S`]: latched, so that the flag does not drop out while the
 //! fault lasts, whatever the filter does meanwhile. While it is untrusted the tower's
@@ -45,6 +45,10 @@ pub const MAX_BLOCKS: usize = 64;
 /// The tower's torque over the generator's, beyond this factor of 1, flags the generator
 /// torque [1] (a torque in kN·m gives about 1000; a clean run stays within 2).
 pub const TORQUE_TRIGGER: f64 = 10.0;
+/// The generator's torque over the tower's, beyond this factor, flags it too [1] (a clean
+/// run's lowest ratio, near cut-in, is 0.15; the range check refuses most torques that
+/// are too large).
+pub const TORQUE_LOW_TRIGGER: f64 = 30.0;
 /// ... and within this factor of 1, for the recovery time, releases it [1].
 pub const TORQUE_RELEASE: f64 = 3.0;
 /// Time constant of the thrust gap's baseline [s].
@@ -269,7 +273,7 @@ impl CrossCheck {
         {
             let ratio = tower.torque_n_m / shaft.max(f64::MIN_POSITIVE);
             v.torque_ratio = ratio;
-            if !(1.0 / TORQUE_TRIGGER..=TORQUE_TRIGGER).contains(&ratio) {
+            if !(1.0 / TORQUE_LOW_TRIGGER..=TORQUE_TRIGGER).contains(&ratio) {
                 v.torque_untrusted = true;
                 self.torque_below = 0;
             } else if (1.0 / TORQUE_RELEASE..=TORQUE_RELEASE).contains(&ratio) {
