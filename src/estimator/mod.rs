@@ -905,5 +905,6 @@ fn judge_fused(
     if !tower_used && !signals.is_empty() {
         mon.flag_degraded();
     }
-    status
+    // With the degraded bit, which is set after check_filter returned.
+    mon.status()
 }
