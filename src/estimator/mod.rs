@@ -14,6 +14,7 @@
 
 pub mod aero_surface;
 pub mod controller_signals;
+pub mod cross_check;
 pub mod fused;
 pub mod monitor;
 pub mod notch;
@@ -186,6 +187,9 @@ pub struct WindSpeedEstimator {
     /// The last usable rotor speed [rad/s], pitch [rad], generator torque [N·m] and air
     /// density [kg/m³]: they stand in for a missing or implausible sample.
     held_inputs: [f64; 4],
+    /// The tower against the rotor (the fused estimator with a first tower output that
+    /// has a static gain: a deflection or a base moment).
+    cross: Option<cross_check::CrossCheck>,
 }
 
 /// The estimator proper: two stages, or the fused filter.
@@ -329,7 +333,44 @@ impl WindSpeedEstimator {
             rotor_radius_m: cal.turbine.rotor_radius_m,
             shaft_gain,
         });
+        // The tower's first fore-aft mode (the lowest above 0.05 Hz; 2 s without one).
+        let tower_period_s = cal
+            .tower_model
+            .modes()
+            .iter()
+            .map(|m| m.frequency_hz)
+            .filter(|&f| f.is_finite() && f > 0.05)
+            .fold(f64::NAN, f64::min)
+            .recip();
+        let tower_period_s = if tower_period_s.is_finite() {
+            tower_period_s
+        } else {
+            2.0
+        };
+        let cross = match (&stage, signals.first(), &cal.fused) {
+            (Stage::Fused(..), Some(TowerSignal::Deflection | TowerSignal::Moment), Some(f)) => cal
+                .tower_model
+                .static_gain()
+                .map(|g| g[0])
+                .filter(|g| g.is_finite() && *g != 0.0)
+                .map(|g| {
+                    cross_check::CrossCheck::new(cross_check::CrossCheckSettings {
+                        sample_time_s: cal.tower_model.sample_time_s,
+                        rotor_radius_m: cal.turbine.rotor_radius_m,
+                        shaft_gain,
+                        inertia_kg_m2: f.drivetrain.inertia_kg_m2,
+                        static_gain: g,
+                        output_offset: cal.tower_model.output_offset[0],
+                        input_offset_n: cal.tower_model.input_offset_n,
+                        tower_period_s,
+                        thrust_scale_n: cal.tower_model.input_offset_n.abs()
+                            + 2.0 * cal.tower_model.input_scale_n.abs(),
+                    })
+                }),
+            _ => None,
+        };
         Ok(WindSpeedEstimator {
+            cross,
             monitor,
             held_inputs: [f64::NAN, 0.0, 0.0, 1.225],
             y: vec![0.0; signals.len()],
@@ -351,6 +392,23 @@ impl WindSpeedEstimator {
     /// Advance one sample. Allocates nothing. Every estimate is finite: a non-finite
     /// one (overflow on absurd inputs) is held at its last value and `valid` is false.
     pub fn step(&mut self, m: &Measurements) -> Estimates {
+        let inp = self.check_inputs(m);
+        let mut e = match self.stage {
+            Stage::Fused(..) => self.step_fused(&inp),
+            Stage::TwoStage(_) => self.step_two_stage(&inp),
+        };
+        // Outputs are never non-finite: hold the last finite value, flag invalid.
+        if e.hold_nonfinite(&self.last) {
+            self.held_nonfinite = self.held_nonfinite.saturating_add(1);
+        }
+        self.last = e;
+        e
+    }
+
+    /// The monitor's range check of one step's measurements, and the values the
+    /// estimator uses: the last usable one stands in for a missing or implausible sample
+    /// (and the estimate is not valid while the rotor's inputs are not usable).
+    fn check_inputs(&mut self, m: &Measurements) -> StepInputs {
         for (y, &s) in self.y.iter_mut().zip(&self.signals) {
             *y = m.tower_signal(s);
         }
@@ -362,8 +420,6 @@ impl WindSpeedEstimator {
             m.generator_torque_n_m,
             m.air_density_kg_m3,
         );
-        // Missing or implausible inputs: the last usable value stands in (and the
-        // estimate is not valid while the rotor's inputs are not usable).
         let usable = [
             verdict.rotor_speed_usable,
             verdict.pitch_usable,
@@ -382,156 +438,165 @@ impl WindSpeedEstimator {
             }
         }
         let [w, pitch, torque, rho] = self.held_inputs;
-        let rotor_ok = usable.iter().all(|&u| u);
+        let turning = w.is_finite() && w >= self.min_rotor_speed_rad_s && w > 0.0;
+        let mut verdict = verdict;
+        let mut rotor_ok = usable.iter().all(|&u| u);
+        let mut drift_onset = false;
+        if let (Some(cc), Stage::Fused(f, _), true) = (&mut self.cross, &self.stage, turning) {
+            // The tower against the rotor: a generator torque it finds untrusted gives
+            // way to the tower's torque (and the estimate is not valid); a drifting
+            // tower signal is not used (rotor only).
+            let drifting = cc.verdict().drift;
+            let y0 = verdict.tower_usable[0].then_some(self.y[0]);
+            let tg = if verdict.torque_usable {
+                m.generator_torque_n_m
+            } else {
+                f64::NAN
+            };
+            let fi = fused::FusedInputs {
+                rotor_speed_rad_s: w,
+                blade_pitch_rad: pitch,
+                generator_torque_n_m: torque,
+                air_density_kg_m3: rho,
+            };
+            let v = cc.step(f, y0, &fi, tg);
+            let tower_input = self.signals.first().map(|&s| monitor::Input::of_signal(s));
+            self.monitor
+                .flag_cross_check(v.torque_untrusted, v.torque_ratio, v.drift, tower_input);
+            if v.torque_untrusted {
+                self.held_inputs[2] = v.stand_in_torque_n_m;
+                rotor_ok = false;
+            }
+            if v.drift {
+                verdict.tower_usable[0] = false;
+                drift_onset = !drifting;
+            }
+        }
         let tower_ok = verdict.tower_usable[..self.signals.len().min(4)]
             .iter()
             .all(|&u| u);
-        let turning = w.is_finite() && w >= self.min_rotor_speed_rad_s && w > 0.0;
-        let filter = match &mut self.stage {
-            Stage::TwoStage(t) => t,
-            Stage::Fused(f, beside) => {
-                let mut e = self.last;
-                let th = match beside.as_mut() {
-                    Some(t) if tower_ok => Some(t.step(&self.y)),
-                    Some(_) => Some(ThrustEstimate {
-                        thrust_n: self.last.thrust_n,
-                        thrust_std_n: self.last.thrust_std_n,
-                        ..ThrustEstimate::default()
-                    }),
-                    None => None,
-                };
-                if turning {
-                    let mut mask: fused::MeasurementMask = 0;
-                    for (i, &u) in verdict.tower_usable.iter().enumerate() {
-                        // A tower signal found inconsistent stays out until its NIS
-                        // has been back inside its bound for the recovery time.
-                        if u && !(i == 0 && self.monitor.nis[0].inconsistent) {
-                            mask |= 1 << i;
-                        }
-                    }
-                    if verdict.rotor_speed_usable {
-                        mask |= fused::ROTOR_SPEED_BIT;
-                    }
-                    let r = f.step_masked(
-                        &self.y,
-                        &fused::FusedInputs {
-                            rotor_speed_rad_s: w,
-                            blade_pitch_rad: pitch,
-                            generator_torque_n_m: torque,
-                            air_density_kg_m3: rho,
-                        },
-                        mask,
-                        monitor::GATE_SIGMA * monitor::GATE_SIGMA,
-                    );
-                    let mut nis = r.nis;
-                    if !verdict.rotor_speed_usable {
-                        nis[1] = f64::NAN;
-                    }
-                    if !verdict.tower_usable[0] {
-                        nis[0] = f64::NAN;
-                    }
-                    let tower_input = self.signals.first().map(|&s| monitor::Input::of_signal(s));
-                    if r.rejected & 1 != 0 {
-                        if let Some(i) = tower_input {
-                            self.monitor.flag_spike(i);
-                        }
-                    }
-                    if r.rejected & fused::ROTOR_SPEED_BIT != 0 {
-                        self.monitor.flag_spike(monitor::Input::RotorSpeed);
-                    }
-                    if !r.inside && r.wind_speed_m_s == 0.0 {
-                        // The filter (re)started.
-                        self.monitor.restart();
-                    }
-                    let tower_used = mask & 1 != 0 && r.rejected & 1 == 0;
-                    let was_distrusted = self.monitor.nis[0].inconsistent
-                        || self.last.status & monitor::status::STUCK != 0;
-                    let status = self.monitor.check_filter(
-                        nis,
-                        Some(&monitor::Balances {
-                            aerodynamic_torque_n_m: r.aerodynamic_torque_n_m,
-                            generator_torque_n_m: torque,
-                            thrust_bias_n: r.thrust_bias_n,
-                            tower_thrust_n: r.thrust_n,
-                            tower_used,
-                        }),
-                        tower_input,
-                    );
-                    if !was_distrusted
-                        && (self.monitor.nis[0].inconsistent
-                            || status & monitor::status::STUCK != 0)
-                    {
-                        // What the bias learnt from a faulty tower signal is forgotten.
-                        f.reset_thrust_bias();
-                    }
-                    if !tower_used && !self.signals.is_empty() {
-                        self.monitor.flag_degraded();
-                    }
-                    let r4 = self.half_pi_r4_m4 * rho * w * w;
-                    e = Estimates {
-                        thrust_n: r.thrust_n,
-                        thrust_std_n: r.thrust_std_n,
-                        wind_speed_m_s: r.wind_speed_m_s,
-                        tip_speed_ratio: r.tip_speed_ratio,
-                        normalised_thrust: r.thrust_n / r4,
-                        valid: r.inside
-                            && r.wind_speed_m_s.is_finite()
-                            && !self.inputs_missing
-                            && rotor_ok
-                            && status
-                                & (monitor::status::INCONSISTENT_ROTOR
-                                    | monitor::status::OUT_OF_RANGE)
-                                == 0,
-                        status,
-                        deflection_innovation_m: if self.deflection_first {
-                            r.innovation
-                        } else {
-                            0.0
-                        },
-                        deflection_prediction_m: if self.deflection_first {
-                            r.predicted_output
-                        } else {
-                            0.0
-                        },
-                        wind_speed_std_m_s: r.wind_speed_std_m_s,
-                        aerodynamic_torque_n_m: r.aerodynamic_torque_n_m,
-                    };
-                    if let Some(th) = &th {
-                        e.thrust_n = th.thrust_n;
-                        e.thrust_std_n = th.thrust_std_n;
-                        e.normalised_thrust = th.thrust_n / r4;
-                    }
-                    if let Some(n) = &mut self.notch {
-                        e.wind_speed_m_s = n.step(e.wind_speed_m_s, w);
-                    }
-                    // Never a physically impossible estimate while valid.
-                    e.valid &= e.thrust_n >= 0.0
-                        && e.wind_speed_m_s > 0.0
-                        && e.wind_speed_m_s <= MAX_WIND_M_S;
-                } else {
-                    // Held, as the two-stage estimator holds; the filter (and the notch)
-                    // restart when the rotor turns again.
-                    f.reset();
-                    if let Some(n) = &mut self.notch {
-                        n.reset();
-                    }
-                    if let Some(th) = &th {
-                        e.thrust_n = th.thrust_n;
-                        e.thrust_std_n = th.thrust_std_n;
-                    }
-                    e.normalised_thrust = 0.0;
-                    e.valid = false;
-                    self.monitor.restart();
-                    e.status = self.monitor.check_filter([f64::NAN; 2], None, None);
-                }
-                if e.hold_nonfinite(&self.last) {
-                    self.held_nonfinite = self.held_nonfinite.saturating_add(1);
-                }
-                self.last = e;
-                return e;
-            }
+        StepInputs {
+            verdict,
+            rotor_speed_rad_s: w,
+            pitch_rad: pitch,
+            torque_n_m: self.held_inputs[2],
+            density_kg_m3: rho,
+            rotor_ok,
+            tower_ok,
+            turning,
+            drift_onset,
+        }
+    }
+
+    /// One step of the fused filter (and of the thrust estimator beside it, if any).
+    fn step_fused(&mut self, inp: &StepInputs) -> Estimates {
+        let Stage::Fused(f, beside) = &mut self.stage else {
+            return self.last;
         };
-        let th: ThrustEstimate = if tower_ok {
+        let mut e = self.last;
+        let th = match beside.as_mut() {
+            Some(t) if inp.tower_ok => Some(t.step(&self.y)),
+            Some(_) => Some(ThrustEstimate {
+                thrust_n: self.last.thrust_n,
+                thrust_std_n: self.last.thrust_std_n,
+                ..ThrustEstimate::default()
+            }),
+            None => None,
+        };
+        let (w, rho) = (inp.rotor_speed_rad_s, inp.density_kg_m3);
+        if inp.turning {
+            if inp.drift_onset {
+                // What the bias learnt from the drifting tower signal is forgotten.
+                f.reset_thrust_bias();
+            }
+            let mask = fused_mask(&inp.verdict, &self.monitor);
+            let r = f.step_masked(
+                &self.y,
+                &fused::FusedInputs {
+                    rotor_speed_rad_s: w,
+                    blade_pitch_rad: inp.pitch_rad,
+                    generator_torque_n_m: inp.torque_n_m,
+                    air_density_kg_m3: rho,
+                },
+                mask,
+                monitor::GATE_SIGMA * monitor::GATE_SIGMA,
+            );
+            let status = judge_fused(
+                &mut self.monitor,
+                f,
+                &r,
+                inp,
+                mask,
+                &self.signals,
+                self.last.status,
+            );
+            let r4 = self.half_pi_r4_m4 * rho * w * w;
+            e = Estimates {
+                thrust_n: r.thrust_n,
+                thrust_std_n: r.thrust_std_n,
+                wind_speed_m_s: r.wind_speed_m_s,
+                tip_speed_ratio: r.tip_speed_ratio,
+                normalised_thrust: r.thrust_n / r4,
+                valid: r.inside
+                    && r.wind_speed_m_s.is_finite()
+                    && !self.inputs_missing
+                    && inp.rotor_ok
+                    && status
+                        & (monitor::status::INCONSISTENT_ROTOR | monitor::status::OUT_OF_RANGE)
+                        == 0,
+                status,
+                deflection_innovation_m: if self.deflection_first {
+                    r.innovation
+                } else {
+                    0.0
+                },
+                deflection_prediction_m: if self.deflection_first {
+                    r.predicted_output
+                } else {
+                    0.0
+                },
+                wind_speed_std_m_s: r.wind_speed_std_m_s,
+                aerodynamic_torque_n_m: r.aerodynamic_torque_n_m,
+            };
+            if let Some(th) = &th {
+                e.thrust_n = th.thrust_n;
+                e.thrust_std_n = th.thrust_std_n;
+                e.normalised_thrust = th.thrust_n / r4;
+            }
+            if let Some(n) = &mut self.notch {
+                e.wind_speed_m_s = n.step(e.wind_speed_m_s, w);
+            }
+            // Never a physically impossible estimate while valid.
+            e.valid &=
+                e.thrust_n >= 0.0 && e.wind_speed_m_s > 0.0 && e.wind_speed_m_s <= MAX_WIND_M_S;
+        } else {
+            // Held, as the two-stage estimator holds; the filter (and the notch) restart
+            // when the rotor turns again.
+            f.reset();
+            if let Some(n) = &mut self.notch {
+                n.reset();
+            }
+            if let Some(th) = &th {
+                e.thrust_n = th.thrust_n;
+                e.thrust_std_n = th.thrust_std_n;
+            }
+            e.normalised_thrust = 0.0;
+            e.valid = false;
+            self.monitor.restart();
+            if let Some(cc) = &mut self.cross {
+                cc.restart();
+            }
+            e.status = self.monitor.check_filter([f64::NAN; 2], None, None);
+        }
+        e
+    }
+
+    /// One step of the two-stage estimator: thrust from the tower, then the inverter.
+    fn step_two_stage(&mut self, inp: &StepInputs) -> Estimates {
+        let Stage::TwoStage(filter) = &mut self.stage else {
+            return self.last;
+        };
+        let th: ThrustEstimate = if inp.tower_ok {
             filter.step(&self.y)
         } else {
             ThrustEstimate {
@@ -555,7 +620,8 @@ impl WindSpeedEstimator {
             ..self.last
         };
         e.status = status;
-        if turning {
+        let (w, pitch, rho) = (inp.rotor_speed_rad_s, inp.pitch_rad, inp.density_kg_m3);
+        if inp.turning {
             let ratio = th.thrust_n / (self.half_pi_r4_m4 * rho * w * w);
             let inv = self.inverter.invert(ratio, pitch);
             e.normalised_thrust = ratio;
@@ -564,8 +630,8 @@ impl WindSpeedEstimator {
             e.valid = inv.inside
                 && e.wind_speed_m_s.is_finite()
                 && !self.inputs_missing
-                && rotor_ok
-                && tower_ok
+                && inp.rotor_ok
+                && inp.tower_ok
                 && e.thrust_n >= 0.0
                 && e.wind_speed_m_s > 0.0
                 && e.wind_speed_m_s <= MAX_WIND_M_S;
@@ -574,14 +640,8 @@ impl WindSpeedEstimator {
             e.normalised_thrust = 0.0;
             e.valid = false;
         }
-        // Outputs are never non-finite: hold the last finite value, flag invalid.
-        if e.hold_nonfinite(&self.last) {
-            self.held_nonfinite = self.held_nonfinite.saturating_add(1);
-        }
-        self.last = e;
         e
     }
-
     /// Number of steps in which a non-finite estimate was held at its last finite
     /// value (and `valid` cleared) since construction or [`WindSpeedEstimator::reset`].
     pub fn held_nonfinite(&self) -> u64 {
@@ -610,6 +670,9 @@ impl WindSpeedEstimator {
         self.last = self.initial;
         self.held_nonfinite = 0;
         self.monitor.reset();
+        if let Some(cc) = &mut self.cross {
+            cc.reset();
+        }
         self.held_inputs = [f64::NAN, 0.0, 0.0, 1.225];
     }
 
@@ -650,18 +713,30 @@ impl WindSpeedEstimator {
         ]);
         v.extend_from_slice(&self.held_inputs);
         v.extend_from_slice(&self.monitor.state());
+        v.extend_from_slice(
+            &self
+                .cross
+                .as_ref()
+                .map_or([0.0; cross_check::CrossCheck::STATE_LEN], |c| c.state()),
+        );
         v
     }
 
     /// Restore [`WindSpeedEstimator::state`]; `false` if the length is wrong.
     pub fn set_state(&mut self, s: &[f64]) -> bool {
-        const TAIL: usize = 11 + 4 + monitor::Monitor::STATE_LEN;
+        const TAIL: usize =
+            11 + 4 + monitor::Monitor::STATE_LEN + cross_check::CrossCheck::STATE_LEN;
         if s.len() < TAIL {
             return false;
         }
         let (head, tail) = s.split_at(s.len() - TAIL);
         let (tail, rest) = tail.split_at(11);
-        let (held, mon) = rest.split_at(4);
+        let (held, rest) = rest.split_at(4);
+        let (mon, cross) = rest.split_at(monitor::Monitor::STATE_LEN);
+        let mut restored_cross = self.cross.clone();
+        if !restored_cross.as_mut().is_none_or(|c| c.set_state(cross)) {
+            return false;
+        }
         let status = tail[10];
         if !(status.is_finite() && status.fract() == 0.0 && status.abs() <= f64::from(i32::MAX)) {
             return false;
@@ -715,6 +790,7 @@ impl WindSpeedEstimator {
         };
         self.held_inputs.copy_from_slice(held);
         self.monitor = restored;
+        self.cross = restored_cross;
         true
     }
 
@@ -729,8 +805,106 @@ impl WindSpeedEstimator {
         &self.signals
     }
 
+    /// The cross check's verdict of the last step (`None` for an estimator without one:
+    /// the two-stage ones, or a model whose first output has no static gain).
+    pub fn cross_check(&self) -> Option<&cross_check::CrossVerdict> {
+        self.cross.as_ref().map(|c| c.verdict())
+    }
+
     /// Rotor radius R [m].
     pub fn rotor_radius_m(&self) -> f64 {
         self.rotor_radius_m
     }
+}
+
+/// One step's inputs after the monitor's range check ([`WindSpeedEstimator::step`]).
+struct StepInputs {
+    /// The monitor's verdict on each input.
+    verdict: monitor::InputVerdict,
+    /// The values used: the measured ones, or the last usable ones where these are not
+    /// [rad/s, rad, N·m, kg/m³].
+    rotor_speed_rad_s: f64,
+    pitch_rad: f64,
+    torque_n_m: f64,
+    density_kg_m3: f64,
+    /// Every rotor input is usable this step.
+    rotor_ok: bool,
+    /// Every tower signal is usable this step.
+    tower_ok: bool,
+    /// The rotor turns fast enough to estimate.
+    turning: bool,
+    /// The cross check found the tower signal drifting this step, not the step before.
+    drift_onset: bool,
+}
+
+/// The measurements the fused filter uses this step: the usable tower signals (the
+/// first one not while the monitor finds it inconsistent: it stays out until its NIS has
+/// been back inside its bound for the recovery time) and the rotor speed if usable.
+fn fused_mask(verdict: &monitor::InputVerdict, mon: &monitor::Monitor) -> fused::MeasurementMask {
+    let mut mask: fused::MeasurementMask = 0;
+    for (i, &u) in verdict.tower_usable.iter().enumerate() {
+        if u && !(i == 0 && mon.nis[0].inconsistent) {
+            mask |= 1 << i;
+        }
+    }
+    if verdict.rotor_speed_usable {
+        mask |= fused::ROTOR_SPEED_BIT;
+    }
+    mask
+}
+
+/// The monitor's verdict on a fused step `r` (run with `mask`): spikes, restarts, the
+/// windowed NIS and the balances; the thrust bias forgotten when the tower signal has
+/// just become distrusted. `last_status` is the step before's. Returns the status bits.
+fn judge_fused(
+    mon: &mut monitor::Monitor,
+    f: &mut fused::FusedFilter,
+    r: &fused::FusedEstimate,
+    inp: &StepInputs,
+    mask: fused::MeasurementMask,
+    signals: &[TowerSignal],
+    last_status: i32,
+) -> i32 {
+    let mut nis = r.nis;
+    if !inp.verdict.rotor_speed_usable {
+        nis[1] = f64::NAN;
+    }
+    if !inp.verdict.tower_usable[0] {
+        nis[0] = f64::NAN;
+    }
+    let tower_input = signals.first().map(|&s| monitor::Input::of_signal(s));
+    if r.rejected & 1 != 0 {
+        if let Some(i) = tower_input {
+            mon.flag_spike(i);
+        }
+    }
+    if r.rejected & fused::ROTOR_SPEED_BIT != 0 {
+        mon.flag_spike(monitor::Input::RotorSpeed);
+    }
+    if !r.inside && r.wind_speed_m_s == 0.0 {
+        // The filter (re)started.
+        mon.restart();
+    }
+    let tower_used = mask & 1 != 0 && r.rejected & 1 == 0;
+    let was_distrusted = mon.nis[0].inconsistent || last_status & monitor::status::STUCK != 0;
+    let status = mon.check_filter(
+        nis,
+        Some(&monitor::Balances {
+            aerodynamic_torque_n_m: r.aerodynamic_torque_n_m,
+            generator_torque_n_m: inp.torque_n_m,
+            thrust_bias_n: r.thrust_bias_n,
+            tower_thrust_n: r.thrust_n,
+            tower_used,
+        }),
+        tower_input,
+    );
+    if !was_distrusted && (mon.nis[0].inconsistent || status & monitor::status::STUCK != 0) {
+        // What the bias learnt from a faulty tower signal is forgotten.
+        f.reset_thrust_bias();
+    }
+    if !tower_used && !signals.is_empty() {
+        mon.flag_degraded();
+    }
+    // With the degraded bit, which is set after check_filter returned.
+    mon.status()
 }
