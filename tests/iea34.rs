@@ -290,3 +290,40 @@ fn discon_update_then_a_short_rosco_run() {
         "{se}"
     );
 }
+
+/// The importer reads the blade's prebend (AeroDyn `BlCrvAC`: 0 at the root, −2.5 m at the
+/// tip, upwind); with it as CCBlade's `precurve` the blade cones further upwind towards the
+/// tip and sweeps less area, so the peak Cp falls. The ROSCO toolbox's table is of the
+/// straight blade (its `CCBlade` has no `precurve`), so `rosco_ccblade` keeps it off.
+#[test]
+fn the_prebend_is_read_and_lowers_the_peak() {
+    let Some(fst) = deck() else { return };
+    let t = import(&fst).turbine;
+    let b = &t.rotor.blade;
+    assert_eq!(b[0].prebend_m, 0.0);
+    assert!(
+        (b[b.len() - 1].prebend_m + 2.5).abs() < 1e-12,
+        "{:?}",
+        b.last()
+    );
+    assert!(b.iter().all(|s| s.prebend_m <= 0.01));
+    let straight = BemOptions::rosco_ccblade(&t);
+    assert!(!straight.precurve);
+    let curved = BemOptions {
+        precurve: true,
+        ..straight
+    };
+    let peak = |o: BemOptions| {
+        let m = RotorModel::try_new(&t, o).expect("model");
+        let tsr: Vec<f64> = (0..=12).map(|i| 7.0 + 0.25 * f64::from(i)).collect();
+        let pitch: Vec<f64> = (-2..=2).map(|i| f64::from(i).to_radians()).collect();
+        let tab = m.table(&tsr, &pitch).expect("table");
+        tab.cp.iter().copied().fold(f64::NEG_INFINITY, f64::max)
+    };
+    let (ps, pc) = (peak(straight), peak(curved));
+    eprintln!(
+        "IEA-3.4 peak Cp: straight {ps:.4}, prebent {pc:.4} ({:+.2} %)",
+        100.0 * (pc / ps - 1.0)
+    );
+    assert!(pc < ps * 0.995, "{pc} vs {ps}");
+}

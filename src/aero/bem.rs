@@ -87,8 +87,16 @@ pub struct BemOptions {
     /// Rotor level: reference height of the shear law [m]; `None`: the turbine's hub height.
     pub shear_reference_height_m: Option<f64>,
     /// Rotor level: normalise Cp, Ct, Cq with the coned radius `R cos(precone)` (CCBlade's
-    /// `rotorR`) instead of `R`; λ = ωR/V keeps the blade-tip radius either way.
+    /// `rotorR`; `R cos(precone) + prebend_tip sin(precone)` with [`BemOptions::precurve`])
+    /// instead of `R`; λ = ωR/V keeps the blade-tip radius either way.
     pub coned_reference_radius: bool,
+    /// Rotor level: account for the blades' prebend ([`super::turbine::BladeStation::prebend_m`])
+    /// as CCBlade's `precurve`: each station's position, its in-plane radius (the torque arm
+    /// and rotational speed), its local cone angle (inflow and thrust) and arc-length weights
+    /// follow the curved blade; the loss factors and solidity keep the radius along the pitch
+    /// axis. Off: a straight blade whatever the stations say (AeroDyn's BEM as the simulator
+    /// runs it).
+    pub precurve: bool,
     /// Rotor level: how the polars are read.
     pub polar_interpolation: PolarInterpolation,
     /// Root-finder tolerance on φ [rad].
@@ -114,6 +122,7 @@ impl Default for BemOptions {
             shear_exponent: 0.0,
             shear_reference_height_m: None,
             coned_reference_radius: false,
+            precurve: false,
             polar_interpolation: PolarInterpolation::Linear,
             tolerance_rad: 1e-10,
             max_iterations: 100,
@@ -128,6 +137,12 @@ impl BemOptions {
     /// sectors; shear exponent 0.2 (hard-coded there) about `TowerHt + Twr2Shft` (not the
     /// true hub height); coefficients normalised with `R cos(precone)`; polars smoothed as
     /// CCBlade's `CCAirfoil` does ([`CCBLADE_CL_SMOOTHING`], [`CCBLADE_CD_SMOOTHING`]).
+    /// Straight blades ([`BemOptions::precurve`] off): the toolbox builds its `CCBlade` without
+    /// `precurve` (`load_blade_info`, in the January 2022 release that wrote the IEA-15 table
+    /// as in ROSCO 2.10), so its tables of prebent blades are of straight ones; turning the
+    /// prebend on moves the IEA-15's and IEA-3.4's peak Cp 0.7 % further from the published
+    /// tables (docs/validation.md). `BemOptions { precurve: true, ..rosco_ccblade(t) }` is
+    /// CCBlade with the blade's curvature, as WISDEM runs it.
     ///
     /// Use it to compare with ROSCO's tables; the simulator and the default rotor table use
     /// [`BemOptions::default`] (uniform inflow, linear polars, as AeroDyn reads them).
@@ -139,6 +154,7 @@ impl BemOptions {
                 turbine.tower.tower_height_m + turbine.tower.tower_top_to_shaft_m,
             ),
             coned_reference_radius: true,
+            precurve: false,
             polar_interpolation: PolarInterpolation::SmoothingSpline {
                 cl_smoothing: CCBLADE_CL_SMOOTHING,
                 cd_smoothing: CCBLADE_CD_SMOOTHING,

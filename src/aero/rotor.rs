@@ -34,6 +34,11 @@
 //! ([`Polar::smoothed`]). The coefficients do not depend on V (no Reynolds-number effects in
 //! the polars).
 //!
+//! With `precurve` the blade follows its prebend ([`super::turbine::BladeStation::prebend_m`])
+//! as CCBlade's `precurve`: each station's cone γ_i is the local slope of the curved blade,
+//! `r_i cos γ` becomes the in-plane distance `z_i = r_i cos γ + p_i sin γ`, the weights are
+//! arc lengths, and the coned reference radius is `R cos γ + p_tip sin γ`.
+//!
 //! [`BemOptions::rosco_ccblade`] collects the settings with which ROSCO's toolbox makes its
 //! published tables; with them this model reproduces ROSCO's NREL 5 MW table (see the tests).
 
@@ -78,6 +83,95 @@ pub fn blade_elements(turbine: &Turbine) -> Vec<BladeElement> {
         .collect()
 }
 
+/// Where a blade element sits in CCBlade's azimuthal frame (x downwind along the shaft,
+/// z along the blade's projection on the rotor plane) and how it leans.
+#[derive(Debug, Clone, Copy, PartialEq)]
+struct Placement {
+    /// Distance from the shaft axis, the torque arm and rotational-speed radius (`z_az`) [m].
+    in_plane_m: f64,
+    /// Position along the shaft from the apex, downwind positive (`x_az`) [m].
+    out_of_plane_m: f64,
+    /// Sine of the local cone angle (CCBlade's sense, positive upwind) [1].
+    sin_cone: f64,
+    /// Cosine of the local cone angle [1].
+    cos_cone: f64,
+    /// Integration weight: the length of blade the element stands for [m].
+    weight_m: f64,
+}
+
+/// The elements' placements with precone `cone` (CCBlade's sense, rad) and the tip's prebend
+/// [m] (0 for a straight blade).
+///
+/// Straight blade (`precurve` off, or no station has prebend): every element at the cone
+/// angle, `z = r cos γ`, `x = −r sin γ`, the trapezoidal weights along r. Curved blade, as
+/// CCBlade's `definecurvature` with the prebend `p` as its `precurve`:
+///
+/// ```text
+/// x_i = −r_i sin γ + p_i cos γ,   z_i = r_i cos γ + p_i sin γ
+/// θ_i = atan2(−(x_{i+1} − x_i), z_{i+1} − z_i)          (slope of segment i)
+/// cone_i = (θ_{i−1} + θ_i) / 2, cone_0 = θ_0, cone_{n−1} = θ_{n−2}
+/// Δs_i = √((p_{i+1} − p_i)² + (r_{i+1} − r_i)²),  weight_i = (Δs_{i−1} + Δs_i) / 2
+/// ```
+///
+/// CCBlade integrates its thrust and torque over the stations with the hub and tip added as
+/// unloaded end points, and takes the end stations' cones from those; this model, like its
+/// straight blade, integrates over the stations alone. The two agree when the first and last
+/// stations are the hub and tip (AeroDyn's blade files), whose loads the Prandtl losses
+/// make zero.
+fn placements(elements: &[BladeElement], prebend_m: &[f64], cone: f64) -> (Vec<Placement>, f64) {
+    let (sc, cc) = cone.sin_cos();
+    let curved = prebend_m.iter().any(|&p| p != 0.0);
+    if !curved {
+        let p = elements
+            .iter()
+            .map(|el| Placement {
+                in_plane_m: el.radius_m * cc,
+                out_of_plane_m: -(el.radius_m * sc),
+                sin_cone: sc,
+                cos_cone: cc,
+                weight_m: el.span_m,
+            })
+            .collect();
+        return (p, 0.0);
+    }
+    let n = elements.len();
+    let (x, z): (Vec<f64>, Vec<f64>) = elements
+        .iter()
+        .zip(prebend_m)
+        .map(|(el, &p)| (-el.radius_m * sc + p * cc, el.radius_m * cc + p * sc))
+        .unzip();
+    let slope: Vec<f64> = (0..n.saturating_sub(1))
+        .map(|i| (-(x[i + 1] - x[i])).atan2(z[i + 1] - z[i]))
+        .collect();
+    let length: Vec<f64> = (0..n.saturating_sub(1))
+        .map(|i| {
+            let dp = prebend_m[i + 1] - prebend_m[i];
+            let dr = elements[i + 1].radius_m - elements[i].radius_m;
+            (dp * dp + dr * dr).sqrt()
+        })
+        .collect();
+    let p = (0..n)
+        .map(|i| {
+            let (lo, hi) = (i.checked_sub(1), (i + 1 < n).then_some(i));
+            let local = match (lo, hi) {
+                (Some(a), Some(b)) => 0.5 * (slope[a] + slope[b]),
+                (Some(a), None) | (None, Some(a)) => slope[a],
+                (None, None) => cone,
+            };
+            let (s, c) = local.sin_cos();
+            let half = |k: Option<usize>| k.map_or(0.0, |k| 0.5 * length[k]);
+            Placement {
+                in_plane_m: z[i],
+                out_of_plane_m: x[i],
+                sin_cone: s,
+                cos_cone: c,
+                weight_m: half(lo) + half(hi),
+            }
+        })
+        .collect();
+    (p, prebend_m.last().copied().unwrap_or(0.0))
+}
+
 /// The element-level view of a turbine's rotor.
 pub fn rotor_geometry(turbine: &Turbine) -> RotorGeometry {
     RotorGeometry {
@@ -103,6 +197,10 @@ pub struct RotorCoefficients {
 pub struct RotorModel<'a> {
     turbine: &'a Turbine,
     elements: Vec<BladeElement>,
+    /// The elements' positions and cones (precone, and prebend with `precurve`).
+    placements: Vec<Placement>,
+    /// Prebend at the tip, for the coned reference radius (0 without `precurve`) [m].
+    tip_prebend_m: f64,
     geometry: RotorGeometry,
     options: BemOptions,
     polars: Cow<'a, [Polar]>,
@@ -168,9 +266,23 @@ impl<'a> RotorModel<'a> {
                 ));
             }
         }
+        let elements = blade_elements(turbine);
+        let prebend: Vec<f64> = if options.precurve {
+            turbine.rotor.blade.iter().map(|s| s.prebend_m).collect()
+        } else {
+            vec![0.0; elements.len()]
+        };
+        let cone = if options.include_precone {
+            -turbine.rotor.precone_rad
+        } else {
+            0.0
+        };
+        let (placements, tip_prebend_m) = placements(&elements, &prebend, cone);
         RotorModel {
             turbine,
-            elements: blade_elements(turbine),
+            elements,
+            placements,
+            tip_prebend_m,
             geometry: rotor_geometry(turbine),
             options,
             polars,
@@ -240,26 +352,26 @@ impl<'a> RotorModel<'a> {
             } else {
                 (2.0 * std::f64::consts::PI * k as f64 / n as f64).sin_cos()
             };
-            for el in &self.elements {
+            for (el, p) in self.elements.iter().zip(&self.placements) {
                 let polar = &self.polars[el.airfoil];
-                let r_plane = el.radius_m * cc;
-                let z = r_plane * ca * ct + el.radius_m * sc * st;
+                let r_plane = p.in_plane_m;
+                let z = r_plane * ca * ct - p.out_of_plane_m * st;
                 let vz = if o.shear_exponent == 0.0 {
                     v
                 } else {
                     v * (1.0 + z / hub).max(0.0).powf(o.shear_exponent)
                 };
-                let vx = vz * (st * ca * sc + ct * cc);
+                let vx = vz * (st * ca * p.sin_cone + ct * p.cos_cone);
                 let vy = vz * st * sa + omega * r_plane;
                 let l = element(&self.geometry, el, polar, vx, vy, pitch_rad, rho, o);
-                thrust += l.normal_force_per_length_n_m * cc * el.span_m;
-                torque += l.tangential_force_per_length_n_m * r_plane * el.span_m;
+                thrust += l.normal_force_per_length_n_m * p.cos_cone * p.weight_m;
+                torque += l.tangential_force_per_length_n_m * r_plane * p.weight_m;
             }
         }
         let b = t.rotor.number_of_blades as f64 / n as f64;
         let (thrust, torque) = (b * thrust, b * torque);
         let r_ref = if o.coned_reference_radius {
-            r_tip * cc
+            r_tip * cc + self.tip_prebend_m * sc
         } else {
             r_tip
         };
@@ -484,6 +596,105 @@ mod tests {
         assert!(deltas[1] < -0.01 && deltas[3] < -0.01, "{deltas:?}");
         assert!((deltas[2] - (1.0 / t.rotor.precone_rad.cos().powi(2) - 1.0)).abs() < 1e-9);
         assert!((prev / rosco.cp[k] - 1.0).abs() < 0.001);
+    }
+
+    /// A blade without prebend is straight with `precurve` on: the coefficients are the
+    /// straight blade's to the last digit.
+    #[test]
+    fn zero_prebend_is_the_straight_blade() {
+        let mut t = Turbine::builtin("nrel-5mw").expect("builtin");
+        for s in &mut t.rotor.blade {
+            s.prebend_m = 0.0;
+        }
+        let off = BemOptions::rosco_ccblade(&t);
+        assert!(!off.precurve && !BemOptions::default().precurve);
+        for base in [BemOptions::default(), off] {
+            let on = BemOptions {
+                precurve: true,
+                ..base
+            };
+            let (a, b) = (RotorModel::new(&t, base), RotorModel::new(&t, on));
+            for (l, p) in [(4.0, 0.0), (7.5, 0.0), (9.0, 0.1)] {
+                assert_eq!(a.coefficients(l, p).unwrap(), b.coefficients(l, p).unwrap());
+            }
+        }
+    }
+
+    /// The curvature of three stations r = 1, 2, 3 m with prebend 0, 0, −1 m and no precone,
+    /// by hand: segment slopes 0 and 45°, cones 0, 22.5°, 45°, arc-length weights ½, ½ + √2/2,
+    /// √2/2; the in-plane distances are the radii, the tip 1 m upwind.
+    #[test]
+    fn placements_follow_the_curve() {
+        let el = |r: f64| BladeElement {
+            radius_m: r,
+            chord_m: 1.0,
+            twist_rad: 0.0,
+            airfoil: 0,
+            span_m: 0.5,
+        };
+        let (p, tip) = placements(&[el(1.0), el(2.0), el(3.0)], &[0.0, 0.0, -1.0], 0.0);
+        assert_eq!(tip, -1.0);
+        let h = std::f64::consts::FRAC_1_SQRT_2;
+        let cones = [0.0, std::f64::consts::PI / 8.0, std::f64::consts::FRAC_PI_4];
+        let weights = [0.5, 0.5 + h, h];
+        for i in 0..3 {
+            assert!((p[i].sin_cone.atan2(p[i].cos_cone) - cones[i]).abs() < 1e-15);
+            assert!((p[i].weight_m - weights[i]).abs() < 1e-15);
+            assert!((p[i].in_plane_m - (i as f64 + 1.0)).abs() < 1e-15);
+        }
+        assert_eq!(p[2].out_of_plane_m, -1.0);
+        // Precone 5° turns the whole curve: the tip at z = 3 cos 5° − sin 5°.
+        let g = 5f64.to_radians();
+        let (q, _) = placements(&[el(1.0), el(2.0), el(3.0)], &[0.0, 0.0, -1.0], g);
+        assert!((q[2].in_plane_m - (3.0 * g.cos() - g.sin())).abs() < 1e-14);
+        assert!((q[1].sin_cone.atan2(q[1].cos_cone) - (g + cones[1])).abs() < 1e-14);
+    }
+
+    /// CCBlade's geometry, analytically: a blade prebent upwind along the straight line
+    /// `p = −r tan δ` through the apex is a straight blade coned by γ + δ whose radii (and so
+    /// hub and tip radii) are `r / cos δ`. With the chords stretched by `1 / cos δ` too that
+    /// blade has the same solidity, loss factors, inflow and induction at every station, and
+    /// `1 / cos δ` the loads per length over the same arc lengths; both have the reference
+    /// radius `R cos(γ + δ) / cos δ`, so at the same ω every coefficient of the prebent blade
+    /// is `cos δ` times the straight one's. Tilt, shear and 8 sectors (ROSCO's settings) on.
+    #[test]
+    fn linear_prebend_is_a_coned_straight_blade() {
+        let mut a = Turbine::builtin("nrel-5mw").expect("builtin");
+        for s in &mut a.rotor.blade {
+            s.prebend_m = 0.0;
+        }
+        let d = 4f64.to_radians();
+        let mut curved = a.clone();
+        for s in &mut curved.rotor.blade {
+            s.prebend_m = -s.radius_m * d.tan();
+        }
+        let mut straight = a.clone();
+        straight.rotor.precone_rad -= d;
+        straight.rotor.rotor_radius_m /= d.cos();
+        straight.rotor.hub_radius_m /= d.cos();
+        for s in &mut straight.rotor.blade {
+            s.radius_m /= d.cos();
+            s.chord_m /= d.cos();
+        }
+        let o = BemOptions {
+            precurve: true,
+            polar_interpolation: PolarInterpolation::Linear,
+            ..BemOptions::rosco_ccblade(&a)
+        };
+        let (mc, ms) = (RotorModel::new(&curved, o), RotorModel::new(&straight, o));
+        let plain = RotorModel::new(&a, o);
+        for (l, p) in [(5.0, 0.0), (7.5, 0.0), (9.0, 0.05)] {
+            let c = mc.coefficients(l, p).unwrap();
+            let s = ms.coefficients(l / d.cos(), p).unwrap();
+            for (x, y) in [(c.cp, s.cp), (c.ct, s.ct), (c.cq, s.cq)] {
+                // Rounding and the root finder's tolerance; a wrong weight, cone or torque
+                // arm would be of order δ² = 5e-3.
+                assert!((x / (y * d.cos()) - 1.0).abs() < 1e-6, "{x} {y}");
+            }
+            // More cone, a smaller rotor: the prebend changes the coefficients.
+            let u = plain.coefficients(l, p).unwrap();
+            assert!((c.cp / u.cp - 1.0).abs() > 1e-3, "{} {}", c.cp, u.cp);
+        }
     }
 
     #[test]

@@ -177,6 +177,17 @@ pub struct BladeStation {
     pub twist_rad: f64,
     /// Index into [`Turbine::airfoils`] (0-based; AeroDyn `BlAFID` − 1).
     pub airfoil: usize,
+    /// Prebend (precurve): out-of-plane offset of the aerodynamic centre from the pitch axis,
+    /// positive downwind, negative for a blade curved upwind (AeroDyn `BlCrvAC`, CCBlade's
+    /// `precurve`) [m]. Absent in a turbine file: 0 (a straight blade). Only the BEM with
+    /// [`super::bem::BemOptions::precurve`] reads it.
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub prebend_m: f64,
+}
+
+/// Whether a value is exactly zero (a field left out of the turbine file when it is).
+fn is_zero(v: &f64) -> bool {
+    *v == 0.0
 }
 
 /// Drivetrain and rotating inertia.
@@ -507,6 +518,9 @@ impl Turbine {
             self.positive(&format!("rotor.blade[{i}].chord_m"), s.chord_m)?;
             if !s.twist_rad.is_finite() {
                 return Err(self.bad(&format!("rotor.blade[{i}].twist_rad"), "not finite".into()));
+            }
+            if !s.prebend_m.is_finite() {
+                return Err(self.bad(&format!("rotor.blade[{i}].prebend_m"), "not finite".into()));
             }
             if s.airfoil >= self.airfoils.len() {
                 return Err(self.bad(

@@ -15,8 +15,9 @@ use crate::aero::unsteady::{UaCoefficients, UnsteadyAero};
 pub struct AeroDynData {
     /// `AirDens` (when it is a number) [kg/m^3].
     pub air_density_kg_m3: Option<f64>,
-    /// Blade nodes: `(BlSpn [m], chord [m], twist [rad], airfoil index 0-based)`.
-    pub nodes: Vec<(f64, f64, f64, usize)>,
+    /// Blade nodes: `(BlSpn [m], chord [m], twist [rad], airfoil index 0-based,
+    /// BlCrvAC [m])`.
+    pub nodes: Vec<(f64, f64, f64, usize, f64)>,
     /// Polars in `AFNames` order.
     pub airfoils: Vec<Polar>,
     /// The unsteady airfoil model, when `UA_Mod` asks for one the simulator has and every
@@ -330,7 +331,8 @@ pub fn read(
     let c_tw = column(&bl, hdr, "BlTwist")?;
     let c_ch = column(&bl, hdr, "BlChord")?;
     let c_af = column(&bl, hdr, "BlAFID")?;
-    let need = c_span.max(c_tw).max(c_ch).max(c_af) + 1;
+    let c_crv = column(&bl, hdr, "BlCrvAC")?;
+    let need = c_span.max(c_tw).max(c_ch).max(c_af).max(c_crv) + 1;
     let rows = bl.table(hdr, 1, n, need, "blade table")?;
     let mut nodes = Vec::with_capacity(n);
     for (k, r) in rows.iter().enumerate() {
@@ -356,7 +358,13 @@ pub fn read(
                 "must increase",
             ));
         }
-        nodes.push((r[c_span], r[c_ch], r[c_tw] * PI / 180.0, id as usize - 1));
+        nodes.push((
+            r[c_span],
+            r[c_ch],
+            r[c_tw] * PI / 180.0,
+            id as usize - 1,
+            r[c_crv],
+        ));
     }
     Ok(AeroDynData {
         air_density_kg_m3,

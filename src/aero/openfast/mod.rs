@@ -189,11 +189,12 @@ pub fn import_deck(fst_path: &Path, options: &ImportOptions) -> Result<Imported,
     let blade = ad
         .nodes
         .iter()
-        .map(|&(span, chord, twist, af)| BladeStation {
+        .map(|&(span, chord, twist, af, prebend)| BladeStation {
             radius_m: ed.hub_radius_m + span,
             chord_m: chord,
             twist_rad: twist,
             airfoil: af,
+            prebend_m: prebend,
         })
         .collect();
     let rated_rotor_speed_rad_s = sd.pitch.reference_generator_speed_rad_s / ed.gearbox_ratio;
