@@ -10,14 +10,12 @@
 //! `STUDY_BENCH_REPEATS` (default 3) and `STUDY_BENCH_SECONDS` (default 120) change
 //! the size. It is a bench, not a test: it asserts no timing.
 
-use std::collections::BTreeMap;
 use std::time::Instant;
 
 use towerwse::aero::turbine::Turbine;
-use towerwse::estimator::controller_signals::SignalSettings;
 use towerwse::study::campaign::{metric_values, run_cases, Shard};
 use towerwse::study::variant::Variant;
-use towerwse::study::{steady_pitch_curve, Case, Run, Study, StudySettings};
+use towerwse::study::{Case, Run, Study, StudySettings};
 use towerwse::wind::IecTurbulenceClass;
 
 fn load_average() -> String {
@@ -51,19 +49,11 @@ fn main() {
         .collect();
     let tmp = std::env::temp_dir().join(format!("towerwse-study-bench-{}", std::process::id()));
     std::fs::create_dir_all(&tmp).expect("temp dir");
-    let study = Study {
-        turbine: &turbine,
-        libraries: Vec::new(),
-        inputs: BTreeMap::new(),
-        hub_filter_corner_rad_s: 0.020944,
-        calibration: &calibration,
-        signals: SignalSettings {
-            corner_rad_s: 0.20944,
-            tower_frequency_hz: 0.32,
-            notch_damping: 0.25,
-        },
-        log_dir: tmp.clone(),
-        settings: StudySettings {
+    let study = Study::builtin(
+        &turbine,
+        &calibration,
+        tmp.clone(),
+        StudySettings {
             cases: cases.clone(),
             duration_s: seconds,
             skip_s: 30.0,
@@ -73,8 +63,8 @@ fn main() {
             feed_forward_gain: 1.0,
             ff_corner_rad_s: 0.6,
         },
-        pitch_curve: steady_pitch_curve(&turbine).expect("pitch curve"),
-    };
+    )
+    .expect("pitch curve");
     let variants = [Variant::Builtin, Variant::BuiltinFfLidar];
     let keep = |_: usize, r: Run| -> Result<Vec<u64>, towerwse::study::StudyError> {
         Ok(metric_values(&r.metrics)

@@ -1,15 +1,12 @@
 //! The study's campaign gives the same results on one worker, on two, and as two shards
 //! merged (built-in controller variants, two short cases: cheap).
 
-use std::collections::BTreeMap;
-
 use towerwse::aero::turbine::Turbine;
-use towerwse::estimator::controller_signals::SignalSettings;
 use towerwse::study::campaign::{
     merge, metric_values, parse_shard, run_cases, shard_text, RunResult, Shard,
 };
 use towerwse::study::variant::Variant;
-use towerwse::study::{steady_pitch_curve, Case, Run, Study, StudySettings};
+use towerwse::study::{Case, Run, Study, StudySettings};
 use towerwse::wind::IecTurbulenceClass;
 
 fn bits(r: &[RunResult]) -> Vec<(usize, Variant, Vec<u64>)> {
@@ -43,19 +40,11 @@ fn one_worker_two_workers_and_two_shards_agree_bit_for_bit() {
         },
     ];
     let tmp = tempfile::tempdir().unwrap();
-    let study = Study {
-        turbine: &turbine,
-        libraries: Vec::new(),
-        inputs: BTreeMap::new(),
-        hub_filter_corner_rad_s: 0.020944,
-        calibration: &calibration,
-        signals: SignalSettings {
-            corner_rad_s: 0.20944,
-            tower_frequency_hz: 0.32,
-            notch_damping: 0.25,
-        },
-        log_dir: tmp.path().into(),
-        settings: StudySettings {
+    let study = Study::builtin(
+        &turbine,
+        &calibration,
+        tmp.path().into(),
+        StudySettings {
             cases: cases.clone(),
             duration_s: 45.0,
             skip_s: 5.0,
@@ -65,8 +54,8 @@ fn one_worker_two_workers_and_two_shards_agree_bit_for_bit() {
             feed_forward_gain: 1.0,
             ff_corner_rad_s: 0.6,
         },
-        pitch_curve: steady_pitch_curve(&turbine).unwrap(),
-    };
+    )
+    .unwrap();
     let variants = [Variant::Builtin, Variant::BuiltinFfLidar];
     let keep = |k: usize, r: Run| -> Result<RunResult, towerwse::study::StudyError> {
         Ok(RunResult {

@@ -13,7 +13,6 @@ use crate::io::ChannelMap;
 use crate::model::TowerSignal;
 use crate::pipeline::{self, CalibrateOptions, Outcome, Signals};
 use crate::sim::SimOptions;
-use crate::wind::turbulence::{GridSpec, TurbulenceConfig, TurbulenceLevel};
 use crate::wind::IecTurbulenceClass;
 use std::path::PathBuf;
 
@@ -103,18 +102,15 @@ pub enum RecipeError {
 
 /// Simulate one case; the signals after [`SKIP_S`], named by [`RecipeCase::name`].
 pub fn simulate(turbine: &Turbine, case: &RecipeCase) -> Result<Signals, RecipeError> {
-    let mut cfg = TurbulenceConfig::new(
-        turbine.rotor.hub_height_m,
+    let field = pipeline::simulated::turbulence_config(
+        turbine,
         case.mean_m_s,
-        TurbulenceLevel::Iec(case.class),
-        GridSpec::for_rotor(2.0 * turbine.rotor.rotor_radius_m, 15),
-    );
-    cfg.shear_exponent = case.shear;
-    cfg.dt_s = 0.05;
-    cfg.nt = ((case.duration_s + 5.0) / cfg.dt_s).ceil() as usize;
-    cfg.nt += cfg.nt % 2;
-    cfg.seed = case.seed;
-    let field = cfg.generate()?;
+        case.class,
+        case.shear,
+        case.seed,
+        case.duration_s,
+    )
+    .generate()?;
     let opts = SimOptions {
         duration_s: case.duration_s,
         dt_s: DT_S,

@@ -258,72 +258,13 @@ impl WindSpeedEstimator {
             },
             ..Estimates::default()
         };
-        let mut wind_notch = None;
-        let stage = if settings.method == ThrustMethod::Fused {
-            let f = cal.fused.as_ref().ok_or(EstimatorError::Setting {
-                name: "thrust_estimator",
-                value: 3.0,
-                why: "fused needs the calibration's `fused` section, which is absent",
-            })?;
-            let tab = &f.rotor_table;
-            let aero = aero_surface::RotorAero::new(
-                &tab.tsr,
-                &tab.pitch_rad,
-                &tab.ct,
-                &tab.cq,
-                cal.turbine.rotor_radius_m,
-            )
-            .map_err(fused::FusedError::from)?;
-            let fs = fused::FusedSettings {
-                wind_process_noise_m2_per_s3: f.wind_process_noise_m2_per_s3,
-                thrust_bias_process_noise_n2_per_s: f.thrust_bias_process_noise_n2_per_s,
-                rotor_speed_process_noise_rad2_per_s3: f.rotor_speed_process_noise_rad2_per_s3,
-                rotor_speed_noise_std_rad_s: f.rotor_speed_noise_std_rad_s,
-                deflection_noise_std_m: settings.deflection_noise_std_m,
-                initial_wind_m_s: f.initial_wind_m_s,
-                initial_wind_std_m_s: f.initial_wind_std_m_s,
-                initial_thrust_bias_std_n: f.initial_thrust_bias_std_n,
-                wind_time_constant_s: f.wind_time_constant_s.unwrap_or(f64::INFINITY),
-            };
-            let d = &f.drivetrain;
-            let drive = fused::Drivetrain {
-                inertia_kg_m2: d.inertia_kg_m2,
-                gearbox_ratio: d.gearbox_ratio,
-                gearbox_efficiency: d.gearbox_efficiency,
-            };
-            initial.wind_speed_m_s = f.initial_wind_m_s;
-            initial.wind_speed_std_m_s = f.initial_wind_std_m_s;
-            let thrust = match f.thrust_output {
-                ThrustOutput::Filter => None,
-                ThrustOutput::Akf => Some(Box::new(ThrustEstimator::new(
-                    &cal.tower_model,
-                    &EstimatorSettings {
-                        method: ThrustMethod::Akf,
-                        ..settings
-                    },
-                )?)),
-            };
-            if let Some(n) = &f.wind_notch {
-                wind_notch = Some(
-                    notch::HarmonicNotch::new(
-                        n.blade_count,
-                        n.harmonics,
-                        n.damping,
-                        cal.tower_model.sample_time_s,
-                    )
-                    .map_err(|e| match e {
-                        notch::NotchError::Setting { name, value, why } => {
-                            EstimatorError::Setting { name, value, why }
-                        }
-                    })?,
-                );
-            }
-            Stage::Fused(
-                Box::new(fused::FusedFilter::new(&cal.tower_model, aero, drive, fs)?),
-                thrust,
-            )
+        let (stage, wind_notch) = if settings.method == ThrustMethod::Fused {
+            Self::fused_stage(cal, &settings, &mut initial)?
         } else {
-            Stage::TwoStage(Box::new(ThrustEstimator::new(&cal.tower_model, &settings)?))
+            (
+                Stage::TwoStage(Box::new(ThrustEstimator::new(&cal.tower_model, &settings)?)),
+                None,
+            )
         };
         let shaft_gain = cal.fused.as_ref().map_or(1.0, |f| {
             f.drivetrain.gearbox_ratio / f.drivetrain.gearbox_efficiency
@@ -333,6 +274,111 @@ impl WindSpeedEstimator {
             rotor_radius_m: cal.turbine.rotor_radius_m,
             shaft_gain,
         });
+        let cross = Self::cross_check(cal, &stage, signals.first(), shaft_gain);
+        Ok(WindSpeedEstimator {
+            cross,
+            monitor,
+            held_inputs: [f64::NAN, 0.0, 0.0, 1.225],
+            y: vec![0.0; signals.len()],
+            signals,
+            deflection_first,
+            inputs_missing: false,
+            notch: wind_notch,
+            stage,
+            inverter: cal.inverter.clone(),
+            rotor_radius_m: cal.turbine.rotor_radius_m,
+            min_rotor_speed_rad_s: min_w,
+            initial,
+            last: initial,
+            held_nonfinite: 0,
+            half_pi_r4_m4: 0.5 * PI * cal.turbine.rotor_radius_m.powi(4),
+        })
+    }
+
+    /// The fused stage of `cal` (its `fused` section), with the wind notch it asks for;
+    /// sets the initial wind estimate in `initial`.
+    fn fused_stage(
+        cal: &Calibration,
+        settings: &EstimatorSettings,
+        initial: &mut Estimates,
+    ) -> Result<(Stage, Option<notch::HarmonicNotch>), EstimatorError> {
+        let settings = *settings;
+        let f = cal.fused.as_ref().ok_or(EstimatorError::Setting {
+            name: "thrust_estimator",
+            value: 3.0,
+            why: "fused needs the calibration's `fused` section, which is absent",
+        })?;
+        let tab = &f.rotor_table;
+        let aero = aero_surface::RotorAero::new(
+            &tab.tsr,
+            &tab.pitch_rad,
+            &tab.ct,
+            &tab.cq,
+            cal.turbine.rotor_radius_m,
+        )
+        .map_err(fused::FusedError::from)?;
+        let fs = fused::FusedSettings {
+            wind_process_noise_m2_per_s3: f.wind_process_noise_m2_per_s3,
+            thrust_bias_process_noise_n2_per_s: f.thrust_bias_process_noise_n2_per_s,
+            rotor_speed_process_noise_rad2_per_s3: f.rotor_speed_process_noise_rad2_per_s3,
+            rotor_speed_noise_std_rad_s: f.rotor_speed_noise_std_rad_s,
+            deflection_noise_std_m: settings.deflection_noise_std_m,
+            initial_wind_m_s: f.initial_wind_m_s,
+            initial_wind_std_m_s: f.initial_wind_std_m_s,
+            initial_thrust_bias_std_n: f.initial_thrust_bias_std_n,
+            wind_time_constant_s: f.wind_time_constant_s.unwrap_or(f64::INFINITY),
+        };
+        let d = &f.drivetrain;
+        let drive = fused::Drivetrain {
+            inertia_kg_m2: d.inertia_kg_m2,
+            gearbox_ratio: d.gearbox_ratio,
+            gearbox_efficiency: d.gearbox_efficiency,
+        };
+        initial.wind_speed_m_s = f.initial_wind_m_s;
+        initial.wind_speed_std_m_s = f.initial_wind_std_m_s;
+        let thrust = match f.thrust_output {
+            ThrustOutput::Filter => None,
+            ThrustOutput::Akf => Some(Box::new(ThrustEstimator::new(
+                &cal.tower_model,
+                &EstimatorSettings {
+                    method: ThrustMethod::Akf,
+                    ..settings
+                },
+            )?)),
+        };
+        let mut wind_notch = None;
+        if let Some(n) = &f.wind_notch {
+            wind_notch = Some(
+                notch::HarmonicNotch::new(
+                    n.blade_count,
+                    n.harmonics,
+                    n.damping,
+                    cal.tower_model.sample_time_s,
+                )
+                .map_err(|e| match e {
+                    notch::NotchError::Setting { name, value, why } => {
+                        EstimatorError::Setting { name, value, why }
+                    }
+                })?,
+            );
+        }
+        Ok((
+            Stage::Fused(
+                Box::new(fused::FusedFilter::new(&cal.tower_model, aero, drive, fs)?),
+                thrust,
+            ),
+            wind_notch,
+        ))
+    }
+
+    /// The tower-rotor cross check of a fused stage whose first tower output is the
+    /// deflection or the base moment (none otherwise, or without a finite static gain).
+    fn cross_check(
+        cal: &Calibration,
+        stage: &Stage,
+        first: Option<&TowerSignal>,
+        shaft_gain: f64,
+    ) -> Option<cross_check::CrossCheck> {
         // The tower's first fore-aft mode (the lowest above 0.05 Hz; 2 s without one).
         let tower_period_s = cal
             .tower_model
@@ -347,7 +393,7 @@ impl WindSpeedEstimator {
         } else {
             2.0
         };
-        let cross = match (&stage, signals.first(), &cal.fused) {
+        match (stage, first, &cal.fused) {
             (Stage::Fused(..), Some(TowerSignal::Deflection | TowerSignal::Moment), Some(f)) => cal
                 .tower_model
                 .static_gain()
@@ -368,25 +414,7 @@ impl WindSpeedEstimator {
                     })
                 }),
             _ => None,
-        };
-        Ok(WindSpeedEstimator {
-            cross,
-            monitor,
-            held_inputs: [f64::NAN, 0.0, 0.0, 1.225],
-            y: vec![0.0; signals.len()],
-            signals,
-            deflection_first,
-            inputs_missing: false,
-            notch: wind_notch,
-            stage,
-            inverter: cal.inverter.clone(),
-            rotor_radius_m: cal.turbine.rotor_radius_m,
-            min_rotor_speed_rad_s: min_w,
-            initial,
-            last: initial,
-            held_nonfinite: 0,
-            half_pi_r4_m4: 0.5 * PI * cal.turbine.rotor_radius_m.powi(4),
-        })
+        }
     }
 
     /// Advance one sample. Allocates nothing. Every estimate is finite: a non-finite

@@ -84,20 +84,16 @@ pub fn simulate(turbine: &Turbine, case: &SimCase, dt_s: f64) -> Result<Signals,
         reason: what,
     };
     let total = START_UP_S + case.duration_s;
-    let mut cfg = TurbulenceConfig::new(
-        turbine.rotor.hub_height_m,
+    let field = turbulence_config(
+        turbine,
         case.mean_m_s,
-        TurbulenceLevel::Iec(case.class),
-        GridSpec::for_rotor(2.0 * turbine.rotor.rotor_radius_m, 15),
-    );
-    cfg.shear_exponent = case.shear;
-    cfg.dt_s = 0.05;
-    cfg.nt = ((total + 5.0) / cfg.dt_s).ceil() as usize;
-    cfg.nt += cfg.nt % 2;
-    cfg.seed = case.seed;
-    let field = cfg
-        .generate()
-        .map_err(|e| fail(format!("wind field: {e}")))?;
+        case.class,
+        case.shear,
+        case.seed,
+        total,
+    )
+    .generate()
+    .map_err(|e| fail(format!("wind field: {e}")))?;
     let opts = SimOptions {
         duration_s: total,
         dt_s,
@@ -115,6 +111,31 @@ pub fn simulate(turbine: &Turbine, case: &SimCase, dt_s: f64) -> Result<Signals,
     s.dt_s = dt_s;
     s.path = PathBuf::from(case.name());
     Ok(s)
+}
+
+/// The IEC normal-turbulence field of a simulated record of `turbine`: mean hub-height
+/// wind `mean_m_s` [m/s] in `class`, power-law shear exponent `shear` [1], `seed`, 15 × 15
+/// points over the rotor every 0.05 s, long enough for `duration_s` [s] of simulation.
+pub fn turbulence_config(
+    turbine: &Turbine,
+    mean_m_s: f64,
+    class: IecTurbulenceClass,
+    shear: f64,
+    seed: u64,
+    duration_s: f64,
+) -> TurbulenceConfig {
+    let mut cfg = TurbulenceConfig::new(
+        turbine.rotor.hub_height_m,
+        mean_m_s,
+        TurbulenceLevel::Iec(class),
+        GridSpec::for_rotor(2.0 * turbine.rotor.rotor_radius_m, 15),
+    );
+    cfg.shear_exponent = shear;
+    cfg.dt_s = 0.05;
+    cfg.nt = ((duration_s + 5.0) / cfg.dt_s).ceil() as usize;
+    cfg.nt += cfg.nt % 2;
+    cfg.seed = seed;
+    cfg
 }
 
 /// Simulate every case of `cases` (in order).

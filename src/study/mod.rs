@@ -364,6 +364,35 @@ pub struct Study<'a> {
     pub pitch_curve: (Vec<f64>, Vec<f64>),
 }
 
+impl<'a> Study<'a> {
+    /// A study of the built-in controller's variants alone (no DISCON library): ROSCO's
+    /// default hub-wind filter corner 0.020944 rad/s, the controller signals at ROSCO's
+    /// `F_WECornerFreq` 0.20944 rad/s with a 0.32 Hz tower notch of damping 0.25, and the
+    /// turbine's steady pitch curve for the feed-forward.
+    pub fn builtin(
+        turbine: &'a Turbine,
+        calibration: &'a Calibration,
+        log_dir: PathBuf,
+        settings: StudySettings,
+    ) -> Result<Study<'a>, StudyError> {
+        Ok(Study {
+            turbine,
+            libraries: Vec::new(),
+            inputs: BTreeMap::new(),
+            hub_filter_corner_rad_s: 0.020944,
+            calibration,
+            signals: SignalSettings {
+                corner_rad_s: 0.20944,
+                tower_frequency_hz: 0.32,
+                notch_damping: 0.25,
+            },
+            log_dir,
+            settings,
+            pitch_curve: steady_pitch_curve(turbine)?,
+        })
+    }
+}
+
 impl Study<'_> {
     /// `inner` fed the estimate as `how` says; `steps` of estimates reserved.
     fn feed<C: crate::sim::control::TurbineControl + feed::PitchIntegral>(
