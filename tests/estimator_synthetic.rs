@@ -209,6 +209,7 @@ fn the_fused_thrust_output_from_the_akf_leaves_the_wind_alone() {
     let half = case.thrust_n.len() / 2;
     let mut max_thrust_diff: f64 = 0.0;
     let mut saved = Vec::new();
+    let (mut tower_trusted, mut compared) = (true, 0usize);
     for k in 0..case.thrust_n.len() {
         let (a, b, c) = (
             est_own.step(&m(k)),
@@ -218,15 +219,25 @@ fn the_fused_thrust_output_from_the_akf_leaves_the_wind_alone() {
         assert_eq!(a.wind_speed_m_s, b.wind_speed_m_s, "step {k}");
         assert_eq!(a.wind_speed_std_m_s, b.wind_speed_std_m_s, "step {k}");
         assert_eq!(a.valid, b.valid, "step {k}");
-        assert_eq!(b.thrust_n, c.thrust_n, "step {k}");
-        assert_eq!(b.thrust_std_n, c.thrust_std_n, "step {k}");
+        // The fused estimator's cross check stops feeding the tower to both filters once
+        // it finds the tower drifting against the rotor (this synthetic rotor turns at a
+        // constant speed in a varying wind); the akf alone has no cross check. Up to then
+        // the thrust is the akf's, bit for bit.
+        tower_trusted &= !est_beside.cross_check().is_some_and(|v| v.drift);
+        if tower_trusted {
+            assert_eq!(b.thrust_n, c.thrust_n, "step {k}");
+            assert_eq!(b.thrust_std_n, c.thrust_std_n, "step {k}");
+            compared += 1;
+        }
         max_thrust_diff = max_thrust_diff.max((a.thrust_n - b.thrust_n).abs());
         if k == half {
             saved = est_beside.state();
         }
     }
-    // The two thrust outputs are different estimates (else the test shows nothing).
+    // The two thrust outputs are different estimates (else the test shows nothing), and
+    // the akf's was compared over at least 20 s.
     assert!(max_thrust_diff > 1e3, "{max_thrust_diff} N");
+    assert!(compared as f64 * case.dt_s >= 20.0, "{compared} steps compared");
     // Restored, the estimator repeats the second half exactly.
     let mut restored = assert_restores(&beside, &case, half, &saved);
     // A state without the akf's part is refused, not half-restored.
