@@ -237,7 +237,10 @@ fn the_fused_thrust_output_from_the_akf_leaves_the_wind_alone() {
     // The two thrust outputs are different estimates (else the test shows nothing), and
     // the akf's was compared over at least 20 s.
     assert!(max_thrust_diff > 1e3, "{max_thrust_diff} N");
-    assert!(compared as f64 * case.dt_s >= 20.0, "{compared} steps compared");
+    assert!(
+        compared as f64 * case.dt_s >= 20.0,
+        "{compared} steps compared"
+    );
     // Restored, the estimator repeats the second half exactly.
     let mut restored = assert_restores(&beside, &case, half, &saved);
     // A state without the akf's part is refused, not half-restored.
