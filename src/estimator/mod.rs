@@ -274,7 +274,7 @@ impl WindSpeedEstimator {
             rotor_radius_m: cal.turbine.rotor_radius_m,
             shaft_gain,
         });
-        let cross = Self::cross_check(cal, &stage, signals.first(), shaft_gain);
+        let cross = Self::new_cross_check(cal, &stage, signals.first(), shaft_gain);
         Ok(WindSpeedEstimator {
             cross,
             monitor,
@@ -373,7 +373,7 @@ impl WindSpeedEstimator {
 
     /// The tower-rotor cross check of a fused stage whose first tower output is the
     /// deflection or the base moment (none otherwise, or without a finite static gain).
-    fn cross_check(
+    fn new_cross_check(
         cal: &Calibration,
         stage: &Stage,
         first: Option<&TowerSignal>,
