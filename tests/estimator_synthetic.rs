@@ -218,13 +218,14 @@ fn the_fused_thrust_output_from_the_akf_leaves_the_wind_alone() {
         );
         assert_eq!(a.wind_speed_m_s, b.wind_speed_m_s, "step {k}");
         assert_eq!(a.wind_speed_std_m_s, b.wind_speed_std_m_s, "step {k}");
-        assert_eq!(a.valid, b.valid, "step {k}");
         // The fused estimator's cross check stops feeding the tower to both filters once
         // it finds the tower drifting against the rotor (this synthetic rotor turns at a
         // constant speed in a varying wind); the akf alone has no cross check. Up to then
-        // the thrust is the akf's, bit for bit.
+        // the thrust is the akf's, bit for bit (and so is `valid`, which judges the thrust
+        // output too).
         tower_trusted &= !est_beside.cross_check().is_some_and(|v| v.drift);
         if tower_trusted {
+            assert_eq!(a.valid, b.valid, "step {k}");
             assert_eq!(b.thrust_n, c.thrust_n, "step {k}");
             assert_eq!(b.thrust_std_n, c.thrust_std_n, "step {k}");
             compared += 1;
